@@ -1,0 +1,93 @@
+"""Execution path of the kick: the shortest path through the reachable grid (paper §IV.B).
+
+The foot moves from the retraction point to the hitting spot along the shortest path between
+reachable cells, which keeps it out of the ground and out of unreachable space. The graph is the
+26-neighbourhood of reachable cells with Euclidean edge weights res, res·√2, res·√3 [m]; it is built
+once per grid (:attr:`wbc_kick.reachable.ReachableGrid.graph`) and solved with Dijkstra.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.sparse.csgraph import dijkstra
+
+from wbc_kick.errors import InvalidRequestError
+from wbc_kick.reachable import ReachableGrid
+from wbc_kick.request import as_vector3
+
+
+@dataclass(frozen=True, eq=False)
+class ExecutionPath:
+    """A foot path through the reachable grid.
+
+    Attributes:
+        reachable: False if there is no path (then ``waypoints`` is empty).
+        waypoints: (K, 3) cell centres [m], start cell first, goal cell last.
+        length_m: graph length Σ‖w_{k+1} − w_k‖ between the snapped start and goal cells [m];
+            inf when unreachable. The snapping offsets are not included.
+        reason: why there is no path ("start outside reachable space", "goal outside reachable
+            space", "no path"), None otherwise.
+        indices: (K, 3) cell indices of the waypoints.
+    """
+
+    reachable: bool
+    waypoints: NDArray[np.float64]
+    length_m: float
+    reason: str | None = None
+    indices: NDArray[np.int64] | None = None
+
+
+def _no_path(reason: str) -> ExecutionPath:
+    waypoints = np.empty((0, 3))
+    indices = np.empty((0, 3), dtype=np.int64)
+    waypoints.flags.writeable = False
+    indices.flags.writeable = False
+    return ExecutionPath(reachable=False, waypoints=waypoints, length_m=math.inf, reason=reason, indices=indices)
+
+
+def shortest_path(
+    grid: ReachableGrid, start: ArrayLike, goal: ArrayLike, snap_distance: float | None = None
+) -> ExecutionPath:
+    """Shortest path from ``start`` to ``goal`` [m] through the reachable cells of ``grid``.
+
+    Both ends snap to the nearest reachable cell centre within ``snap_distance`` [m] (default one
+    cell diagonal, res·√3). Never raises for unreachable ends or disconnected cells (it runs in the
+    control loop) — the result says why instead — but NaN/inf inputs raise InvalidRequestError.
+    """
+    start_point = as_vector3(start, "start")
+    goal_point = as_vector3(goal, "goal")
+    if snap_distance is None:
+        snap = grid.resolution * math.sqrt(3.0)
+    elif isinstance(snap_distance, (int, float, np.floating, np.integer)) and math.isfinite(snap_distance) and (
+        snap_distance >= 0.0
+    ):
+        snap = float(snap_distance)
+    else:
+        raise InvalidRequestError(f"snap_distance must be a finite number >= 0 m or None, got {snap_distance!r}")
+
+    start_cell = grid.nearest_reachable(start_point, snap)
+    if start_cell is None:
+        return _no_path("start outside reachable space")
+    goal_cell = grid.nearest_reachable(goal_point, snap)
+    if goal_cell is None:
+        return _no_path("goal outside reachable space")
+    source = int(grid.flat_index[start_cell])
+    target = int(grid.flat_index[goal_cell])
+
+    distances, predecessors = dijkstra(grid.graph, directed=True, indices=source, return_predecessors=True)
+    length = float(distances[target])
+    if not math.isfinite(length):
+        return _no_path("no path")
+    chain = [target]
+    while chain[-1] != source:  # walks the path (K cells), not the grid
+        chain.append(int(predecessors[chain[-1]]))
+    ids = np.array(chain[::-1], dtype=np.int64)
+    waypoints = grid.reachable_points[ids]
+    indices = grid.reachable_indices[ids]
+    waypoints.flags.writeable = False
+    indices.flags.writeable = False
+    return ExecutionPath(reachable=True, waypoints=waypoints, length_m=length, reason=None, indices=indices)
