@@ -381,9 +381,10 @@ class ReachableGrid:
         if not source.is_file():
             raise GridError(f"grid file not found: {source}")
         try:
-            with np.load(source, allow_pickle=False) as archive:
-                if not isinstance(archive, np.lib.npyio.NpzFile):
-                    raise GridError(f"{source} is not a reachable-grid .npz archive (it holds a single array)")
+            loaded = np.load(source, allow_pickle=False)
+            if not isinstance(loaded, np.lib.npyio.NpzFile):
+                raise GridError(f"{source} is not a reachable-grid .npz archive (it holds a single array)")
+            with loaded as archive:
                 missing = [key for key in ("occupancy", "metadata") if key not in archive.files]
                 if missing:
                     raise GridError(f"{source} is missing required array(s) {missing}; found {sorted(archive.files)}")

@@ -81,7 +81,7 @@ class TrajectoryRecorder:
             raise ConfigError(f"trajectory file must end in .npz or .csv, got {path.name!r}")
         path.parent.mkdir(parents=True, exist_ok=True)
         if path.suffix == ".npz":
-            np.savez_compressed(path, **self.arrays())
+            np.savez_compressed(path, **self.arrays())  # type: ignore[arg-type]
         else:
             cols = self._columns()
             with path.open("w", newline="") as fh:
@@ -112,7 +112,7 @@ class VideoRecorder:
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
         self.camera.distance, self.camera.azimuth, self.camera.elevation = 1.3, 135.0, -15.0
-        self.frames: list[NDArray[np.uint8]] = []
+        self.frames: list[Any] = []
         self._next_time = 0.0
 
     def maybe_capture(self) -> None:

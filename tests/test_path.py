@@ -1,0 +1,160 @@
+"""Shortest execution path through the reachable grid (paper §IV.B)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from scipy.sparse.csgraph import dijkstra
+
+from wbc_kick.errors import InvalidRequestError
+from wbc_kick.path import ExecutionPath, shortest_path
+from wbc_kick.reachable import ReachableGrid
+
+RES = 0.01
+
+
+def make_grid(occupancy: np.ndarray, origin: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> ReachableGrid:
+    return ReachableGrid(
+        occupancy=np.asarray(occupancy, dtype=bool),
+        origin=np.array(origin),
+        resolution=RES,
+        stage="kinematic",
+        foot="left",
+        model_hash="test",
+        generator_version="test",
+    )
+
+
+def wall_grid() -> ReachableGrid:
+    """A 12×10×3 box with a wall at i = 6 that leaves a gap only at j = 9."""
+    occupancy = np.ones((12, 10, 3), dtype=bool)
+    occupancy[6, :9, :] = False
+    return make_grid(occupancy, origin=(-0.05, -0.05, 0.0))
+
+
+def assert_valid_path(grid: ReachableGrid, path: ExecutionPath) -> None:
+    assert path.reachable and path.reason is None
+    assert path.indices is not None
+    assert path.waypoints.shape == (path.indices.shape[0], 3)
+    assert all(grid.occupancy[tuple(index)] for index in path.indices)
+    assert all(grid.contains(point) for point in path.waypoints)
+    steps = np.diff(path.indices, axis=0)
+    assert np.all(np.abs(steps) <= 1) and np.all(np.any(steps != 0, axis=1))  # 26-neighbour moves
+    segments = np.linalg.norm(np.diff(path.waypoints, axis=0), axis=1).sum()
+    assert path.length_m == pytest.approx(segments, abs=1e-12)
+
+
+def test_path_goes_around_the_wall() -> None:
+    grid = wall_grid()
+    start, goal = grid.cell_center((2, 2, 1)), grid.cell_center((10, 2, 1))
+    path = shortest_path(grid, start, goal)
+    assert_valid_path(grid, path)
+    np.testing.assert_allclose(path.waypoints[0], start)
+    np.testing.assert_allclose(path.waypoints[-1], goal)
+    assert path.length_m >= np.linalg.norm(goal - start)
+    assert path.length_m > 0.1  # the detour through the gap at j = 9
+    assert np.any(path.indices[:, 0] == 6) and np.all(path.indices[path.indices[:, 0] == 6][:, 1] == 9)
+    distances = dijkstra(grid.graph, directed=True, indices=int(grid.flat_index[2, 2, 1]))
+    assert path.length_m == distances[int(grid.flat_index[10, 2, 1])]
+
+
+def test_straight_line_in_free_space() -> None:
+    grid = make_grid(np.ones((8, 8, 8), dtype=bool))
+    path = shortest_path(grid, grid.cell_center((0, 0, 0)), grid.cell_center((7, 7, 7)))
+    assert_valid_path(grid, path)
+    assert path.length_m == pytest.approx(7 * RES * math.sqrt(3))
+    assert len(path.waypoints) == 8
+
+
+def test_endpoints_snap_to_nearest_reachable_cell() -> None:
+    grid = wall_grid()
+    start = grid.cell_center((2, 2, 1)) + np.array([0.003, -0.004, 0.002])
+    goal = grid.cell_center((11, 0, 0)) + np.array([0.012, -0.006, -0.004])  # just outside the box
+    path = shortest_path(grid, start, goal)
+    assert_valid_path(grid, path)
+    assert tuple(path.indices[0]) == (2, 2, 1)
+    assert tuple(path.indices[-1]) == (11, 0, 0)
+
+
+def test_start_equals_goal() -> None:
+    grid = wall_grid()
+    point = grid.cell_center((3, 3, 0))
+    path = shortest_path(grid, point, point)
+    assert path.reachable and path.length_m == 0.0 and path.waypoints.shape == (1, 3)
+
+
+def test_unreachable_start_and_goal_are_results_not_errors() -> None:
+    grid = wall_grid()
+    inside = grid.cell_center((2, 2, 1))
+    far = np.array([1.0, 1.0, 1.0])
+    for start, goal, reason in [
+        (far, inside, "start outside reachable space"),
+        (inside, far, "goal outside reachable space"),
+        (grid.cell_center((6, 2, 1)), inside, "start outside reachable space"),  # inside the wall, 1 cell deep
+    ]:
+        path = shortest_path(grid, start, goal, snap_distance=0.5 * RES)
+        assert not path.reachable
+        assert path.reason == reason
+        assert path.waypoints.shape == (0, 3) and path.length_m == math.inf
+
+
+def test_disconnected_components_give_no_path() -> None:
+    occupancy = np.ones((9, 4, 2), dtype=bool)
+    occupancy[4, :, :] = False
+    grid = make_grid(occupancy)
+    path = shortest_path(grid, grid.cell_center((0, 0, 0)), grid.cell_center((8, 0, 0)))
+    assert not path.reachable and path.reason == "no path" and path.length_m == math.inf
+
+
+def test_empty_grid_gives_start_outside() -> None:
+    grid = make_grid(np.zeros((3, 3, 3), dtype=bool))
+    assert shortest_path(grid, [0.0, 0.0, 0.0], [0.01, 0.0, 0.0]).reason == "start outside reachable space"
+
+
+def test_invalid_inputs_raise() -> None:
+    grid = wall_grid()
+    with pytest.raises(InvalidRequestError, match=r"start must be finite"):
+        shortest_path(grid, [math.nan, 0.0, 0.0], [0.0, 0.0, 0.0])
+    with pytest.raises(InvalidRequestError, match=r"goal must be finite"):
+        shortest_path(grid, [0.0, 0.0, 0.0], [0.0, math.inf, 0.0])
+    with pytest.raises(InvalidRequestError, match=r"snap_distance must be a finite number >= 0 m"):
+        shortest_path(grid, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], snap_distance=-1.0)
+
+
+def test_graph_is_cached_and_matches_brute_force() -> None:
+    rng = np.random.default_rng(3)
+    grid = make_grid(rng.random((5, 4, 3)) < 0.6)
+    assert grid.graph is grid.graph
+    expected = np.zeros((grid.reachable_count, grid.reachable_count))
+    for a, b in itertools.product(range(grid.reachable_count), repeat=2):
+        step = grid.reachable_indices[b] - grid.reachable_indices[a]
+        if a != b and np.all(np.abs(step) <= 1):
+            expected[a, b] = RES * math.sqrt(float(step @ step))
+    np.testing.assert_allclose(grid.graph.toarray(), expected, rtol=1e-15)
+
+
+@settings(max_examples=150, deadline=None)
+@given(occupancy=arrays(np.bool_, st.tuples(st.integers(1, 6), st.integers(1, 6), st.integers(1, 3))), data=st.data())
+def test_random_paths_are_valid(occupancy: np.ndarray, data: st.DataObject) -> None:
+    grid = make_grid(occupancy)
+    if grid.reachable_count == 0:
+        return
+    a = data.draw(st.integers(0, grid.reachable_count - 1))
+    b = data.draw(st.integers(0, grid.reachable_count - 1))
+    start, goal = grid.reachable_points[a], grid.reachable_points[b]
+    path = shortest_path(grid, start, goal)
+    reference = dijkstra(grid.graph, directed=False, indices=a)[b]
+    if not math.isfinite(reference):
+        assert not path.reachable and path.reason == "no path"
+        return
+    assert_valid_path(grid, path)
+    np.testing.assert_allclose(path.waypoints[0], start)
+    np.testing.assert_allclose(path.waypoints[-1], goal)
+    assert path.length_m >= np.linalg.norm(goal - start) - 1e-12
+    assert path.length_m == pytest.approx(reference, abs=1e-12)
