@@ -6,7 +6,8 @@ same run on the same data, so numbers from different machines can be compared by
 * retraction_point (3-D)      vs ``np.argmax`` over a precomputed array of N floats (the floor of
   any exact argmax), and vs a straightforward numpy f_δ + argmax (what the fast kernel replaces);
 * retraction_point (planar)   vs ``np.argmax`` over an array the size of the layer;
-* shortest_path               vs a bare ``scipy.sparse.csgraph.dijkstra`` call on the cached graph.
+* shortest_path               vs a bare full ``scipy.sparse.csgraph.dijkstra`` call on the cached graph
+  (for p_r → p_f of the same requests, the controller's use, and for random cell pairs).
 
 Usage::
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -89,8 +91,8 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     points = grid.reachable_points
     count = grid.reachable_count
-    print(f"grid: {'synthetic' if args.grid is None else args.grid}  shape {grid.shape}  res {grid.resolution * 1e3:.0f} mm  "
-          f"reachable cells {count}")
+    source = "synthetic" if args.grid is None else str(args.grid)
+    print(f"grid: {source}  shape {grid.shape}  res {grid.resolution * 1e3:.0f} mm  reachable cells {count}")
     if count == 0:
         raise SystemExit("the grid has no reachable cell; nothing to benchmark")
 
@@ -107,29 +109,41 @@ def main() -> None:
     directions = np.stack([np.cos(angles), np.sin(angles), np.zeros(args.repeats)], axis=1)
     delta = DEFAULT_DELTA
 
-    full = time_calls([lambda p=p, v=v: retraction_point(grid, p, v, delta) for p, v in zip(targets, directions)])
+    pairs_pv = list(zip(targets, directions, strict=True))
+    full = time_calls([partial(retraction_point, grid, p, v, delta) for p, v in pairs_pv])
     scores = rng.random(count)
-    argmax_peer = time_calls([lambda: np.argmax(scores)] * args.repeats)
-    naive_peer = time_calls([lambda p=p, v=v: naive_argmax(points, p, v, delta) for p, v in zip(targets, directions)])
+    argmax_peer = time_calls([partial(np.argmax, scores)] * args.repeats)
+    naive_peer = time_calls([partial(naive_argmax, points, p, v, delta) for p, v in pairs_pv])
     report("retraction_point 3-D", full, {"np.argmax(N)": argmax_peer, "naive numpy f_δ": naive_peer})
 
     layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, args.planar_height)[2]))
     layer_size = grid.z_slices[layer].ids.size
-    planar = time_calls(
-        [lambda p=p, v=v: retraction_point(grid, p, v, delta, args.planar_height) for p, v in zip(targets, directions)]
-    )
+    planar = time_calls([partial(retraction_point, grid, p, v, delta, args.planar_height) for p, v in pairs_pv])
     layer_scores = rng.random(max(layer_size, 1))
-    layer_peer = time_calls([lambda: np.argmax(layer_scores)] * args.repeats)
+    layer_peer = time_calls([partial(np.argmax, layer_scores)] * args.repeats)
     report(f"retraction_point planar ({layer_size})", planar, {"np.argmax(layer)": layer_peer})
 
-    pairs = rng.integers(0, count, (args.paths, 2))
-    path_calls = time_calls([lambda a=a, b=b: shortest_path(grid, points[a], points[b]) for a, b in pairs])
-    dijkstra_peer = time_calls(
-        [lambda a=a: dijkstra(graph, directed=True, indices=int(a), return_predecessors=True) for a, _ in pairs]
+    # The controller's use: from the retraction point to the foot target of the same request.
+    kicks = [(retraction_point(grid, p, v, delta).point, p) for p, v in pairs_pv[: args.paths]]
+    kick_calls = time_calls([partial(shortest_path, grid, a, b) for a, b in kicks])
+    kick_sources = [grid.nearest_reachable(a, grid.resolution * 2) for a, _ in kicks]
+    kick_peer = time_calls(
+        [
+            partial(dijkstra, graph, directed=True, indices=int(grid.flat_index[s]), return_predecessors=True)
+            for s in kick_sources
+            if s is not None
+        ]
     )
-    reachable = sum(shortest_path(grid, points[a], points[b]).reachable for a, b in pairs[:50])
-    report("shortest_path", path_calls, {"bare csgraph.dijkstra": dijkstra_peer})
-    print(f"  ({reachable}/50 sampled pairs connected)")
+    report("shortest_path p_r → p_f", kick_calls, {"bare csgraph.dijkstra": kick_peer})
+
+    pairs = rng.integers(0, count, (args.paths, 2))
+    path_calls = time_calls([partial(shortest_path, grid, points[a], points[b]) for a, b in pairs])
+    dijkstra_peer = time_calls(
+        [partial(dijkstra, graph, directed=True, indices=int(a), return_predecessors=True) for a, _ in pairs]
+    )
+    report("shortest_path random pairs", path_calls, {"bare csgraph.dijkstra": dijkstra_peer})
+    lengths = [shortest_path(grid, a, b).length_m for a, b in kicks]
+    print(f"  p_r → p_f path length median {np.median(lengths) * 100:.1f} cm")
 
 
 if __name__ == "__main__":

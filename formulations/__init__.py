@@ -12,13 +12,21 @@ from typing import Any
 
 from wbc_kick.errors import FormulationUnavailableError, UnknownNameError
 
-#: name → "module:attribute" of a formulation factory (filled by the formulations issue).
-REGISTRY: dict[str, str] = {}
+#: name → "module:attribute" of a formulation factory ``create(**settings) -> Formulation``.
+REGISTRY: dict[str, str] = {
+    "osqp": "formulations.osqp_qp:create",
+}
+DEFAULT = "osqp"
 
 
 def names() -> list[str]:
     """Registered formulation names, sorted."""
     return sorted(REGISTRY)
+
+
+def create(name: str, **settings: Any) -> Any:
+    """A new formulation instance registered as ``name``."""
+    return get(name)(**settings)
 
 
 def get(name: str) -> Any:

@@ -38,6 +38,11 @@ def wall_grid() -> ReachableGrid:
     return make_grid(occupancy, origin=(-0.05, -0.05, 0.0))
 
 
+def indices_of(path: ExecutionPath) -> np.ndarray:
+    assert path.indices is not None
+    return path.indices
+
+
 def assert_valid_path(grid: ReachableGrid, path: ExecutionPath) -> None:
     assert path.reachable and path.reason is None
     assert path.indices is not None
@@ -59,7 +64,8 @@ def test_path_goes_around_the_wall() -> None:
     np.testing.assert_allclose(path.waypoints[-1], goal)
     assert path.length_m >= np.linalg.norm(goal - start)
     assert path.length_m > 0.1  # the detour through the gap at j = 9
-    assert np.any(path.indices[:, 0] == 6) and np.all(path.indices[path.indices[:, 0] == 6][:, 1] == 9)
+    indices = indices_of(path)
+    assert np.any(indices[:, 0] == 6) and np.all(indices[indices[:, 0] == 6][:, 1] == 9)
     distances = dijkstra(grid.graph, directed=True, indices=int(grid.flat_index[2, 2, 1]))
     assert path.length_m == distances[int(grid.flat_index[10, 2, 1])]
 
@@ -78,8 +84,8 @@ def test_endpoints_snap_to_nearest_reachable_cell() -> None:
     goal = grid.cell_center((11, 0, 0)) + np.array([0.012, -0.006, -0.004])  # just outside the box
     path = shortest_path(grid, start, goal)
     assert_valid_path(grid, path)
-    assert tuple(path.indices[0]) == (2, 2, 1)
-    assert tuple(path.indices[-1]) == (11, 0, 0)
+    assert tuple(indices_of(path)[0]) == (2, 2, 1)
+    assert tuple(indices_of(path)[-1]) == (11, 0, 0)
 
 
 def test_start_equals_goal() -> None:

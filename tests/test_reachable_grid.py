@@ -34,7 +34,7 @@ def make_grid(occupancy: np.ndarray | None = None, **changes: Any) -> ReachableG
 
 
 def with_reached(grid: ReachableGrid) -> ReachableGrid:
-    reached = np.full(grid.shape + (3,), np.nan)
+    reached = np.full((*grid.shape, 3), np.nan)
     reached[grid.occupancy] = grid.reachable_points + 0.001
     return make_grid(grid.occupancy, reached=reached, stage="physical", meta={"point": "toe", "n": [1, 2]})
 

@@ -12,7 +12,7 @@ from wbc_kick.request import MIN_DIRECTION_NORM, KickGeometry, KickRequest, kick
 
 
 def test_direction_is_normalised_and_arrays_are_read_only() -> None:
-    request = KickRequest([0.2, 0.0, 0.05], [3.0, 4.0, 0.0], foot="left")
+    request = KickRequest(np.array([0.2, 0.0, 0.05]), np.array([3.0, 4.0, 0.0]), foot="left")
     np.testing.assert_allclose(request.direction, [0.6, 0.8, 0.0])
     assert request.ball_position.dtype == np.float64
     with pytest.raises(ValueError):
@@ -28,7 +28,7 @@ def test_default_foot_is_auto() -> None:
 def test_eqs_1_to_3_straight_kick() -> None:
     # Ball at (0.20, 0.05, 0.0325), kicked along +x: the foot touches the ball r_b behind its centre,
     # and the foot front's centre is r_f further back.
-    request = KickRequest([0.20, 0.05, 0.0325], [1.0, 0.0, 0.0])
+    request = KickRequest(np.array([0.20, 0.05, 0.0325]), np.array([1.0, 0.0, 0.0]))
     geometry = kick_geometry(request, ball_radius=0.0325, foot_front_radius=0.0444)
     np.testing.assert_allclose(geometry.hitting_spot, [0.1675, 0.05, 0.0325], atol=1e-15)
     np.testing.assert_allclose(geometry.foot_target, [0.1231, 0.05, 0.0325], atol=1e-15)
@@ -37,7 +37,7 @@ def test_eqs_1_to_3_straight_kick() -> None:
 
 def test_eqs_1_to_3_diagonal_kick() -> None:
     # v_b = (1, 1, 0)/√2, r_b = 0.05, r_f = 0.04: p_h = p_b − 0.05 v_b, p_f = p_b − 0.09 v_b.
-    request = KickRequest([0.3, -0.1, 0.05], [2.0, 2.0, 0.0])
+    request = KickRequest(np.array([0.3, -0.1, 0.05]), np.array([2.0, 2.0, 0.0]))
     geometry = kick_geometry(request, 0.05, 0.04)
     s = math.sqrt(0.5)
     np.testing.assert_allclose(geometry.hitting_spot, [0.3 - 0.05 * s, -0.1 - 0.05 * s, 0.05], atol=1e-15)
@@ -47,7 +47,7 @@ def test_eqs_1_to_3_diagonal_kick() -> None:
 
 
 def test_default_foot_front_radius_is_nao_value() -> None:
-    geometry = kick_geometry(KickRequest([0.2, 0.0, 0.05], [1.0, 0.0, 0.0]), 0.05)
+    geometry = kick_geometry(KickRequest(np.array([0.2, 0.0, 0.05]), np.array([1.0, 0.0, 0.0])), 0.05)
     np.testing.assert_allclose(geometry.foot_target, [0.2 - 0.05 - 0.0444, 0.0, 0.05])
 
 
@@ -56,7 +56,8 @@ def test_planar_constructor() -> None:
     np.testing.assert_allclose(request.ball_position, [0.15, -0.02, 0.0325])
     np.testing.assert_allclose(request.direction, [0.0, 1.0, 0.0], atol=1e-15)  # +90° = to the left
     assert request.foot == "right"
-    np.testing.assert_allclose(KickRequest.planar(0.1, 0.0, -45.0, 0.05).direction, [math.sqrt(0.5), -math.sqrt(0.5), 0])
+    diagonal = KickRequest.planar(0.1, 0.0, -45.0, 0.05).direction
+    np.testing.assert_allclose(diagonal, [math.sqrt(0.5), -math.sqrt(0.5), 0])
 
 
 @pytest.mark.parametrize(
@@ -80,18 +81,18 @@ def test_rejections(position: list[object], direction: list[object], match: str)
 
 
 def test_minimum_direction_norm_is_accepted() -> None:
-    request = KickRequest([0.1, 0.0, 0.05], [0.0, 2 * MIN_DIRECTION_NORM, 0.0])
+    request = KickRequest(np.array([0.1, 0.0, 0.05]), np.array([0.0, 2 * MIN_DIRECTION_NORM, 0.0]))
     np.testing.assert_allclose(request.direction, [0.0, 1.0, 0.0])
 
 
 def test_unknown_foot_lists_valid_names() -> None:
     with pytest.raises(InvalidRequestError, match=r"unknown kicking foot 'middle'; valid feet: left, right, auto"):
-        KickRequest([0.1, 0.0, 0.05], [1.0, 0.0, 0.0], foot="middle")
+        KickRequest(np.array([0.1, 0.0, 0.05]), np.array([1.0, 0.0, 0.0]), foot="middle")
 
 
 def test_errors_share_the_root() -> None:
     with pytest.raises(WbcKickError):
-        KickRequest([0.1, 0.0, 0.05], [0.0, 0.0, 0.0])
+        KickRequest(np.array([0.1, 0.0, 0.05]), np.array([0.0, 0.0, 0.0]))
 
 
 @pytest.mark.parametrize(
@@ -119,6 +120,6 @@ def test_planar_rejections(args: tuple[float, float, float, float], match: str) 
     ],
 )
 def test_geometry_rejects_bad_radii(ball_radius: float, foot_radius: float, match: str) -> None:
-    request = KickRequest([0.2, 0.0, 0.05], [1.0, 0.0, 0.0])
+    request = KickRequest(np.array([0.2, 0.0, 0.05]), np.array([1.0, 0.0, 0.0]))
     with pytest.raises(InvalidRequestError, match=match):
         kick_geometry(request, ball_radius, foot_radius)

@@ -23,7 +23,9 @@ from wbc_kick.retraction import (
 )
 
 
-def make_grid(occupancy: np.ndarray, origin: tuple[float, float, float] = (0.0, 0.0, 0.0), res: float = 0.01) -> ReachableGrid:
+def make_grid(
+    occupancy: np.ndarray, origin: tuple[float, float, float] = (0.0, 0.0, 0.0), res: float = 0.01
+) -> ReachableGrid:
     return ReachableGrid(
         occupancy=np.asarray(occupancy, dtype=bool),
         origin=np.array(origin),
@@ -54,8 +56,10 @@ def brute_force_f(point: np.ndarray, p_h: np.ndarray, v_h: np.ndarray, delta: fl
 
 @settings(max_examples=300, deadline=None)
 @given(points=st.lists(vector3, min_size=1, max_size=20), p_h=vector3, v_h=direction3)
-def test_g_hat_is_in_unit_interval(points: list[tuple[float, float, float]], p_h: tuple[float, ...], v_h: tuple[float, ...]) -> None:
-    values = g_hat(np.array(points + [p_h]), p_h, v_h)  # include the coincident point
+def test_g_hat_is_in_unit_interval(
+    points: list[tuple[float, float, float]], p_h: tuple[float, ...], v_h: tuple[float, ...]
+) -> None:
+    values = g_hat(np.array([*points, p_h]), p_h, v_h)  # include the coincident point
     assert values.shape == (len(points) + 1,)
     assert np.all(values >= 0.0) and np.all(values <= 1.0)
 
@@ -70,7 +74,9 @@ def test_g_hat_is_one_behind_the_target(p_h: tuple[float, ...], v_h: tuple[float
 
 @settings(max_examples=200, deadline=None)
 @given(p_h=vector3, v_h=direction3, scale=st.floats(1e-2, 1.0), angle=st.floats(1e-3, math.pi))
-def test_g_hat_is_below_one_off_the_line(p_h: tuple[float, ...], v_h: tuple[float, ...], scale: float, angle: float) -> None:
+def test_g_hat_is_below_one_off_the_line(
+    p_h: tuple[float, ...], v_h: tuple[float, ...], scale: float, angle: float
+) -> None:
     unit = np.array(v_h) / np.linalg.norm(v_h)
     normal = np.cross(unit, [1.0, 0.0, 0.0])
     if np.linalg.norm(normal) < 0.1:
@@ -269,7 +275,9 @@ def test_planar_height_restricts_to_the_nearest_layer() -> None:
 
 @settings(max_examples=200, deadline=None)
 @given(problem=small_problems(), height=st.floats(-0.2, 0.2))
-def test_planar_equals_brute_force_on_layer(problem: tuple[ReachableGrid, np.ndarray, np.ndarray, float], height: float) -> None:
+def test_planar_equals_brute_force_on_layer(
+    problem: tuple[ReachableGrid, np.ndarray, np.ndarray, float], height: float
+) -> None:
     grid, p_h, v_h, delta = problem
     layer = min(grid.shape[2] - 1, max(0, math.floor((height - grid.origin[2]) / grid.resolution + 0.5)))
     mask = grid.reachable_indices[:, 2] == layer
@@ -309,3 +317,16 @@ def test_retraction_point_validates_inputs() -> None:
         retraction_point(grid, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0], planar_height=math.inf)
     with pytest.raises(InvalidRequestError, match=r"delta must be a number in \[0, 1\]"):
         retraction_point(grid, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0], delta=2.0)
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("offset", [0.0, 1e-13, 1e-10, 1e-7, 0.004999])
+def test_target_next_to_a_cell_centre_is_scored_exactly(offset: float) -> None:
+    grid = make_grid(np.ones((5, 5, 3), dtype=bool), origin=(0.3, -0.4, 0.1))  # far from Σ_sup origin: cancellation
+    p_h = grid.cell_center((2, 2, 1)) + offset * np.array([1.0, -1.0, 0.5])
+    for delta in (0.0, 0.5, DEFAULT_DELTA, 1.0):
+        for planar in (None, 0.11):
+            result = retraction_point(grid, p_h, [0.6, 0.0, 0.8], delta, planar_height=planar)
+            layer = slice(None) if planar is None else grid.reachable_indices[:, 2] == 1
+            values = [brute_force_f(p, p_h, np.array([0.6, 0.0, 0.8]), delta) for p in grid.reachable_points[layer]]
+            assert brute_force_f(result.point, p_h, np.array([0.6, 0.0, 0.8]), delta) >= max(values) - 1e-12

@@ -152,13 +152,10 @@ def build_parser() -> argparse.ArgumentParser:
     chk = msub.add_parser("check", help="exit 1 when the committed model files are stale")
     chk.set_defaults(handler=_cmd_model_check)
 
-    for register in _EXTRA_COMMANDS:
-        register(sub)
+    from wbc_kick import cli_reachable
+
+    cli_reachable.register(sub, _float_list, _finite_float)
     return parser
-
-
-#: Hooks that add subcommands defined in other modules: f(subparsers) -> None.
-_EXTRA_COMMANDS: list[Callable[[Any], None]] = []
 
 
 def main(argv: Sequence[str] | None = None) -> int:

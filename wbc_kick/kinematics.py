@@ -44,6 +44,8 @@ class NaoKinematics:
         if missing:
             raise ModelError(f"URDF {path} lacks NAO joints {missing}")
         self.data: pin.Data = self.model.createData()
+        #: The configuration of the last :meth:`forward`.
+        self.q: FloatArray = pin.neutral(self.model)
         self.model_hash = file_hash(path)
         self.joint_names: tuple[str, ...] = nd.JOINT_NAMES
         self.actuated_names: tuple[str, ...] = nd.ACTUATED_JOINT_NAMES
@@ -54,6 +56,11 @@ class NaoKinematics:
         #: v index of each actuated coordinate (the master's for the hip pair).
         self.actuated_v_index = self.v_index[[nd.JOINT_NAMES.index(n) for n in nd.ACTUATED_JOINT_NAMES]]
         self.selection = self._coupling_matrix()
+        #: Reduced velocity map (nv × 31): v = T w with w = (base twist 6, actuated rates 25).
+        self.reduced = np.hstack([np.eye(self.model.nv, 6), self.selection])
+        #: q index of each reduced coordinate (-1 for the six base coordinates).
+        self.reduced_q_index = np.concatenate(
+            [np.full(6, -1), self.q_index[[nd.JOINT_NAMES.index(n) for n in nd.ACTUATED_JOINT_NAMES]]])
         #: Joint limits in NAOqi order [rad].
         self.lower = self.model.lowerPositionLimit[self.q_index].copy()
         self.upper = self.model.upperPositionLimit[self.q_index].copy()
@@ -115,6 +122,7 @@ class NaoKinematics:
 
     def forward(self, q: FloatArray) -> None:
         """Forward kinematics, frame placements, joint Jacobians and CoM (+ its Jacobian) for q."""
+        self.q = q
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         pin.jacobianCenterOfMass(self.model, self.data, q, False)

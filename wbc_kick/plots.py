@@ -82,7 +82,8 @@ def plot_reachable_slice(
         )
     if retraction is not None and retraction.reachable:
         p_r = retraction.point
-        ax.plot(p_r[0], p_r[1], "s", color="red", fillstyle="none", markersize=9, label=f"p_r (ĝ={retraction.g_hat:.3f})")
+        label = f"p_r (ĝ={retraction.g_hat:.3f})"
+        ax.plot(p_r[0], p_r[1], "s", color="red", fillstyle="none", markersize=9, label=label)
         if geometry is not None:
             p_f = geometry.foot_target
             ax.plot([p_r[0], p_f[0]], [p_r[1], p_f[1]], "--", color="red", lw=1, label="v_f")
@@ -109,7 +110,9 @@ def save_reachable_figure(
     """
     target = Path(path)
     if target.suffix.lower() not in FIGURE_SUFFIXES:
-        raise ConfigError(f"figure file type {target.suffix!r} is not supported; use one of {', '.join(FIGURE_SUFFIXES)}")
+        raise ConfigError(
+            f"figure file type {target.suffix!r} is not supported; use one of {', '.join(FIGURE_SUFFIXES)}"
+        )
     if height is None:
         if geometry is not None:
             height = float(geometry.foot_target[2])

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse
+import scipy.sparse.csgraph
 from numpy.typing import ArrayLike, NDArray
 
 from wbc_kick.errors import GridError, InvalidRequestError
@@ -134,8 +135,8 @@ class ReachableGrid:
                 reached = np.array(self.reached, dtype=np.float64)
             except (TypeError, ValueError) as exc:
                 raise GridError("reached must be a float array of shape (nx, ny, nz, 3)") from exc
-            if reached.shape != occupancy.shape + (3,):
-                raise GridError(f"reached must have shape {occupancy.shape + (3,)}, got shape {reached.shape}")
+            if reached.shape != (*occupancy.shape, 3):
+                raise GridError(f"reached must have shape {(*occupancy.shape, 3)}, got shape {reached.shape}")
             if np.any(np.isinf(reached)):
                 raise GridError("reached must be finite or NaN (NaN = not reached), found inf")
             reached = _read_only(reached)
@@ -225,8 +226,8 @@ class ReachableGrid:
         occupancy, lookup = self.occupancy, self.flat_index
         sources, targets, weights = [], [], []
         for offset in _HALF_OFFSETS:  # 13 shifted views of the whole grid, vectorised over cells
-            source_view = tuple(slice(max(0, -o), n - max(0, o)) for o, n in zip(offset, self.shape))
-            target_view = tuple(slice(max(0, o), n - max(0, -o)) for o, n in zip(offset, self.shape))
+            source_view = tuple(slice(max(0, -o), n - max(0, o)) for o, n in zip(offset, self.shape, strict=True))
+            target_view = tuple(slice(max(0, o), n - max(0, -o)) for o, n in zip(offset, self.shape, strict=True))
             both = occupancy[source_view] & occupancy[target_view]
             a = lookup[source_view][both]
             b = lookup[target_view][both]
@@ -240,6 +241,12 @@ class ReachableGrid:
         )
         matrix.sort_indices()
         return matrix
+
+    @cached_property
+    def component_labels(self) -> NDArray[np.int32]:
+        """(N,) connected-component label of each reachable cell in :attr:`graph` (equal label = a path exists)."""
+        _, labels = scipy.sparse.csgraph.connected_components(self.graph, directed=False)
+        return _read_only(labels.astype(np.int32))
 
     # ---------------------------------------------------------------- point queries
 
@@ -291,7 +298,7 @@ class ReachableGrid:
             scaled = (p - self.origin) / self.resolution
             low = np.clip(np.floor(scaled - max_distance / self.resolution), 0, shape).astype(np.int64)
             high = np.clip(np.ceil(scaled + max_distance / self.resolution) + 1, 0, shape).astype(np.int64)
-        window = tuple(slice(int(a), int(b)) for a, b in zip(low, high))
+        window = tuple(slice(int(a), int(b)) for a, b in zip(low, high, strict=True))
         local = np.argwhere(self.occupancy[window])
         if local.shape[0] == 0:
             return None
@@ -362,6 +369,7 @@ class ReachableGrid:
                 np.savez_compressed(stream, **arrays)  # type: ignore[arg-type]
                 stream.flush()
                 os.fsync(stream.fileno())
+            os.chmod(temp_name, 0o644)  # mkstemp makes 0600; a grid is an ordinary data file
             os.replace(temp_name, target)
         except BaseException:
             Path(temp_name).unlink(missing_ok=True)
@@ -394,13 +402,15 @@ class ReachableGrid:
         except GridError:
             raise
         except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as exc:
-            raise GridError(f"{source} is not a readable reachable-grid .npz file (corrupt or truncated): {exc}") from exc
+            raise GridError(
+                f"{source} is not a readable reachable-grid .npz file (corrupt or truncated): {exc}"
+            ) from exc
         metadata = _parse_metadata(metadata_array, source)
         shape = tuple(metadata["shape"])
         if occupancy.shape != shape:
             raise GridError(f"{source}: occupancy has shape {occupancy.shape} but the metadata says {shape}")
-        if reached is not None and reached.shape != shape + (3,):
-            raise GridError(f"{source}: reached has shape {reached.shape}, expected {shape + (3,)}")
+        if reached is not None and reached.shape != (*shape, 3):
+            raise GridError(f"{source}: reached has shape {reached.shape}, expected {(*shape, 3)}")
         if expected_model_hash is not None and metadata["model_hash"] != expected_model_hash:
             raise GridError(
                 f"grid was made for model {metadata['model_hash']}, current model is {expected_model_hash}; "

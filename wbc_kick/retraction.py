@@ -80,16 +80,14 @@ def g_hat(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.float
 
 
 def f_delta(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
-    """f_δ(p) = (1 − δ)‖p − p_h‖ + δ ĝ(p) of eq 6 [m-weighted, -]; points (..., 3), result (...)."""
+    """f_δ(p) = (1 − δ)‖p − p_h‖ + δ ĝ(p) of eq 6 (mixed units: metres weighted against [-]); (..., 3) → (...)."""
     weight = _check_delta(delta)
     array = _points(points)
     distance = np.linalg.norm(array - np.array(as_vector3(p_h, "p_h")), axis=-1)
     return (1.0 - weight) * distance + weight * g_hat(array, p_h, v_h)
 
 
-def f_delta_gradient(
-    p: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA
-) -> NDArray[np.float64]:
+def f_delta_gradient(p: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
     """∇_p f_δ(p), shape (3,) (the linear term of a QP that pulls the foot towards p_r).
 
     With d = p_h − p, n = ‖d‖, u = d / n::
@@ -176,8 +174,9 @@ def retraction_point(
 
     Implementation: f_δ − δ/2 = ((1−δ) n² + (δ/2)(p_h − p)·v_h) / n with n² = ‖p‖² − 2 p·p_h + ‖p_h‖²,
     so both the numerator and n² are affine in the cached rows [x, y, z, ‖p‖², 1] and come out of one
-    (2, 5) @ (5, N) product; then one sqrt, one divide and one argmax. The expansion loses precision only
-    for n → 0, i.e. for the cell nearest p_h, which is recomputed exactly.
+    (2, 5) @ (5, N) product; then one sqrt, one divide and one argmax (about 10 numpy passes fewer than
+    evaluating eq 6 directly). The expansion loses precision only for n → 0, i.e. for the cell
+    containing p_h, which is scored exactly with scalar math instead.
     """
     weight = _check_delta(delta)
     target = as_vector3(p_h, "p_h")
@@ -214,17 +213,20 @@ def retraction_point(
         ]
     )
     rows = coefficients @ features
-    # Rounding can make n² slightly negative near p_h; that cell is overwritten below anyway.
-    distance = np.sqrt(np.maximum(rows[0], 1e-300, out=rows[0]), out=rows[0])
-    score = np.divide(rows[1], distance, out=rows[1])
 
+    # n² is exact enough everywhere except at the cell containing p_h: every other centre is at least
+    # res/2 away, far above the expansion's rounding error. That one cell (if it is a candidate) is set
+    # to its exact score with n² := 1, so the sqrt never sees a rounded-negative n² and no clamp is needed.
     ci, cj, ck = grid.rounded_index(hx, hy, hz)
     nearest = (min(nx - 1, max(0, ci)), min(ny - 1, max(0, cj)), min(nz - 1, max(0, ck)))
     nearest_id = int(grid.flat_index[nearest])
     if nearest_id >= 0 and (layer is None or nearest[2] == layer):
         position = nearest_id if ids is None else int(np.searchsorted(ids, nearest_id))
         exact, _ = _f_and_g_hat(_cell_center(grid, nearest), target, direction, weight)
-        score[position] = exact - b
+        rows[0, position] = 1.0
+        rows[1, position] = exact - b
+    distance = np.sqrt(rows[0], out=rows[0])
+    score = np.divide(rows[1], distance, out=rows[1])
 
     best = int(np.argmax(score))
     best_id = best if ids is None else int(ids[best])

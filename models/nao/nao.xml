@@ -36,10 +36,10 @@
       <site class="frame" name="imu_accel" pos="-0.008 0.00606 0.027" quat="1 0 0 0" />
       <body name="Neck" pos="0 0 0.1265">
         <inertial pos="-1e-05 0 -0.02742" mass="0.07842" fullinertia="1.60324e-05 1.70394e-05 5.53372e-06 1.57e-09 3.16276e-09 -5.295e-08" />
-        <joint name="HeadYaw" axis="0 0 1" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-1.547 1.547" />
+        <joint name="HeadYaw" axis="0 0 1" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
         <body name="Head" pos="0 0 0">
           <inertial pos="-0.00112 0 0.05258" mass="0.60533" fullinertia="0.000957766 0.000816836 0.000984976 8.78814e-06 5.33702e-06 -2.99579e-05" />
-          <joint name="HeadPitch" axis="0 1 0" range="-0.672 0.5149" armature="0.00258044448" actuatorfrcrange="-1.532 1.532" />
+          <joint name="HeadPitch" axis="0 1 0" range="-0.672 0.5149" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
           <geom class="collision" type="sphere" size="0.062" pos="0 0 0.055" name="Head_collision0" />
           <geom class="visual" type="sphere" size="0.062" pos="0 0 0.055" />
           <site class="frame" name="CameraTop_frame" pos="0.05871 0 0.06364" quat="0.999945172 0 0.0104715586 0" />
@@ -50,18 +50,18 @@
       </body>
       <body name="LShoulder" pos="0 0.098 0.1">
         <inertial pos="-0.00165 -0.02663 0.00014" mass="0.09304" fullinertia="1.83025e-05 1.39005e-05 2.01862e-05 2.06011e-06 1.88776e-09 -3.66592e-07" />
-        <joint name="LShoulderPitch" axis="0 1 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-1.329 1.329" />
+        <joint name="LShoulderPitch" axis="0 1 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
         <body name="LBicep" pos="0 0 0">
           <inertial pos="0.02455 0.00563 0.0033" mass="0.15777" fullinertia="8.7181e-05 0.000274712 0.000241812 -2.53381e-05 -1.4213e-05 4.71439e-07" />
-          <joint name="LShoulderRoll" axis="0 0 1" range="-0.314159 1.32645" armature="0.00258044448" actuatorfrcrange="-1.7835 1.7835" />
+          <joint name="LShoulderRoll" axis="0 0 1" range="-0.314159 1.32645" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
           <geom class="collision" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 0.0333530588 0.0805214069" name="LBicep_collision0" />
           <geom class="visual" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 0.0333530588 0.0805214069" />
           <body name="LElbow" pos="0.105 0.015 0">
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.59588e-06 2.66179e-05 2.76294e-05 4.21e-09 2.92241e-07 -1.84e-09" />
-            <joint name="LElbowYaw" axis="1 0 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-1.547 1.547" />
+            <joint name="LElbowYaw" axis="1 0 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
             <body name="LForeArm" pos="0 0 0">
               <inertial pos="0.02556 0.00281 0.00076" mass="0.07761" fullinertia="2.46746e-05 3.83837e-05 3.59708e-05 3.23152e-06 1.58221e-06 1.39194e-07" />
-              <joint name="LElbowRoll" axis="0 0 1" range="-1.54462 -0.034907" armature="0.00258044448" actuatorfrcrange="-1.532 1.532" />
+              <joint name="LElbowRoll" axis="0 0 1" range="-1.54462 -0.034907" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
               <geom class="collision" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" name="LForeArm_collision0" />
               <geom class="visual" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" />
               <body name="l_wrist" pos="0.05595 0 0">
@@ -80,28 +80,28 @@
       </body>
       <body name="LPelvis" pos="0 0.05 -0.085">
         <inertial pos="-0.00781 -0.01114 0.02661" mass="0.06981" fullinertia="2.3407e-05 4.76355e-05 4.97021e-05 1.07922e-06 -1.76003e-06 2.76058e-06" />
-        <joint name="LHipYawPitch" axis="0 0.707106781 -0.707106781" range="-1.145303 0.74081" armature="0.016208676" actuatorfrcrange="-3.348 3.348" />
+        <joint name="LHipYawPitch" axis="0 0.707106781 -0.707106781" range="-1.145303 0.74081" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
         <body name="LHip" pos="0 0 0">
           <inertial pos="-0.01549 0.00029 -0.00515" mass="0.14053" fullinertia="2.38445e-05 6.08246e-05 5.43691e-05 -6.53605e-07 7.12893e-06 -2.14072e-07" />
-          <joint name="LHipRoll" axis="1 0 0" range="-0.379472 0.790477" armature="0.016208676" actuatorfrcrange="-3.348 3.348" />
+          <joint name="LHipRoll" axis="1 0 0" range="-0.379472 0.790477" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
           <geom class="collision" type="sphere" size="0.055" pos="0 0 -0.01" name="LHip_collision0" />
           <geom class="visual" type="sphere" size="0.055" pos="0 0 -0.01" />
           <body name="LThigh" pos="0 0 0">
             <inertial pos="0.00138 0.00221 -0.05373" mass="0.38968" fullinertia="0.000509844 0.000465358 0.000301098 2.11296e-06 5.64129e-05 -7.91029e-06" />
-            <joint name="LHipPitch" axis="0 1 0" range="-1.535889 0.48409" armature="0.006848689" actuatorfrcrange="-3.023 3.023" />
+            <joint name="LHipPitch" axis="0 1 0" range="-1.535889 0.48409" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
             <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" name="LThigh_collision0" />
             <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" />
             <body name="LTibia" pos="0 0 -0.1">
               <inertial pos="0.00453 0.00225 -0.04936" mass="0.30142" fullinertia="0.000446171 0.000388084 0.000185516 3.70584e-06 -3.09008e-05 6.01953e-06" />
-              <joint name="LKneePitch" axis="0 1 0" range="-0.092346 2.112528" armature="0.006848689" actuatorfrcrange="-3.023 3.023" />
+              <joint name="LKneePitch" axis="0 1 0" range="-0.092346 2.112528" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
               <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" name="LTibia_collision0" />
               <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" />
               <body name="LAnklePitch" pos="0 0 -0.1029">
                 <inertial pos="0.00045 0.00029 0.00685" mass="0.13416" fullinertia="3.22034e-05 6.7943e-05 5.48269e-05 -8.83212e-09 4.27549e-06 2.84849e-07" />
-                <joint name="LAnklePitch" axis="0 1 0" range="-1.189516 0.922747" armature="0.006848689" actuatorfrcrange="-3.023 3.023" />
+                <joint name="LAnklePitch" axis="0 1 0" range="-1.189516 0.922747" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
                 <body name="l_ankle" pos="0 0 0">
                   <inertial pos="0.02542 0.0033 -0.03239" mass="0.17184" fullinertia="8.72911e-05 0.000353024 0.000412846 8.71925e-06 -2.10563e-06 3.73459e-07" />
-                  <joint name="LAnkleRoll" axis="1 0 0" range="-0.39788 0.769001" armature="0.016208676" actuatorfrcrange="-3.348 3.348" />
+                  <joint name="LAnkleRoll" axis="1 0 0" range="-0.39788 0.769001" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
                   <geom class="sole" type="box" size="0.055 0.0444 0.015" pos="0 0.005625 -0.03011" name="l_ankle_sole0" />
                   <geom class="visual_sole" type="box" size="0.055 0.0444 0.015" pos="0 0.005625 -0.03011" />
                   <geom class="sole" type="cylinder" size="0.0444 0.015" pos="0.055 0.005625 -0.03011" name="l_ankle_sole1" />
@@ -120,28 +120,28 @@
       </body>
       <body name="RPelvis" pos="0 -0.05 -0.085">
         <inertial pos="-0.00781 0.01114 0.02661" mass="0.06981" fullinertia="3.18766e-05 5.18361e-05 5.39657e-05 -1.07152e-06 -1.77295e-06 -7.00664e-06" />
-        <joint name="RHipYawPitch" axis="0 0.707106781 0.707106781" range="-1.145303 0.74081" armature="0.016208676" actuatorfrcrange="-3.348 3.348" />
+        <joint name="RHipYawPitch" axis="0 0.707106781 0.707106781" range="-1.145303 0.74081" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
         <body name="RHip" pos="0 0 0">
           <inertial pos="-0.01549 -0.00029 -0.00515" mass="0.14053" fullinertia="2.38475e-05 6.0824e-05 5.43727e-05 6.12085e-07 7.10235e-06 2.12392e-07" />
-          <joint name="RHipRoll" axis="1 0 0" range="-0.790477 0.379472" armature="0.016208676" actuatorfrcrange="-3.348 3.348" />
+          <joint name="RHipRoll" axis="1 0 0" range="-0.790477 0.379472" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
           <geom class="collision" type="sphere" size="0.055" pos="0 0 -0.01" name="RHip_collision0" />
           <geom class="visual" type="sphere" size="0.055" pos="0 0 -0.01" />
           <body name="RThigh" pos="0 0 0">
             <inertial pos="0.00138 -0.00221 -0.05373" mass="0.38968" fullinertia="0.000510607 0.0004665 0.000301333 -2.02799e-06 5.69893e-05 7.09563e-06" />
-            <joint name="RHipPitch" axis="0 1 0" range="-1.535889 0.48409" armature="0.006848689" actuatorfrcrange="-3.023 3.023" />
+            <joint name="RHipPitch" axis="0 1 0" range="-1.535889 0.48409" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
             <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" name="RThigh_collision0" />
             <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" />
             <body name="RTibia" pos="0 0 -0.1">
               <inertial pos="0.00453 -0.00225 -0.04936" mass="0.30142" fullinertia="0.000446921 0.000387711 0.000183741 -3.96872e-06 -3.94009e-05 -5.00034e-06" />
-              <joint name="RKneePitch" axis="0 1 0" range="-0.103083 2.120198" armature="0.006848689" actuatorfrcrange="-3.023 3.023" />
+              <joint name="RKneePitch" axis="0 1 0" range="-0.103083 2.120198" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
               <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" name="RTibia_collision0" />
               <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" />
               <body name="RAnklePitch" pos="0 0 -0.1029">
                 <inertial pos="0.00045 -0.00029 0.00685" mass="0.13416" fullinertia="3.22017e-05 6.79885e-05 5.48747e-05 4.68321e-08 4.28821e-06 -2.71089e-07" />
-                <joint name="RAnklePitch" axis="0 1 0" range="-1.186448 0.932056" armature="0.006848689" actuatorfrcrange="-3.023 3.023" />
+                <joint name="RAnklePitch" axis="0 1 0" range="-1.186448 0.932056" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
                 <body name="r_ankle" pos="0 0 0">
                   <inertial pos="0.02542 -0.0033 -0.03239" mass="0.17184" fullinertia="8.71513e-05 0.000352156 0.000412125 -8.53992e-06 -2.35184e-06 -4.81708e-07" />
-                  <joint name="RAnkleRoll" axis="1 0 0" range="-0.768992 0.397935" armature="0.016208676" actuatorfrcrange="-3.348 3.348" />
+                  <joint name="RAnkleRoll" axis="1 0 0" range="-0.768992 0.397935" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
                   <geom class="sole" type="box" size="0.055 0.0444 0.015" pos="0 -0.005625 -0.03011" name="r_ankle_sole0" />
                   <geom class="visual_sole" type="box" size="0.055 0.0444 0.015" pos="0 -0.005625 -0.03011" />
                   <geom class="sole" type="cylinder" size="0.0444 0.015" pos="0.055 -0.005625 -0.03011" name="r_ankle_sole1" />
@@ -160,18 +160,18 @@
       </body>
       <body name="RShoulder" pos="0 -0.098 0.1">
         <inertial pos="-0.00165 0.02663 0.00014" mass="0.09304" fullinertia="1.83025e-05 1.39005e-05 2.01862e-05 -2.06011e-06 1.88776e-09 3.66592e-07" />
-        <joint name="RShoulderPitch" axis="0 1 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-1.329 1.329" />
+        <joint name="RShoulderPitch" axis="0 1 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
         <body name="RBicep" pos="0 0 0">
           <inertial pos="0.02455 -0.00563 0.0033" mass="0.15777" fullinertia="0.000103401 0.00027077 0.000254529 5.48849e-05 -1.32643e-05 9.16707e-06" />
-          <joint name="RShoulderRoll" axis="0 0 1" range="-1.32645 0.314159" armature="0.00258044448" actuatorfrcrange="-1.7835 1.7835" />
+          <joint name="RShoulderRoll" axis="0 0 1" range="-1.32645 0.314159" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
           <geom class="collision" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 -0.0333530588 -0.0805214069" name="RBicep_collision0" />
           <geom class="visual" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 -0.0333530588 -0.0805214069" />
           <body name="RElbow" pos="0.105 -0.015 0">
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.59588e-06 2.66179e-05 2.76294e-05 4.21e-09 2.92241e-07 -1.84e-09" />
-            <joint name="RElbowYaw" axis="1 0 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-1.547 1.547" />
+            <joint name="RElbowYaw" axis="1 0 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
             <body name="RForeArm" pos="0 0 0">
               <inertial pos="0.02556 -0.00281 0.00076" mass="0.07761" fullinertia="2.47331e-05 3.84719e-05 3.59319e-05 -3.2418e-06 9.06451e-07 -1.38804e-07" />
-              <joint name="RElbowRoll" axis="0 0 1" range="0.034907 1.54462" armature="0.00258044448" actuatorfrcrange="-1.532 1.532" />
+              <joint name="RElbowRoll" axis="0 0 1" range="0.034907 1.54462" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
               <geom class="collision" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" name="RForeArm_collision0" />
               <geom class="visual" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" />
               <body name="r_wrist" pos="0.05595 0 0">
@@ -212,29 +212,29 @@
     <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0" solref="0.004 1" />
   </equality>
   <actuator>
-    <position name="HeadYaw" joint="HeadYaw" kp="6" kv="0.194298587" ctrlrange="-2.0857 2.0857" forcerange="-1.547 1.547" />
-    <position name="HeadPitch" joint="HeadPitch" kp="6" kv="0.223972857" ctrlrange="-0.672 0.5149" forcerange="-1.532 1.532" />
-    <position name="LShoulderPitch" joint="LShoulderPitch" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-1.329 1.329" />
-    <position name="LShoulderRoll" joint="LShoulderRoll" kp="12" kv="0.316745452" ctrlrange="-0.314159 1.32645" forcerange="-1.7835 1.7835" />
-    <position name="LElbowYaw" joint="LElbowYaw" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-1.547 1.547" />
-    <position name="LElbowRoll" joint="LElbowRoll" kp="12" kv="0.316745452" ctrlrange="-1.54462 -0.034907" forcerange="-1.532 1.532" />
+    <position name="HeadYaw" joint="HeadYaw" kp="6" kv="0.194298587" ctrlrange="-2.0857 2.0857" forcerange="-2.27 2.27" />
+    <position name="HeadPitch" joint="HeadPitch" kp="6" kv="0.223972857" ctrlrange="-0.672 0.5149" forcerange="-2.61 2.61" />
+    <position name="LShoulderPitch" joint="LShoulderPitch" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-2.27 2.27" />
+    <position name="LShoulderRoll" joint="LShoulderRoll" kp="12" kv="0.316745452" ctrlrange="-0.314159 1.32645" forcerange="-2.61 2.61" />
+    <position name="LElbowYaw" joint="LElbowYaw" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-2.27 2.27" />
+    <position name="LElbowRoll" joint="LElbowRoll" kp="12" kv="0.316745452" ctrlrange="-1.54462 -0.034907" forcerange="-2.61 2.61" />
     <position name="LWristYaw" joint="LWristYaw" kp="12" kv="0.0244441585" ctrlrange="-1.8238 1.8238" forcerange="-0.4075 0.4075" />
     <position name="LHand" joint="LHand" kp="0.5" kv="0.00206281696" ctrlrange="0 1" forcerange="-0.292 0.292" />
-    <position name="LHipYawPitch" joint="LHipYawPitch" kp="60" kv="1.77509623" ctrlrange="-1.145303 0.74081" forcerange="-3.348 3.348" />
-    <position name="LHipRoll" joint="LHipRoll" kp="60" kv="1.77509623" ctrlrange="-0.379472 0.790477" forcerange="-3.348 3.348" />
-    <position name="LHipPitch" joint="LHipPitch" kp="60" kv="1.15385664" ctrlrange="-1.535889 0.48409" forcerange="-3.023 3.023" />
-    <position name="LKneePitch" joint="LKneePitch" kp="60" kv="1.15385664" ctrlrange="-0.092346 2.112528" forcerange="-3.023 3.023" />
-    <position name="LAnklePitch" joint="LAnklePitch" kp="60" kv="1.15385664" ctrlrange="-1.189516 0.922747" forcerange="-3.023 3.023" />
-    <position name="LAnkleRoll" joint="LAnkleRoll" kp="60" kv="1.77509623" ctrlrange="-0.39788 0.769001" forcerange="-3.348 3.348" />
-    <position name="RHipRoll" joint="RHipRoll" kp="60" kv="1.77509623" ctrlrange="-0.790477 0.379472" forcerange="-3.348 3.348" />
-    <position name="RHipPitch" joint="RHipPitch" kp="60" kv="1.15385664" ctrlrange="-1.535889 0.48409" forcerange="-3.023 3.023" />
-    <position name="RKneePitch" joint="RKneePitch" kp="60" kv="1.15385664" ctrlrange="-0.103083 2.120198" forcerange="-3.023 3.023" />
-    <position name="RAnklePitch" joint="RAnklePitch" kp="60" kv="1.15385664" ctrlrange="-1.186448 0.932056" forcerange="-3.023 3.023" />
-    <position name="RAnkleRoll" joint="RAnkleRoll" kp="60" kv="1.77509623" ctrlrange="-0.768992 0.397935" forcerange="-3.348 3.348" />
-    <position name="RShoulderPitch" joint="RShoulderPitch" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-1.329 1.329" />
-    <position name="RShoulderRoll" joint="RShoulderRoll" kp="12" kv="0.316745452" ctrlrange="-1.32645 0.314159" forcerange="-1.7835 1.7835" />
-    <position name="RElbowYaw" joint="RElbowYaw" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-1.547 1.547" />
-    <position name="RElbowRoll" joint="RElbowRoll" kp="12" kv="0.316745452" ctrlrange="0.034907 1.54462" forcerange="-1.532 1.532" />
+    <position name="LHipYawPitch" joint="LHipYawPitch" kp="100" kv="2.29163937" ctrlrange="-1.145303 0.74081" forcerange="-11.97 11.97" />
+    <position name="LHipRoll" joint="LHipRoll" kp="100" kv="2.29163937" ctrlrange="-0.379472 0.790477" forcerange="-11.97 11.97" />
+    <position name="LHipPitch" joint="LHipPitch" kp="100" kv="1.48962251" ctrlrange="-1.535889 0.48409" forcerange="-7.78 7.78" />
+    <position name="LKneePitch" joint="LKneePitch" kp="100" kv="1.48962251" ctrlrange="-0.092346 2.112528" forcerange="-7.78 7.78" />
+    <position name="LAnklePitch" joint="LAnklePitch" kp="100" kv="1.48962251" ctrlrange="-1.189516 0.922747" forcerange="-7.78 7.78" />
+    <position name="LAnkleRoll" joint="LAnkleRoll" kp="100" kv="2.29163937" ctrlrange="-0.39788 0.769001" forcerange="-11.97 11.97" />
+    <position name="RHipRoll" joint="RHipRoll" kp="100" kv="2.29163937" ctrlrange="-0.790477 0.379472" forcerange="-11.97 11.97" />
+    <position name="RHipPitch" joint="RHipPitch" kp="100" kv="1.48962251" ctrlrange="-1.535889 0.48409" forcerange="-7.78 7.78" />
+    <position name="RKneePitch" joint="RKneePitch" kp="100" kv="1.48962251" ctrlrange="-0.103083 2.120198" forcerange="-7.78 7.78" />
+    <position name="RAnklePitch" joint="RAnklePitch" kp="100" kv="1.48962251" ctrlrange="-1.186448 0.932056" forcerange="-7.78 7.78" />
+    <position name="RAnkleRoll" joint="RAnkleRoll" kp="100" kv="2.29163937" ctrlrange="-0.768992 0.397935" forcerange="-11.97 11.97" />
+    <position name="RShoulderPitch" joint="RShoulderPitch" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-2.27 2.27" />
+    <position name="RShoulderRoll" joint="RShoulderRoll" kp="12" kv="0.316745452" ctrlrange="-1.32645 0.314159" forcerange="-2.61 2.61" />
+    <position name="RElbowYaw" joint="RElbowYaw" kp="12" kv="0.274779697" ctrlrange="-2.0857 2.0857" forcerange="-2.27 2.27" />
+    <position name="RElbowRoll" joint="RElbowRoll" kp="12" kv="0.316745452" ctrlrange="0.034907 1.54462" forcerange="-2.61 2.61" />
     <position name="RWristYaw" joint="RWristYaw" kp="12" kv="0.0244441585" ctrlrange="-1.8238 1.8238" forcerange="-0.4075 0.4075" />
     <position name="RHand" joint="RHand" kp="0.5" kv="0.00206281696" ctrlrange="0 1" forcerange="-0.292 0.292" />
   </actuator>

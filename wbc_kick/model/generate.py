@@ -155,7 +155,7 @@ def _mj_body(parent: ET.Element, link_name: str, children: dict[str, list[nd.Joi
         child = next(lk for lk in nd.LINKS if lk.name == j.child)
         _mj_inertial(body, child.inertial)
         ET.SubElement(body, "joint", name=j.name, axis=_v(j.axis), range=f"{_f(j.lower)} {_f(j.upper)}",
-                      armature=_f(_armature(j)), actuatorfrcrange=f"{_f(-j.effort)} {_f(j.effort)}")
+                      armature=_f(_armature(j)), actuatorfrcrange=f"{_f(-j.peak_torque)} {_f(j.peak_torque)}")
         _mj_link_content(body, child)
         _mj_body(body, j.child, children)
 
@@ -241,7 +241,7 @@ def mjcf_robot_string() -> str:
         if j.name == nd.COUPLED_JOINT:
             continue
         ET.SubElement(act, "position", name=j.name, joint=j.name, kp=_f(j.kp), kv=_f(_servo_kv(j)),
-                      ctrlrange=f"{_f(j.lower)} {_f(j.upper)}", forcerange=f"{_f(-j.effort)} {_f(j.effort)}")
+                      ctrlrange=f"{_f(j.lower)} {_f(j.upper)}", forcerange=f"{_f(-j.peak_torque)} {_f(j.peak_torque)}")
 
     sen = ET.SubElement(root, "sensor")
     for j in nd.JOINTS:

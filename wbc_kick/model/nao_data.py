@@ -11,7 +11,10 @@ Modelling choices (where the sources disagree or are silent):
 * Joint position limits are the NAOqi V4/V5 values (§2.1); RKneePitch uses its own
   documented range, not the left values the URDF reuses (§11.3).
 * Velocity limits are the V4/V5 no-load joint speeds, motor rpm / reduction (§2.4);
-  effort limits are the SoftBank URDF values (§2.3).
+  effort limits are the SoftBank URDF values (§2.3) in the URDF; the MuJoCo servos saturate at
+  the derived stall torques of §8.2 (motor stall torque × reduction: 11.97 N·m for the 201.3
+  joints, 7.78 N·m for the 130.85 joints, 2.27 / 2.61 N·m for the 150.27 / 173.22 joints), since
+  the URDF efforts are nominal values that NAO exceeds briefly whenever it stands on one leg.
 * Inertias are about the link CoM, in link axes (§4.1, §4.2), as both URDF and MJCF expect.
 * Hands (LHand/RHand, 0..1) are revolute stubs of 2e-6 kg, like the SoftBank URDF stubs;
   the hand mass is in ``l_wrist``/``r_wrist``.
@@ -85,10 +88,11 @@ class Joint:
     lower: float
     upper: float
     velocity: float  # [rad/s]
-    effort: float  # [N·m]
+    effort: float  # URDF effort [N·m]
     reduction: float  # gear ratio (§8.2)
     rotor_inertia: float  # [kg·m²], assumption (see module doc)
     kp: float  # servo stiffness [N·m/rad]
+    peak_torque: float  # servo saturation in MuJoCo [N·m]
 
 
 @dataclass(frozen=True)
@@ -115,24 +119,24 @@ _RE_MAX_17 = 8.6e-8
 _A_MAX_12 = 6.0e-9
 _HAND_MOTOR = 2.0e-9
 
-# Servo stiffness [N·m/rad], chosen so a 0.2 rad step of a loaded leg joint settles in
-# about 0.1 s with a few degrees of static error under full body weight, like NAO at stiffness 1.
-_KP_LEG = 60.0
+# Servo stiffness [N·m/rad]: a leg joint deflects about 1° under the one-leg stance's load
+# (~1.5 N·m), like NAO at stiffness 1; arms and head are softer.
+_KP_LEG = 100.0
 _KP_ARM = 12.0
 _KP_HEAD = 6.0
 _KP_HAND = 0.5
 
-# (velocity [rad/s], effort [N·m], reduction, rotor inertia, kp) per joint type.
-_HIP_ROLL_LIKE = (4.318, 3.348, 201.3, _RE_MAX_24, _KP_LEG)  # HipYawPitch, HipRoll, AnkleRoll
-_PITCH_LIKE = (6.643, 3.023, 130.85, _RE_MAX_24, _KP_LEG)  # HipPitch, KneePitch, AnklePitch
-_HEAD_YAW = (7.457, 1.547, 150.27, _RE_MAX_17, _KP_HEAD)
-_HEAD_PITCH = (6.469, 1.532, 173.22, _RE_MAX_17, _KP_HEAD)
-_SHOULDER_PITCH = (7.457, 1.329, 150.27, _RE_MAX_17, _KP_ARM)
-_SHOULDER_ROLL = (6.469, 1.7835, 173.22, _RE_MAX_17, _KP_ARM)
-_ELBOW_YAW = (7.457, 1.547, 150.27, _RE_MAX_17, _KP_ARM)
-_ELBOW_ROLL = (6.469, 1.532, 173.22, _RE_MAX_17, _KP_ARM)
-_WRIST_YAW = (17.381, 0.4075, 50.61, _A_MAX_12, _KP_ARM)
-_HAND = (24.273, 0.292, 36.24, _HAND_MOTOR, _KP_HAND)
+# (velocity [rad/s], effort [N·m], reduction, rotor inertia, kp, peak torque [N·m]) per joint type.
+_HIP_ROLL_LIKE = (4.318, 3.348, 201.3, _RE_MAX_24, _KP_LEG, 11.97)  # HipYawPitch, HipRoll, AnkleRoll
+_PITCH_LIKE = (6.643, 3.023, 130.85, _RE_MAX_24, _KP_LEG, 7.78)  # HipPitch, KneePitch, AnklePitch
+_HEAD_YAW = (7.457, 1.547, 150.27, _RE_MAX_17, _KP_HEAD, 2.27)
+_HEAD_PITCH = (6.469, 1.532, 173.22, _RE_MAX_17, _KP_HEAD, 2.61)
+_SHOULDER_PITCH = (7.457, 1.329, 150.27, _RE_MAX_17, _KP_ARM, 2.27)
+_SHOULDER_ROLL = (6.469, 1.7835, 173.22, _RE_MAX_17, _KP_ARM, 2.61)
+_ELBOW_YAW = (7.457, 1.547, 150.27, _RE_MAX_17, _KP_ARM, 2.27)
+_ELBOW_ROLL = (6.469, 1.532, 173.22, _RE_MAX_17, _KP_ARM, 2.61)
+_WRIST_YAW = (17.381, 0.4075, 50.61, _A_MAX_12, _KP_ARM, 0.4075)
+_HAND = (24.273, 0.292, 36.24, _HAND_MOTOR, _KP_HAND, 0.292)
 
 
 def _j(name, parent, child, origin, axis, lower, upper, params) -> Joint:  # type: ignore[no-untyped-def]

@@ -1,0 +1,93 @@
+"""``osqp``: the default formulation, one persistent OSQP workspace over the whole kick.
+
+The workspace is set up on the first tick; every later tick only ``update``s the numbers of
+P, q, A, l, u (the sparsity pattern is kept dense and fixed) and warm-starts from the last
+solution. A change of the problem's shape (it does not happen within a kick) re-creates it.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from wbc_kick.formulation import TickSolution, checked_solution
+from wbc_kick.qp import TickProblem
+
+_STATUS = {
+    "solved": "solved",
+    "solved inaccurate": "solved",
+    "maximum iterations reached": "max_iter",
+    "primal infeasible": "infeasible",
+    "primal infeasible inaccurate": "infeasible",
+    "dual infeasible": "infeasible",
+    "dual infeasible inaccurate": "infeasible",
+}
+SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-5, "eps_rel": 1e-5,
+            "max_iter": 4000, "adaptive_rho": True, "check_termination": 10}
+
+
+def _dense_csc(matrix: np.ndarray, upper: bool = False) -> sp.csc_matrix:
+    """A csc matrix that stores every entry (or the upper triangle), zeros included."""
+    rows, cols = matrix.shape
+    if upper:
+        indices = np.concatenate([np.arange(j + 1) for j in range(cols)])
+        indptr = np.concatenate([[0], np.cumsum(np.arange(1, cols + 1))])
+    else:
+        indices = np.tile(np.arange(rows), cols)
+        indptr = np.arange(0, rows * cols + 1, rows)
+    data = _values(matrix, upper)
+    return sp.csc_matrix((data, indices, indptr), shape=matrix.shape)
+
+
+def _values(matrix: np.ndarray, upper: bool = False) -> np.ndarray:
+    """The stored values of :func:`_dense_csc`'s pattern, column by column."""
+    if upper:
+        return np.concatenate([matrix[: j + 1, j] for j in range(matrix.shape[1])])
+    return matrix.ravel(order="F")
+
+
+class OsqpFormulation:
+    """The QP through one persistent OSQP workspace."""
+
+    name = "osqp"
+
+    def __init__(self, **settings: object) -> None:
+        self.settings = {**SETTINGS, **settings}
+        self._solver: osqp.OSQP | None = None
+        self._shape: tuple[int, int] | None = None
+        self.setups = 0
+
+    def reset(self) -> None:
+        self._solver = None
+        self._shape = None
+
+    def solve(self, problem: TickProblem) -> TickSolution:
+        t0 = time.perf_counter()
+        try:
+            if self._solver is None or self._shape != (problem.m, problem.n):
+                self._solver = osqp.OSQP()
+                self._solver.setup(P=_dense_csc(problem.H, upper=True), q=problem.c, A=_dense_csc(problem.A),
+                                   l=problem.lower, u=problem.upper, **self.settings)
+                self._shape = (problem.m, problem.n)
+                self.setups += 1
+            else:
+                self._solver.update(q=problem.c, l=problem.lower, u=problem.upper,
+                                    Px=_values(problem.H, upper=True), Ax=_values(problem.A))
+            t1 = time.perf_counter()
+            result = self._solver.solve()
+            t2 = time.perf_counter()
+        except Exception as exc:  # an internal solver error is a failed tick, not a crash
+            self.reset()
+            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
+        status = _STATUS.get(result.info.status, "error")
+        x = result.x if status == "solved" else None
+        return checked_solution(problem, x, status, t1 - t0, t2 - t1, int(result.info.iter), result.info.status,
+                                primal_residual=float(result.info.prim_res))
+
+
+def create(**settings: object) -> OsqpFormulation:
+    """Registry factory."""
+    return OsqpFormulation(**settings)

@@ -1,0 +1,442 @@
+"""The adaptive kick (paper §II.A): four phases, break-off into wrap-up at any tick.
+
+    preparation → retraction → execution → wrap-up → done
+          └───────────┴──────────┴─→ wrap-up (break-off, with a reason)
+
+Each tick :meth:`KickController.tick` reads the sensors and the ball estimate, lets the current
+phase set the targets (:class:`Targets`), builds one QP (:mod:`wbc_kick.tasks`) and solves it
+with the configured formulation. The command is u ← u + Δu on the commanded joint targets
+(the kinematics are evaluated there, once per tick). Nothing in here raises: a failed solve
+holds the last command and is counted; repeated failures break the kick off.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from wbc_kick.config import KickConfig
+from wbc_kick.formulation import Formulation, TickSolution
+from wbc_kick.kinematics import NaoKinematics
+from wbc_kick.model import nao_data as nd
+from wbc_kick.observer import BallEstimate
+from wbc_kick.path import shortest_path
+from wbc_kick.planning import KickPlan, plan_for_foot
+from wbc_kick.qp import TickProblem, assemble
+from wbc_kick.reachable import ReachableGrid
+from wbc_kick.request import KickRequest
+from wbc_kick.retraction import f_delta, f_delta_gradient
+from wbc_kick.sim import SensorReading
+from wbc_kick.stabilizer import BodyInclinationController, measured_com
+from wbc_kick.stance import other_foot, root_at_sole, single_support_stance
+from wbc_kick.support import SupportPolygon, sole_footprint, transform_footprint
+from wbc_kick.tasks import (
+    TickKinematics,
+    clearance_constraint,
+    com_objective,
+    com_polygon_constraint,
+    foot_orientation_objective,
+    foot_position_objective,
+    joint_bounds,
+    posture_objective,
+    reachable_box_constraint,
+    regularisation,
+    retraction_objective,
+    tick_kinematics,
+    torso_objective,
+)
+
+FloatArray = NDArray[np.float64]
+#: Largest toe-yaw target [rad] (the coupled HipYawPitch also turns the support leg).
+MAX_FOOT_YAW = 0.4
+#: Toe height of the kick point above the sole [m].
+TOE_ABOVE_SOLE = -nd.TOE_LEFT[2] - nd.FOOT_HEIGHT
+
+
+class Phase(StrEnum):
+    PREPARATION = "preparation"
+    RETRACTION = "retraction"
+    EXECUTION = "execution"
+    WRAP_UP = "wrap-up"
+    DONE = "done"
+
+
+@dataclass
+class Targets:
+    """What the current phase asks of the QP at this tick (all in Σ_sup)."""
+
+    toe: FloatArray
+    com_xy: FloatArray
+    polygon: SupportPolygon
+    foot_yaw: float = 0.0
+    foot_weight: float = 0.0
+    toe_step: float = 0.01
+    ascent_gradient: FloatArray | None = None
+    ascent_step: float = 0.0
+    grid: ReachableGrid | None = None
+    toe_height_min: float = -1.0
+
+
+@dataclass
+class TickRecord:
+    """One tick's record (what the session stores and the benchmark reads)."""
+
+    time: float
+    phase: str
+    status: str
+    build_time_s: float
+    solve_time_s: float
+    iterations: int
+    toe: FloatArray
+    toe_target: FloatArray
+    com_model: FloatArray
+    com_measured: FloatArray
+    retraction_point: FloatArray
+    g_hat: float
+    fdelta_gap: float
+    violation: float
+    controller_time_s: float
+
+
+@dataclass
+class KickController:
+    """The per-tick whole-body kick controller.
+
+    Args:
+        kin: Pinocchio model (the controller's own, nominal).
+        grids: kicking foot → reachable grid.
+        formulation: per-tick solver.
+        config: settings.
+        ball_radius: r_b [m].
+        foot: kicking foot ("left"/"right").
+        direction: requested kick direction v_b in Σ_sup (unit, z = 0).
+    """
+
+    kin: NaoKinematics
+    grids: dict[str, ReachableGrid]
+    formulation: Formulation
+    config: KickConfig
+    ball_radius: float
+    foot: str
+    direction: FloatArray
+    dt: float = 0.01
+    records: list[TickRecord] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.support = other_foot(self.foot)
+        self.grid = self.grids[self.foot]
+        self.phase = Phase.PREPARATION
+        self.phase_start = 0.0
+        self.phases: list[dict[str, Any]] = []
+        self.abort_reason: str | None = None
+        self.withdrawn = False
+        self.qp_failures = 0
+        self._consecutive_failures = 0
+        self.stabilizer = BodyInclinationController(self.config.stabilizer)
+        self._meas_data = self.kin.model.createData()
+        stance = single_support_stance(self.kin, self.support, self.config.lift_height)
+        self.u_stance = self.kin.actuated_from_q(stance)
+        tk = tick_kinematics(self.kin, self.u_stance, self.support)
+        self.toe_stance = tk.toe.copy()
+        self.com_support = tk.com[:2].copy()
+        self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
+        self.max_step = np.array([next(j.velocity for j in nd.JOINTS if j.name == n)
+                                  for n in nd.ACTUATED_JOINT_NAMES]) * self.dt
+        self.lower = self.kin.actuated_from_q(self.kin.model.lowerPositionLimit)
+        self.upper = self.kin.actuated_from_q(self.kin.model.upperPositionLimit)
+        w = self.config.weights
+        upper_body = [n.startswith(("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LWrist", "RWrist",
+                                    "LHand", "RHand")) for n in nd.ACTUATED_JOINT_NAMES]
+        self.posture_weights = np.where(upper_body, w.posture_upper, w.posture_legs)
+        self.u: FloatArray | None = None
+        self.plan: KickPlan | None = None
+        self.path_points: FloatArray | None = None
+        self.path_s: FloatArray | None = None
+        self.wrapup_stage = 0
+        self.wrapup_stage_start = 0.0
+        self._toe_history: list[FloatArray] = []
+        self.last_ball: BallEstimate | None = None
+        self._now = 0.0
+        self.t0 = 0.0
+        self.toe0 = self.toe_stance.copy()
+        self.com0 = self.com_support.copy()
+        self.com_height = float(tk.com[2])
+
+    # ------------------------------------------------------------------ public
+
+    @property
+    def active(self) -> bool:
+        return self.phase is not Phase.DONE
+
+    def set_direction(self, direction: FloatArray) -> None:
+        """Change the requested kick direction (takes effect at the next tick)."""
+        self.direction = np.asarray(direction, dtype=float)
+
+    def withdraw(self) -> None:
+        """Withdraw the request: the kick breaks off into wrap-up (reason ``withdrawn``)."""
+        self.withdrawn = True
+
+    def tick(self, reading: SensorReading, ball: BallEstimate) -> FloatArray:
+        """One control tick: 25 servo targets [rad]."""
+        t_start = time.perf_counter()
+        if self.u is None:
+            self.u = self._actuated_from_reading(reading)
+            self.t0 = reading.time
+            self.toe0 = tick_kinematics(self.kin, self.u, self.support).toe.copy()
+            self.com0 = self._com_midpoint()
+            self.com_height = float(tick_kinematics(self.kin, self.u, self.support).com[2])
+            self._enter(Phase.PREPARATION, 0.0)
+        t = reading.time - self.t0
+        self._now = t
+        self.last_ball = ball
+        com_meas = self._measured_com(reading)
+        tk = tick_kinematics(self.kin, self.u, self.support)
+        targets = self._phase_targets(t, tk, ball)
+        inclination, offset = self.stabilizer.update(com_meas, targets.com_xy)
+        targets.com_xy = targets.com_xy + offset
+        self._check_balance(t, com_meas, targets)
+        problem = self.build_problem(tk, targets, BodyInclinationController.rotation(inclination))
+        solution = self._solve(problem)
+        self.u = self.u + solution.x
+        self._record(t, tk, targets, com_meas, solution, time.perf_counter() - t_start)
+        return self.u.copy()
+
+    # ------------------------------------------------------------------ the QP
+
+    def build_problem(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray) -> TickProblem:
+        """Assemble this tick's QP from the phase's targets."""
+        w = self.config.weights
+        objectives = [
+            foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
+            torso_objective(tk, torso_target, w.torso),
+            com_objective(tk, targets.com_xy, self.com_height, w.com, w.com_height),
+            posture_objective(tk.u, self.u_stance, self.posture_weights),
+            regularisation(len(tk.u), w.regularisation),
+        ]
+        if targets.ascent_gradient is not None:
+            # The toe's height is tracked; its horizontal motion follows the f_δ ascent.
+            height_target = np.array([tk.toe[0], tk.toe[1], targets.toe[2]])
+            objectives.append(foot_position_objective(tk, height_target, w.foot, targets.toe_step))
+            objectives.append(retraction_objective(tk, targets.ascent_gradient, targets.ascent_step, w.retraction))
+        else:
+            objectives.append(foot_position_objective(tk, targets.toe, targets.foot_weight or w.foot,
+                                                      targets.toe_step))
+        constraints = [
+            joint_bounds(tk.u, self.lower, self.upper, self.max_step),
+            com_polygon_constraint(tk, targets.polygon, self.config.com_margin),
+            clearance_constraint(tk, targets.toe_height_min),
+            reachable_box_constraint(tk, targets.grid),
+        ]
+        return assemble(objectives, constraints, len(tk.u), x_scale=self.max_step)
+
+    def _solve(self, problem: TickProblem) -> TickSolution:
+        try:
+            solution = self.formulation.solve(problem)
+        except Exception as exc:  # a formulation must not raise; if it does, it is a failed tick
+            solution = TickSolution(np.zeros(problem.n), "error", 0.0, 0.0, 0, math.inf, math.inf, str(exc))
+        if solution.ok and np.all(np.isfinite(solution.x)):
+            self._consecutive_failures = 0
+            return solution
+        # Fallback: hold the last command (Δu = 0 is always feasible for the joint rows).
+        self.qp_failures += 1
+        self._consecutive_failures += 1
+        if self._consecutive_failures >= self.config.max_qp_failures and self.phase in (
+                Phase.PREPARATION, Phase.RETRACTION, Phase.EXECUTION):
+            self._break_off("qp_failure")
+        return TickSolution(np.zeros(problem.n), solution.status, solution.build_time_s, solution.solve_time_s,
+                            solution.iterations, solution.primal_residual, solution.constraint_violation,
+                            solution.message)
+
+    # ------------------------------------------------------------------ phases
+
+    def _phase_targets(self, t: float, tk: TickKinematics, ball: BallEstimate) -> Targets:
+        if self.phase in (Phase.PREPARATION, Phase.RETRACTION) and self.active:
+            self._check_request(t, ball)
+        elapsed = t - self.phase_start
+        if self.phase is Phase.PREPARATION:
+            return self._preparation(t, elapsed, tk)
+        if self.phase is Phase.RETRACTION:
+            return self._retraction(t, elapsed, tk)
+        if self.phase is Phase.EXECUTION:
+            return self._execution(t, elapsed, tk)
+        if self.phase is Phase.WRAP_UP:
+            return self._wrap_up(t, tk)
+        return Targets(toe=self.toe0, com_xy=self.com0, polygon=self._double_polygon(tk), toe_height_min=-1.0)
+
+    def _preparation(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
+        """Shift the CoM over the support foot, lift the kicking foot, hold."""
+        c = self.config
+        s_shift = _smooth(elapsed / c.shift_time)
+        com_xy = (1 - s_shift) * self.com0 + s_shift * self.com_support
+        if elapsed < c.shift_time:
+            return Targets(toe=self.toe0, com_xy=com_xy, polygon=self._double_polygon(tk))
+        s_lift = _smooth((elapsed - c.shift_time) / c.lift_time)
+        toe = (1 - s_lift) * self.toe0 + s_lift * self.toe_stance
+        if elapsed >= c.shift_time + c.lift_time + c.hold_time:
+            self._enter(Phase.RETRACTION, t)
+        return Targets(toe=toe, com_xy=com_xy, polygon=self.support_polygon)
+
+    def _retraction(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
+        """Adapt to the current request: f_δ ascent inside the QP (or track the grid argmax)."""
+        c = self.config
+        plan = self.plan
+        assert plan is not None  # _check_request set it or broke off
+        p_f, v_h = plan.geometry.foot_target, plan.geometry.hit_direction
+        height = float(np.clip(p_f[2], self.grid.bounds[2, 0], self.grid.bounds[2, 1]))
+        yaw = float(np.clip(math.atan2(v_h[1], v_h[0]), -MAX_FOOT_YAW, MAX_FOOT_YAW))
+        step = c.retraction_speed * self.dt
+        targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
+                          polygon=self.support_polygon, foot_yaw=yaw, toe_step=step, grid=self.grid,
+                          toe_height_min=TOE_ABOVE_SOLE + c.clearance)
+        if c.retraction_mode == "ascent":
+            targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
+            targets.ascent_step = step
+        self._toe_history = [*self._toe_history[-9:], tk.toe.copy()]
+        settled = len(self._toe_history) == 10 and np.linalg.norm(self._toe_history[-1] - self._toe_history[0]) < 2e-3
+        if not c.hold_retraction and elapsed >= c.retraction_min_time and (settled or elapsed >= c.retraction_max_time):
+            self._start_execution(t, tk)
+        return targets
+
+    def _start_execution(self, t: float, tk: TickKinematics) -> None:
+        assert self.plan is not None
+        p_f, v_h = self.plan.geometry.foot_target, self.plan.geometry.hit_direction
+        path = shortest_path(self.grid, tk.toe, p_f)
+        middle = [*path.waypoints[1:-1]] if path.reachable else []
+        points = [tk.toe, *middle, p_f, p_f + v_h * self.config.follow_through]
+        pts = np.array(points)
+        pts[:, 2] = np.maximum(pts[:, 2], TOE_ABOVE_SOLE + self.config.clearance)
+        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        self.path_points = pts
+        self.path_s = np.concatenate([[0.0], np.cumsum(seg)])
+        self._enter(Phase.EXECUTION, t)
+
+    def _execution(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
+        """Move the toe along the grid's shortest path to p_f and through the ball."""
+        assert self.path_points is not None and self.path_s is not None and self.plan is not None
+        c = self.config
+        s = min(c.execution_speed * c.power * elapsed, self.path_s[-1])
+        target = np.array([np.interp(s, self.path_s, self.path_points[:, k]) for k in range(3)])
+        v_h = self.plan.geometry.hit_direction
+        yaw = float(np.clip(math.atan2(v_h[1], v_h[0]), -MAX_FOOT_YAW, MAX_FOOT_YAW))
+        end = self.path_points[-1]
+        if (s >= self.path_s[-1] and np.linalg.norm(tk.toe - end) < 0.015) or elapsed > c.execution_timeout:
+            self._enter(Phase.WRAP_UP, t)
+        return Targets(toe=target, com_xy=self.com_support, polygon=self.support_polygon, foot_yaw=yaw,
+                       foot_weight=c.weights.foot_execution, toe_step=0.05,
+                       toe_height_min=TOE_ABOVE_SOLE + c.clearance)
+
+    def _wrap_up(self, t: float, tk: TickKinematics) -> Targets:
+        """Foot back over its stand place, down, CoM back between the feet; then done."""
+        c = self.config
+        step = c.wrapup_speed * self.dt
+        lifted_over_stand = np.array([self.toe0[0], self.toe0[1], self.toe_stance[2]])
+        elapsed = t - self.wrapup_stage_start
+        if self.wrapup_stage == 0:  # back over the stand place, lifted
+            if np.linalg.norm(tk.toe - lifted_over_stand) < 0.01 or elapsed > 2.0:
+                self._next_wrapup_stage(t)
+            return Targets(toe=lifted_over_stand, com_xy=self.com_support, polygon=self.support_polygon,
+                           toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
+        if self.wrapup_stage == 1:  # foot down
+            if np.linalg.norm(tk.toe - self.toe0) < 0.003 or elapsed > 1.0:
+                self._next_wrapup_stage(t)
+            return Targets(toe=self.toe0, com_xy=self.com_support, polygon=self.support_polygon, toe_step=step * 0.5)
+        s = _smooth(elapsed / c.shift_time)  # CoM back between the feet
+        if elapsed >= c.shift_time + 0.2:
+            self._enter(Phase.DONE, t)
+        return Targets(toe=self.toe0, com_xy=(1 - s) * self.com_support + s * self.com0,
+                       polygon=self._double_polygon(tk))
+
+    def _next_wrapup_stage(self, t: float) -> None:
+        self.wrapup_stage += 1
+        self.wrapup_stage_start = t
+
+    # ------------------------------------------------------------------ break-off
+
+    def _check_request(self, t: float, ball: BallEstimate) -> None:
+        if self.withdrawn:
+            return self._break_off("withdrawn")
+        if not ball.valid:
+            return self._break_off("ball_lost")
+        try:
+            request = KickRequest(ball.position, self.direction, self.foot)
+        except Exception:  # an impossible estimate (e.g. below ground) is an unreachable ball
+            return self._break_off("unreachable")
+        plan = plan_for_foot(request, self.foot, self.grid, self.ball_radius, self.config.delta, self.config.planar)
+        if not plan.reachable:
+            return self._break_off("unreachable")
+        if plan.retraction.g_hat < self.config.g_hat_min:
+            return self._break_off("low_precision")
+        self.plan = plan
+        return None
+
+    def _check_balance(self, t: float, com_meas: FloatArray, targets: Targets) -> None:
+        single_support = targets.polygon is self.support_polygon
+        if single_support and self.phase in (Phase.PREPARATION, Phase.RETRACTION, Phase.EXECUTION):
+            if targets.polygon.signed_distance(com_meas[:2]) < -self.config.com_margin_lost:
+                self._break_off("com_margin")
+
+    def _break_off(self, reason: str) -> None:
+        if self.abort_reason is None and self.phase in (Phase.PREPARATION, Phase.RETRACTION, Phase.EXECUTION):
+            self.abort_reason = reason
+            self._enter(Phase.WRAP_UP, self._now)
+
+    # ------------------------------------------------------------------ helpers
+
+    def _enter(self, phase: Phase, t: float) -> None:
+        if self.phases:
+            self.phases[-1]["end_s"] = round(t, 4)
+        self.phase = phase
+        self.phase_start = t
+        self._now = t
+        if phase is Phase.WRAP_UP:
+            self.wrapup_stage = 0
+            self.wrapup_stage_start = t
+        self.phases.append({"name": phase.value, "start_s": round(t, 4), "end_s": None})
+
+    def _actuated_from_reading(self, reading: SensorReading) -> FloatArray:
+        return self.kin.actuated_from_q(self.kin.q_from_naoqi(reading.joint_positions))
+
+    def _measured_com(self, reading: SensorReading) -> FloatArray:
+        """CoM from encoders + IMU in the gravity-aligned Σ_sup [m]."""
+        q = root_at_sole(self.kin, self.kin.q_from_naoqi(reading.joint_positions), self.support)
+        com = pin.centerOfMass(self.kin.model, self._meas_data, q)
+        torso = self._meas_data.oMi[1].rotation
+        return measured_com(np.asarray(com), torso, reading.imu_orientation)
+
+    def _com_midpoint(self) -> FloatArray:
+        tk = tick_kinematics(self.kin, self.u if self.u is not None else self.u_stance, self.support)
+        return self._double_polygon(tk).centroid
+
+    def _double_polygon(self, tk: TickKinematics) -> SupportPolygon:
+        pts = np.vstack([sole_footprint(self.support),
+                         transform_footprint(self.foot, tk.kick_rotation, tk.kick_sole)])
+        return SupportPolygon.from_points(pts)
+
+    def _record(self, t: float, tk: TickKinematics, targets: Targets, com_meas: FloatArray,
+                solution: TickSolution, elapsed: float) -> None:
+        self._now = t
+        p_r = self.plan.retraction.point if self.plan is not None else np.full(3, np.nan)
+        g_hat = self.plan.retraction.g_hat if self.plan is not None else math.nan
+        gap = math.nan
+        if self.plan is not None and self.phase is Phase.RETRACTION:
+            geometry = self.plan.geometry
+            f_toe = float(f_delta(tk.toe, geometry.foot_target, geometry.hit_direction, self.config.delta))
+            gap = self.plan.retraction.f_delta - f_toe
+        self.records.append(TickRecord(
+            time=t, phase=self.phase.value, status=solution.status, build_time_s=solution.build_time_s,
+            solve_time_s=solution.solve_time_s, iterations=solution.iterations, toe=tk.toe, toe_target=targets.toe,
+            com_model=tk.com, com_measured=com_meas, retraction_point=p_r, g_hat=g_hat, fdelta_gap=gap,
+            violation=solution.constraint_violation, controller_time_s=elapsed))
+
+
+def _smooth(s: float) -> float:
+    """Cosine ramp 0 → 1 on s ∈ [0, 1]."""
+    s = min(max(s, 0.0), 1.0)
+    return 0.5 - 0.5 * math.cos(math.pi * s)

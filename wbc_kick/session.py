@@ -1,0 +1,342 @@
+"""Driving a simulated kick from a script: :class:`KickSession` (tick by tick) and :func:`run_kick`.
+
+A session owns the simulation, the ball observer and the controller. Scripts can step it,
+change the requested direction or move the ball mid-kick, withdraw the request, and read the
+state. :func:`run_kick` runs one kick to the end and returns the result dictionary whose keys
+are stable (they are the CLI's JSON).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+import formulations
+from wbc_kick.balls import get_ball
+from wbc_kick.config import KickConfig
+from wbc_kick.errors import ConfigError, InvalidRequestError
+from wbc_kick.frames import STAND_HALF_WIDTH, transform_point
+from wbc_kick.kick import KickController, Phase
+from wbc_kick.kinematics import NaoKinematics
+from wbc_kick.metrics import ball_outcome
+from wbc_kick.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
+from wbc_kick.observer import BallObserver, GroundTruthObserver
+from wbc_kick.planning import load_grids, plan_kick
+from wbc_kick.recording import TrajectoryRecorder, VideoRecorder
+from wbc_kick.request import KickRequest
+from wbc_kick.sim import NoiseConfig, SensorReading, SimConfig, Simulation
+from wbc_kick.stance import check_foot, other_foot
+
+FloatArray = NDArray[np.float64]
+#: Default ball: in front of the left foot, in Σ_sup of the right (support) foot [m].
+DEFAULT_BALL_XY = (0.16, 0.10)
+#: After the kick the ball is tracked until it rests, at most this long after contact [s].
+BALL_TRACK_TIME = 4.0
+MAX_KICK_TIME = 12.0
+
+
+@dataclass(frozen=True)
+class KickSetup:
+    """One kick's set-up.
+
+    Attributes:
+        ball_xy: ball centre x, y [m] in Σ_sup of the support foot (with foot "auto": in the stand
+            frame midway between the soles).
+        direction_deg: requested direction [deg], 0 = straight ahead, positive to the left.
+        foot: kicking foot: "left", "right" or "auto".
+        formulation: registered formulation name.
+        mismatch: model-mismatch preset name, or a MismatchConfig.
+        seed: seed of the sensor noise and of the model mismatch.
+        ball: ball model name.
+        noise: sensor noise.
+        grid_stage: which committed reachable grids to use.
+    """
+
+    ball_xy: tuple[float, float] = DEFAULT_BALL_XY
+    direction_deg: float = 0.0
+    foot: str = "left"
+    formulation: str = formulations.DEFAULT
+    config: KickConfig = field(default_factory=KickConfig)
+    mismatch: str | MismatchConfig = "none"
+    seed: int = 0
+    ball: str = "orange"
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    grid_stage: str = "kinematic"
+
+    def __post_init__(self) -> None:
+        values = (*self.ball_xy, self.direction_deg)
+        if len(self.ball_xy) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
+            raise InvalidRequestError(f"ball_xy must be two finite numbers and direction_deg finite, "
+                                      f"got ball_xy={self.ball_xy!r}, direction_deg={self.direction_deg!r}")
+        if self.foot not in ("left", "right", "auto"):
+            raise InvalidRequestError(f"foot must be 'left', 'right' or 'auto', got {self.foot!r}")
+        get_ball(self.ball)
+        formulations.get(self.formulation)
+        if isinstance(self.mismatch, str):
+            mismatch_preset(self.mismatch)
+
+
+def _direction(deg: float) -> FloatArray:
+    return np.array([math.cos(math.radians(deg)), math.sin(math.radians(deg)), 0.0])
+
+
+class KickSession:
+    """A simulated kick that a script steps tick by tick.
+
+    Example::
+
+        session = KickSession(KickSetup(ball_xy=(0.17, 0.1), direction_deg=-20))
+        while not session.finished:
+            session.step()
+        print(session.result())
+    """
+
+    def __init__(self, setup: KickSetup | None = None, observer: BallObserver | None = None,
+                 video: Path | None = None, trajectory: Path | None = None) -> None:
+        self.setup = setup or KickSetup()
+        s = self.setup
+        self.ball = get_ball(s.ball)
+        self.sim = Simulation(SimConfig(ball=s.ball, seed=s.seed, noise=s.noise))
+        mismatch = mismatch_preset(s.mismatch) if isinstance(s.mismatch, str) else s.mismatch
+        apply_mismatch(self.sim.model, mismatch, seed=s.seed + 7919)
+        self.kin = NaoKinematics()
+        self.grids = load_grids(s.grid_stage)
+        self.foot = self._choose_foot()
+        self.support = other_foot(self.foot)
+        # Σ_sup at the start, fixed in the world: the frame of the ball trace and the figures.
+        rotation, position = self.sim.sole_pose(self.support)
+        self.frame0 = pin.SE3(rotation, position)
+        self._place_ball(self._ball_in_support())
+        self.observer = observer or GroundTruthObserver(self.sim)
+        self.controller = KickController(
+            kin=self.kin, grids=self.grids, formulation=formulations.create(s.formulation), config=s.config,
+            ball_radius=self.ball.radius, foot=self.foot, direction=_direction(s.direction_deg),
+            dt=self.sim.config.control_dt)
+        self.direction_deg = s.direction_deg
+        self.reading: SensorReading = self.sim.read_sensors()
+        self.fell = False
+        self.com_margin_min = math.inf
+        self.trace_t: list[float] = []
+        self.trace_ball: list[FloatArray] = []
+        self.trace_speed: list[float] = []
+        self.initial_ball = self.ball_position()
+        self._rest_ticks = 0
+        self.recorder = TrajectoryRecorder() if trajectory is not None else None
+        self.trajectory_path = trajectory
+        self.video = VideoRecorder(self.sim, video) if video is not None else None
+
+    # ------------------------------------------------------------------ set-up
+
+    def _choose_foot(self) -> str:
+        s = self.setup
+        if s.foot != "auto":
+            return s.foot
+        request = KickRequest.planar(*s.ball_xy, s.direction_deg, self.ball.radius, foot="auto")
+        return plan_kick(request, self.grids, self.ball.radius, s.config.delta).foot
+
+    def _ball_in_support(self) -> FloatArray:
+        x, y = self.setup.ball_xy
+        if self.setup.foot == "auto":  # given in the stand frame
+            y += STAND_HALF_WIDTH if self.support == "right" else -STAND_HALF_WIDTH
+        return np.array([x, y, self.ball.radius])
+
+    def _place_ball(self, point_sup: FloatArray, velocity_sup: FloatArray | None = None) -> None:
+        world = transform_point(self.frame0, point_sup)
+        velocity = None if velocity_sup is None else self.frame0.rotation @ np.asarray(velocity_sup, dtype=float)
+        self.sim.set_ball(world, velocity)
+
+    # ------------------------------------------------------------------ scripting
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    @property
+    def phase(self) -> str:
+        return self.controller.phase.value
+
+    @property
+    def finished(self) -> bool:
+        """True once the kick is done and the ball has rested (or been tracked long enough), or on a fall."""
+        if self.fell or self.sim.time > MAX_KICK_TIME + BALL_TRACK_TIME:
+            return True
+        if self.controller.active:
+            return False
+        contact = self._contact_time()
+        tracked_enough = not math.isnan(contact) and self.sim.time - contact > BALL_TRACK_TIME
+        return self._rest_ticks >= 20 or tracked_enough
+
+    def set_direction(self, direction_deg: float) -> None:
+        """Request a new kick direction [deg] (takes effect next tick)."""
+        if not math.isfinite(direction_deg):
+            raise InvalidRequestError(f"direction must be a finite number of degrees, got {direction_deg!r}")
+        self.direction_deg = float(direction_deg)
+        self.controller.set_direction(_direction(direction_deg))
+
+    def move_ball(self, xy: Sequence[float], velocity_xy: Sequence[float] | None = None) -> None:
+        """Teleport the ball to x, y [m] in the start Σ_sup, optionally rolling at velocity [m/s]."""
+        point = np.array([*xy, self.ball.radius], dtype=float)
+        if point.shape != (3,) or not np.all(np.isfinite(point)):
+            raise InvalidRequestError(f"ball position must be two finite numbers, got {xy!r}")
+        velocity = None if velocity_xy is None else np.array([*velocity_xy, 0.0], dtype=float)
+        self._place_ball(point, velocity)
+
+    def withdraw(self) -> None:
+        """Withdraw the request: the kick breaks off into wrap-up."""
+        self.controller.withdraw()
+
+    def ball_position(self) -> FloatArray:
+        """Ground-truth ball centre in the start Σ_sup [m]."""
+        return np.asarray(self.frame0.actInv(self.sim.ball_position()))
+
+    def state(self) -> dict[str, Any]:
+        """A snapshot for scripts: time, phase, toe, toe target, retraction point, ĝ, ball."""
+        last = self.controller.records[-1] if self.controller.records else None
+        return {
+            "time_s": self.sim.time, "phase": self.phase, "abort_reason": self.controller.abort_reason,
+            "toe_m": None if last is None else last.toe.tolist(),
+            "toe_target_m": None if last is None else last.toe_target.tolist(),
+            "retraction_point_m": None if last is None else last.retraction_point.tolist(),
+            "g_hat": None if last is None else last.g_hat,
+            "ball_m": self.ball_position().tolist(), "fell": self.fell,
+        }
+
+    def step(self) -> SensorReading:
+        """One control tick: observe, control, simulate, score."""
+        ball = self.observer.observe(self.reading, self.support)
+        command = self.controller.tick(self.reading, ball)
+        self.reading = self.sim.step(command)
+        if len(self.sim.soles_on_ground()) == 1:
+            self.com_margin_min = min(self.com_margin_min, self.sim.com_margin())
+        position = self.ball_position()
+        speed = float(np.linalg.norm(self.sim.ball_velocity()[:2]))
+        self.trace_t.append(self.sim.time)
+        self.trace_ball.append(position)
+        self.trace_speed.append(speed)
+        self._rest_ticks = self._rest_ticks + 1 if (speed < 0.01 and not math.isnan(self._contact_time())) else 0
+        if self.recorder is not None:
+            self.recorder.record(self.sim, self.reading, command)
+        if self.video is not None:
+            self.video.maybe_capture()
+        if self.sim.fallen():
+            self.fell = True
+        return self.reading
+
+    def run(self) -> dict[str, Any]:
+        """Step until :attr:`finished`; write video/trajectory; return :meth:`result`."""
+        while not self.finished:
+            self.step()
+        self.close()
+        return self.result()
+
+    def close(self) -> None:
+        """Write the trajectory and the video, if requested."""
+        if self.recorder is not None and self.trajectory_path is not None:
+            self.recorder.save(self.trajectory_path)
+        if self.video is not None:
+            self.video.close()
+            self.video = None
+
+    # ------------------------------------------------------------------ result
+
+    def _contact_time(self) -> float:
+        speeds = np.asarray(self.trace_speed)
+        moving = np.flatnonzero(speeds > 0.05)
+        return float(self.trace_t[moving[0]]) if moving.size else math.nan
+
+    def result(self) -> dict[str, Any]:
+        """The result dictionary (stable keys; see the README)."""
+        c = self.controller
+        records = c.records
+        outcome_ball = ball_outcome(np.asarray(self.trace_t) if self.trace_t else np.zeros(1),
+                                    np.asarray(self.trace_ball) if self.trace_ball else self.initial_ball[None],
+                                    np.asarray(self.trace_speed) if self.trace_speed else np.zeros(1),
+                                    self.direction_deg)
+        if self.fell:
+            outcome, reason = "fell", c.abort_reason
+        elif c.abort_reason is not None:
+            outcome, reason = "aborted", c.abort_reason
+        elif outcome_ball.kicked:
+            outcome, reason = "kicked", None
+        else:
+            outcome, reason = "aborted", "missed"
+        tick_us = np.array([r.controller_time_s for r in records]) * 1e6 if records else np.zeros(1)
+        retraction = [r for r in records if r.phase == "retraction"]
+        last_ret = retraction[-1] if retraction else None
+        gaps = np.array([r.fdelta_gap for r in retraction if math.isfinite(r.fdelta_gap)])
+        wall = sum(r.controller_time_s for r in records)
+        return {
+            "outcome": outcome,
+            "abort_reason": reason,
+            "fell": self.fell,
+            "foot": self.foot,
+            "formulation": self.setup.formulation,
+            "seed": self.setup.seed,
+            "phases": c.phases,
+            "g_hat": None if last_ret is None else _round(last_ret.g_hat),
+            "retraction_point_m": None if last_ret is None else _vec(last_ret.retraction_point),
+            "ball_initial_m": _vec(self.initial_ball),
+            "direction_requested_deg": _round(self.direction_deg),
+            "direction_actual_deg": _round(outcome_ball.direction_actual_deg),
+            "direction_error_deg": _round(outcome_ball.direction_error_deg),
+            "ball_distance_m": _round(outcome_ball.distance_m),
+            "lateral_deviation_max_m": _round(outcome_ball.lateral_deviation_max_m),
+            "ball_speed_mps": _round(outcome_ball.speed_after_contact_mps),
+            "com_margin_min_m": _round(self.com_margin_min) if math.isfinite(self.com_margin_min) else None,
+            "qp_failures": c.qp_failures,
+            "tick_us": {k: _round(float(np.percentile(tick_us, p)), 1) for k, p in
+                        (("p50", 50), ("p90", 90), ("p99", 99), ("max", 100))},
+            "realtime_factor": _round(self.sim.time / max(self._wall_time(), 1e-9), 2),
+            "fdelta_gap_median": _round(float(np.median(gaps))) if gaps.size else None,
+            "controller_time_s": _round(wall),
+            "duration_s": _round(self.sim.time),
+            "mismatch": self.setup.mismatch if isinstance(self.setup.mismatch, str) else "custom",
+            "stabilizer": self.setup.config.stabilizer.enabled,
+        }
+
+    def _wall_time(self) -> float:
+        return getattr(self, "_wall", 0.0) or sum(r.controller_time_s for r in self.controller.records) * 0 + \
+            self._elapsed()
+
+    def _elapsed(self) -> float:
+        return self.__dict__.setdefault("_t_created", 0.0)
+
+
+def _round(value: float, digits: int = 6) -> float | None:
+    return None if value is None or not math.isfinite(value) else round(float(value), digits)
+
+
+def _vec(v: Any) -> list[float] | None:
+    arr = np.asarray(v, dtype=float)
+    return None if not np.all(np.isfinite(arr)) else [round(float(x), 6) for x in arr]
+
+
+def run_kick(setup: KickSetup | None = None, video: Path | None = None, trajectory: Path | None = None,
+             observer: BallObserver | None = None) -> dict[str, Any]:
+    """Run one kick to the end; the same dictionary as ``wbc-kick kick --json``."""
+    import time
+
+    session = KickSession(setup, observer=observer, video=video, trajectory=trajectory)
+    t0 = time.perf_counter()
+    while not session.finished:
+        session.step()
+    session._wall = time.perf_counter() - t0  # type: ignore[attr-defined]
+    session.close()
+    return session.result()
+
+
+def check_foot_name(foot: str) -> None:
+    """Validate a kicking-foot name ("left", "right")."""
+    check_foot(foot)
+    if foot not in ("left", "right"):
+        raise ConfigError(f"foot must be left or right, got {foot!r}")
+
+
+__all__ = ["KickSession", "KickSetup", "Phase", "run_kick"]
