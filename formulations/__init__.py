@@ -15,6 +15,14 @@ from wbc_kick.errors import FormulationUnavailableError, UnknownNameError
 #: name → "module:attribute" of a formulation factory ``create(**settings) -> Formulation``.
 REGISTRY: dict[str, str] = {
     "osqp": "formulations.osqp_qp:create",
+    "grid": "formulations.grid_dls:create",
+    "qpsolvers-proxqp": "formulations.qpsolvers_qp:create_proxqp",
+    "qpsolvers-daqp": "formulations.qpsolvers_qp:create_daqp",
+    "qpsolvers-quadprog": "formulations.qpsolvers_qp:create_quadprog",
+    "qpsolvers-clarabel": "formulations.qpsolvers_qp:create_clarabel",
+    "daqp": "formulations.daqp_direct:create",
+    "casadi": "formulations.casadi_nlp:create",
+    "placo": "formulations.placo_kinematics:create",
 }
 DEFAULT = "osqp"
 

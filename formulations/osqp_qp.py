@@ -29,24 +29,26 @@ SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_ab
             "max_iter": 4000, "adaptive_rho": True, "check_termination": 10}
 
 
+def _upper_pattern(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(row, column) of the upper triangle of an n×n matrix in csc (column-major) order."""
+    cols = np.repeat(np.arange(n), np.arange(1, n + 1))
+    rows = np.concatenate([np.arange(j + 1) for j in range(n)])
+    return rows, cols
+
+
 def _dense_csc(matrix: np.ndarray, upper: bool = False) -> sp.csc_matrix:
     """A csc matrix that stores every entry (or the upper triangle), zeros included."""
     rows, cols = matrix.shape
     if upper:
-        indices = np.concatenate([np.arange(j + 1) for j in range(cols)])
+        pattern = _upper_pattern(cols)
+        indices = pattern[0]
         indptr = np.concatenate([[0], np.cumsum(np.arange(1, cols + 1))])
+        data = matrix[pattern]
     else:
         indices = np.tile(np.arange(rows), cols)
         indptr = np.arange(0, rows * cols + 1, rows)
-    data = _values(matrix, upper)
+        data = matrix.ravel(order="F")
     return sp.csc_matrix((data, indices, indptr), shape=matrix.shape)
-
-
-def _values(matrix: np.ndarray, upper: bool = False) -> np.ndarray:
-    """The stored values of :func:`_dense_csc`'s pattern, column by column."""
-    if upper:
-        return np.concatenate([matrix[: j + 1, j] for j in range(matrix.shape[1])])
-    return matrix.ravel(order="F")
 
 
 class OsqpFormulation:
@@ -59,6 +61,7 @@ class OsqpFormulation:
         self._solver: osqp.OSQP | None = None
         self._shape: tuple[int, int] | None = None
         self.setups = 0
+        self._upper: tuple[np.ndarray, np.ndarray] | None = None
 
     def reset(self) -> None:
         self._solver = None
@@ -72,10 +75,12 @@ class OsqpFormulation:
                 self._solver.setup(P=_dense_csc(problem.H, upper=True), q=problem.c, A=_dense_csc(problem.A),
                                    l=problem.lower, u=problem.upper, **self.settings)
                 self._shape = (problem.m, problem.n)
+                self._upper = _upper_pattern(problem.n)
                 self.setups += 1
             else:
+                assert self._upper is not None
                 self._solver.update(q=problem.c, l=problem.lower, u=problem.upper,
-                                    Px=_values(problem.H, upper=True), Ax=_values(problem.A))
+                                    Px=problem.H[self._upper], Ax=problem.A.ravel(order="F"))
             t1 = time.perf_counter()
             result = self._solver.solve()
             t2 = time.perf_counter()

@@ -152,9 +152,16 @@ def build_parser() -> argparse.ArgumentParser:
     chk = msub.add_parser("check", help="exit 1 when the committed model files are stale")
     chk.set_defaults(handler=_cmd_model_check)
 
-    from wbc_kick import cli_reachable
+    from wbc_kick import cli_kick, cli_reachable
 
     cli_reachable.register(sub, _float_list, _finite_float)
+    cli_kick.register(sub, _float_list, _finite_float)
+    try:  # the benchmark command lives in its own module
+        from wbc_kick import cli_bench
+    except ImportError:
+        pass
+    else:
+        cli_bench.register(sub, _float_list, _finite_float)
     return parser
 
 

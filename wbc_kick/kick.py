@@ -38,6 +38,7 @@ from wbc_kick.stabilizer import BodyInclinationController, measured_com
 from wbc_kick.stance import other_foot, root_at_sole, single_support_stance
 from wbc_kick.support import SupportPolygon, sole_footprint, transform_footprint
 from wbc_kick.tasks import (
+    TickContext,
     TickKinematics,
     clearance_constraint,
     com_objective,
@@ -155,6 +156,9 @@ class KickController:
         upper_body = [n.startswith(("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LWrist", "RWrist",
                                     "LHand", "RHand")) for n in nd.ACTUATED_JOINT_NAMES]
         self.posture_weights = np.where(upper_body, w.posture_upper, w.posture_legs)
+        #: (HeadYaw, HeadPitch) [rad] for the head, set by a camera observer to keep the ball in view.
+        self.head_target: tuple[float, float] | None = None
+        self._head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
         self.path_points: FloatArray | None = None
@@ -164,6 +168,7 @@ class KickController:
         self._toe_history: list[FloatArray] = []
         self.last_ball: BallEstimate | None = None
         self._now = 0.0
+        self._double: SupportPolygon | None = None
         self.t0 = 0.0
         self.toe0 = self.toe_stance.copy()
         self.com0 = self.com_support.copy()
@@ -213,28 +218,49 @@ class KickController:
     def build_problem(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray) -> TickProblem:
         """Assemble this tick's QP from the phase's targets."""
         w = self.config.weights
+        posture_reference = self.u_stance
+        if self.head_target is not None:
+            posture_reference = posture_reference.copy()
+            posture_reference[self._head] = self.head_target
         objectives = [
             foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
             torso_objective(tk, torso_target, w.torso),
             com_objective(tk, targets.com_xy, self.com_height, w.com, w.com_height),
-            posture_objective(tk.u, self.u_stance, self.posture_weights),
+            posture_objective(tk.u, posture_reference, self.posture_weights),
             regularisation(len(tk.u), w.regularisation),
         ]
+        foot_weight = targets.foot_weight or w.foot
         if targets.ascent_gradient is not None:
             # The toe's height is tracked; its horizontal motion follows the f_δ ascent.
             height_target = np.array([tk.toe[0], tk.toe[1], targets.toe[2]])
             objectives.append(foot_position_objective(tk, height_target, w.foot, targets.toe_step))
-            objectives.append(retraction_objective(tk, targets.ascent_gradient, targets.ascent_step, w.retraction))
+            ascent = retraction_objective(tk, targets.ascent_gradient, targets.ascent_step, w.retraction)
+            objectives.append(ascent)
+            g = targets.ascent_gradient[:2]
+            step_xy = targets.ascent_step * g / max(float(np.linalg.norm(g)), 1e-12)
+            toe_target = np.array([tk.toe[0] + step_xy[0], tk.toe[1] + step_xy[1], targets.toe[2]])
         else:
-            objectives.append(foot_position_objective(tk, targets.toe, targets.foot_weight or w.foot,
-                                                      targets.toe_step))
+            objectives.append(foot_position_objective(tk, targets.toe, foot_weight, targets.toe_step))
+            toe_target = targets.toe
         constraints = [
             joint_bounds(tk.u, self.lower, self.upper, self.max_step),
             com_polygon_constraint(tk, targets.polygon, self.config.com_margin),
             clearance_constraint(tk, targets.toe_height_min),
             reachable_box_constraint(tk, targets.grid),
         ]
-        return assemble(objectives, constraints, len(tk.u), x_scale=self.max_step)
+        nan3 = np.full(3, np.nan)
+        plan = self.plan
+        context = TickContext(
+            kinematics=tk, toe_target=toe_target, foot_yaw=targets.foot_yaw, torso_target=torso_target,
+            com_target=np.array([*targets.com_xy, self.com_height]), polygon=targets.polygon,
+            com_margin=self.config.com_margin, toe_height_min=targets.toe_height_min, joint_lower=self.lower,
+            joint_upper=self.upper, max_step=self.max_step, posture_reference=posture_reference,
+            posture_weights=self.posture_weights, weights=w, foot_weight=foot_weight,
+            retraction_point=plan.retraction.point if plan is not None and self.phase is Phase.RETRACTION else nan3,
+            foot_target=plan.geometry.foot_target if plan is not None else nan3,
+            hit_direction=plan.geometry.hit_direction if plan is not None else nan3,
+            delta=self.config.delta, grid=targets.grid)
+        return assemble(objectives, constraints, len(tk.u), x_scale=self.max_step, context=context)
 
     def _solve(self, problem: TickProblem) -> TickSolution:
         try:
@@ -368,7 +394,8 @@ class KickController:
             request = KickRequest(ball.position, self.direction, self.foot)
         except Exception:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
-        plan = plan_for_foot(request, self.foot, self.grid, self.ball_radius, self.config.delta, self.config.planar)
+        plan = plan_for_foot(request, self.foot, self.grid, self.ball_radius, self.config.delta, self.config.planar,
+                             with_path=False)
         if not plan.reachable:
             return self._break_off("unreachable")
         if plan.retraction.g_hat < self.config.g_hat_min:
@@ -415,9 +442,13 @@ class KickController:
         return self._double_polygon(tk).centroid
 
     def _double_polygon(self, tk: TickKinematics) -> SupportPolygon:
-        pts = np.vstack([sole_footprint(self.support),
-                         transform_footprint(self.foot, tk.kick_rotation, tk.kick_sole)])
-        return SupportPolygon.from_points(pts)
+        """Both soles' hull; the kicking sole is on the ground only at its stand place, so it is
+        computed once."""
+        if self._double is None:
+            pts = np.vstack([sole_footprint(self.support),
+                             transform_footprint(self.foot, tk.kick_rotation, tk.kick_sole)])
+            self._double = SupportPolygon.from_points(pts)
+        return self._double
 
     def _record(self, t: float, tk: TickKinematics, targets: Targets, com_meas: FloatArray,
                 solution: TickSolution, elapsed: float) -> None:

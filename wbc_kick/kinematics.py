@@ -44,6 +44,7 @@ class NaoKinematics:
         if missing:
             raise ModelError(f"URDF {path} lacks NAO joints {missing}")
         self.data: pin.Data = self.model.createData()
+        self._frame_ids = {f.name: i for i, f in enumerate(self.model.frames)}
         #: The configuration of the last :meth:`forward`.
         self.q: FloatArray = pin.neutral(self.model)
         self.model_hash = file_hash(path)
@@ -116,9 +117,10 @@ class NaoKinematics:
 
     def frame_id(self, name: str) -> int:
         """Pinocchio frame id; :class:`UnknownNameError` lists the valid frames."""
-        if not self.model.existFrame(name):
-            raise UnknownNameError("frame", name, [f.name for f in self.model.frames])
-        return int(self.model.getFrameId(name))
+        try:
+            return self._frame_ids[name]
+        except KeyError:
+            raise UnknownNameError("frame", name, self._frame_ids) from None
 
     def forward(self, q: FloatArray) -> None:
         """Forward kinematics, frame placements, joint Jacobians and CoM (+ its Jacobian) for q."""

@@ -45,7 +45,7 @@ class ExecutionPath:
     indices: NDArray[np.int64] | None = None
 
 
-def _no_path(reason: str) -> ExecutionPath:
+def no_path(reason: str) -> ExecutionPath:
     waypoints = np.empty((0, 3))
     indices = np.empty((0, 3), dtype=np.int64)
     waypoints.flags.writeable = False
@@ -77,15 +77,15 @@ def shortest_path(
 
     start_cell = grid.nearest_reachable(start_point, snap)
     if start_cell is None:
-        return _no_path("start outside reachable space")
+        return no_path("start outside reachable space")
     goal_cell = grid.nearest_reachable(goal_point, snap)
     if goal_cell is None:
-        return _no_path("goal outside reachable space")
+        return no_path("goal outside reachable space")
     source = int(grid.flat_index[start_cell])
     target = int(grid.flat_index[goal_cell])
 
     if grid.component_labels[source] != grid.component_labels[target]:
-        return _no_path("no path")
+        return no_path("no path")
     # Dijkstra settles cells in order of distance, so with a limit it is still exact for every cell
     # within it; a limit a little above the straight-line distance cuts the search to a ball around the
     # start (about 6× faster for a 10 cm kick on a 10k-cell grid). Detours longer than that rerun unlimited.
@@ -96,7 +96,7 @@ def shortest_path(
         distances, predecessors = dijkstra(grid.graph, directed=True, indices=source, return_predecessors=True)
     length = float(distances[target])
     if not math.isfinite(length):  # cannot happen for one component; kept so a bad graph never loops below
-        return _no_path("no path")
+        return no_path("no path")
     chain = [target]
     while chain[-1] != source:  # walks the path (K cells), not the grid
         chain.append(int(predecessors[chain[-1]]))

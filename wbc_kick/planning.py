@@ -17,7 +17,7 @@ import numpy as np
 
 from wbc_kick.errors import GridError, UnknownNameError
 from wbc_kick.frames import stand_to_support
-from wbc_kick.path import ExecutionPath, shortest_path
+from wbc_kick.path import ExecutionPath, no_path, shortest_path
 from wbc_kick.paths import model_hash, models_dir
 from wbc_kick.reachable import GRID_STAGES, ReachableGrid
 from wbc_kick.request import KickGeometry, KickRequest, kick_geometry
@@ -102,22 +102,33 @@ class KickPlan:
 
 
 def plan_for_foot(request: KickRequest, foot: str, grid: ReachableGrid, ball_radius: float,
-                  delta: float = DEFAULT_DELTA, planar: bool = True) -> KickPlan:
+                  delta: float = DEFAULT_DELTA, planar: bool = True, with_path: bool = True) -> KickPlan:
     """Plan a kick with ``foot``; ``request`` is in Σ_sup of the other foot.
 
     The grid holds the toe centre, so f_δ is evaluated about p_f (the toe centre's place at
-    contact), which lies on the hitting line through p_h along v_h.
+    contact), which lies on the hitting line through p_h along v_h. Without ``with_path`` the
+    path is not searched (the control loop needs it only when execution starts); p_r and p_f
+    must then lie in one connected component of the grid.
     """
     geometry = kick_geometry(request, ball_radius)
     target = geometry.foot_target
     height = float(target[2]) if planar else None
     retraction = retraction_point(grid, target, geometry.hit_direction, delta=delta, planar_height=height)
     if not grid.contains(target) and grid.nearest_reachable(target, grid.resolution * math.sqrt(3)) is None:
-        empty = shortest_path(grid, target, target)
-        return KickPlan(foot, request, geometry, retraction, empty, False, "unreachable: foot target outside the grid")
+        return KickPlan(foot, request, geometry, retraction, no_path("goal outside reachable space"), False,
+                        "unreachable: foot target outside the grid")
     if not retraction.reachable:
-        empty = shortest_path(grid, target, target)
-        return KickPlan(foot, request, geometry, retraction, empty, False, f"unreachable: {retraction.reason}")
+        return KickPlan(foot, request, geometry, retraction, no_path(str(retraction.reason)), False,
+                        f"unreachable: {retraction.reason}")
+    if not with_path:
+        empty = no_path("not searched")
+        start = grid.nearest_reachable(retraction.point, grid.resolution * math.sqrt(3))
+        goal = grid.nearest_reachable(target, grid.resolution * math.sqrt(3))
+        labels = grid.component_labels
+        flat = grid.flat_index
+        connected = start is not None and goal is not None and labels[flat[start]] == labels[flat[goal]]
+        return KickPlan(foot, request, geometry, retraction, empty, connected,
+                        None if connected else "unreachable: no path")
     path = shortest_path(grid, retraction.point, target)
     reason = None if path.reachable else f"unreachable: {path.reason}"
     return KickPlan(foot, request, geometry, retraction, path, path.reachable, reason)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +63,8 @@ class TickProblem:
         row_blocks: constraint name → slice of rows of A.
         objectives: cost term names (in the order summed).
         x_scale: a natural bound of |x| per coordinate [rad] (velocity limit × dt), for checks.
+        context: what the problem was built from (a :class:`wbc_kick.tasks.TickContext`), for
+            formulations that solve their own, e.g. nonlinear, version of the same tick.
     """
 
     H: FloatArray
@@ -72,6 +75,7 @@ class TickProblem:
     row_blocks: dict[str, slice]
     objectives: tuple[str, ...]
     x_scale: FloatArray = field(default_factory=lambda: np.zeros(0))
+    context: Any = None
 
     @property
     def n(self) -> int:
@@ -102,7 +106,7 @@ class TickProblem:
 
 
 def assemble(objectives: Sequence[Objective], constraints: Sequence[Constraint], n: int,
-             x_scale: FloatArray | None = None) -> TickProblem:
+             x_scale: FloatArray | None = None, context: Any = None) -> TickProblem:
     """Sum the objectives and stack the constraints (in order) into a :class:`TickProblem`."""
     H = np.zeros((n, n))
     c = np.zeros(n)
@@ -119,4 +123,4 @@ def assemble(objectives: Sequence[Objective], constraints: Sequence[Constraint],
     lower = np.concatenate([con.lower for con in constraints]) if constraints else np.zeros(0)
     upper = np.concatenate([con.upper for con in constraints]) if constraints else np.zeros(0)
     return TickProblem(H, c, A, lower, upper, blocks, tuple(o.name for o in objectives),
-                       x_scale if x_scale is not None else np.zeros(n))
+                       x_scale if x_scale is not None else np.zeros(n), context)

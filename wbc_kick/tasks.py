@@ -10,6 +10,7 @@ tick (:func:`tick_kinematics`) and shared by every task.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -45,6 +46,51 @@ class TickKinematics:
     J_torso_angular: FloatArray
     com: FloatArray
     J_com: FloatArray
+
+
+@dataclass(frozen=True)
+class TickContext:
+    """Everything one tick's QP was built from, for formulations that solve their own version.
+
+    Attributes:
+        kinematics: the tick's kinematics (rooted at the support sole, Σ_sup).
+        toe_target: where the toe should be after this tick [m] (in "ascent" retraction mode:
+            the current toe moved one step along ∇f_δ, at the tracked height).
+        foot_yaw: toe yaw target [rad].
+        torso_target: torso attitude target (3×3).
+        com_target: CoM target (x, y, height) [m].
+        polygon: support polygon (not yet shrunk) and ``com_margin`` [m].
+        toe_height_min: lowest toe height [m].
+        joint_lower, joint_upper, max_step: joint limits [rad] and velocity limit × dt [rad] (25,).
+        posture_reference, posture_weights: (25,).
+        weights: the :class:`~wbc_kick.config.TaskWeights` used; ``foot_weight`` the toe weight
+            of this tick.
+        retraction_point: the grid argmax p_r [m] (NaN outside retraction).
+        foot_target, hit_direction: p_f and v_h [m] (NaN before a plan exists).
+        delta: δ of f_δ.
+        grid: the kicking foot's reachable grid when the toe must stay inside it, else None.
+    """
+
+    kinematics: TickKinematics
+    toe_target: FloatArray
+    foot_yaw: float
+    torso_target: FloatArray
+    com_target: FloatArray
+    polygon: SupportPolygon
+    com_margin: float
+    toe_height_min: float
+    joint_lower: FloatArray
+    joint_upper: FloatArray
+    max_step: FloatArray
+    posture_reference: FloatArray
+    posture_weights: FloatArray
+    weights: Any
+    foot_weight: float
+    retraction_point: FloatArray
+    foot_target: FloatArray
+    hit_direction: FloatArray
+    delta: float
+    grid: ReachableGrid | None
 
 
 def rooted_basis(kin: NaoKinematics, support: str) -> FloatArray:
