@@ -82,7 +82,7 @@ class OsqpFormulation:
                 self._solver.update(q=problem.c, l=problem.lower, u=problem.upper,
                                     Px=problem.H[self._upper], Ax=problem.A.ravel(order="F"))
             t1 = time.perf_counter()
-            result = self._solver.solve()
+            result = self._solver.solve(raise_error=False)
             t2 = time.perf_counter()
         except Exception as exc:  # an internal solver error is a failed tick, not a crash
             self.reset()

@@ -23,12 +23,17 @@ def _delta(text: str) -> float:
 def _cmd_generate(args: argparse.Namespace) -> int:
     from wbc_kick.planning import grid_file
 
-    if args.stage != "kinematic":
-        raise ConfigError("the physical stage needs the kick controller's one-leg stance; "
-                          "only --stage kinematic is available in this version")
-    from wbc_kick.reachable_gen import KinematicGridSpec, generate_kinematic_grid
+    if args.stage == "physical":
+        from wbc_kick.planning import load_grids
+        from wbc_kick.reachable_physical import PhysicalGridSpec, generate_physical_grid
 
-    grid = generate_kinematic_grid(KinematicGridSpec(foot=args.foot, resolution=args.resolution), jobs=args.jobs)
+        kinematic = load_grids("kinematic", path=args.source)[args.foot]
+        grid = generate_physical_grid(kinematic, PhysicalGridSpec(mismatch=args.mismatch), jobs=args.jobs)
+    else:
+        from wbc_kick.reachable_gen import KinematicGridSpec, generate_kinematic_grid
+
+        grid = generate_kinematic_grid(KinematicGridSpec(foot=args.foot, resolution=args.resolution),
+                                       jobs=args.jobs)
     out = args.out if args.out is not None else grid_file(args.stage, args.foot)
     grid.save(out)
     print(f"{out}: {grid.reachable_count} reachable cells of {grid.occupancy.size}")
@@ -109,6 +114,8 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     gen.add_argument("--resolution", type=finite_float, default=0.01, help="cell edge [m] (default 0.01)")
     gen.add_argument("--jobs", type=int, default=-1, help="worker processes (default: all cores)")
     gen.add_argument("--out", type=Path, help="output .npz (default: the committed grid under models/)")
+    gen.add_argument("--source", type=Path, help="physical stage: the kinematic grid to verify (default: committed)")
+    gen.add_argument("--mismatch", default="none", help="physical stage: model-mismatch preset of the robot")
     gen.set_defaults(handler=_cmd_generate)
     info = rsub.add_parser("info", help="print a grid's metadata")
     info.add_argument("path", type=Path)

@@ -156,6 +156,9 @@ class KickController:
         upper_body = [n.startswith(("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LWrist", "RWrist",
                                     "LHand", "RHand")) for n in nd.ACTUATED_JOINT_NAMES]
         self.posture_weights = np.where(upper_body, w.posture_upper, w.posture_legs)
+        #: A toe target [m] that replaces the planned retraction (the physical reachable-space
+        #: experiment moves the foot cell by cell); the ball is then not needed.
+        self.toe_target_override: FloatArray | None = None
         #: (HeadYaw, HeadPitch) [rad] for the head, set by a camera observer to keep the ball in view.
         self.head_target: tuple[float, float] | None = None
         self._head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
@@ -165,10 +168,14 @@ class KickController:
         self.path_s: FloatArray | None = None
         self.wrapup_stage = 0
         self.wrapup_stage_start = 0.0
+        self.wrapup_com_start = self.com_support.copy()
         self._toe_history: list[FloatArray] = []
         self.last_ball: BallEstimate | None = None
         self._now = 0.0
         self._double: SupportPolygon | None = None
+        self._tk: TickKinematics | None = None
+        #: Whether this tick's targets keep the robot on the support foot alone.
+        self.single_support = False
         self.t0 = 0.0
         self.toe0 = self.toe_stance.copy()
         self.com0 = self.com_support.copy()
@@ -203,7 +210,9 @@ class KickController:
         self.last_ball = ball
         com_meas = self._measured_com(reading)
         tk = tick_kinematics(self.kin, self.u, self.support)
+        self._tk = tk
         targets = self._phase_targets(t, tk, ball)
+        self.single_support = targets.polygon is self.support_polygon
         inclination, offset = self.stabilizer.update(com_meas, targets.com_xy)
         targets.com_xy = targets.com_xy + offset
         self._check_balance(t, com_meas, targets)
@@ -283,7 +292,11 @@ class KickController:
     # ------------------------------------------------------------------ phases
 
     def _phase_targets(self, t: float, tk: TickKinematics, ball: BallEstimate) -> Targets:
-        if self.phase in (Phase.PREPARATION, Phase.RETRACTION) and self.active:
+        if self.toe_target_override is not None and self.phase is Phase.RETRACTION:
+            return Targets(toe=self.toe_target_override, com_xy=self.com_support, polygon=self.support_polygon,
+                           toe_step=self.config.retraction_speed * self.dt, grid=None,
+                           toe_height_min=TOE_ABOVE_SOLE + self.config.clearance)
+        if self.phase in (Phase.PREPARATION, Phase.RETRACTION) and self.active and self.toe_target_override is None:
             self._check_request(t, ball)
         elapsed = t - self.phase_start
         if self.phase is Phase.PREPARATION:
@@ -376,12 +389,14 @@ class KickController:
         s = _smooth(elapsed / c.shift_time)  # CoM back between the feet
         if elapsed >= c.shift_time + 0.2:
             self._enter(Phase.DONE, t)
-        return Targets(toe=self.toe0, com_xy=(1 - s) * self.com_support + s * self.com0,
+        return Targets(toe=self.toe0, com_xy=(1 - s) * self.wrapup_com_start + s * self.com0,
                        polygon=self._double_polygon(tk))
 
-    def _next_wrapup_stage(self, t: float) -> None:
-        self.wrapup_stage += 1
+    def _next_wrapup_stage(self, t: float, stage: int | None = None) -> None:
+        self.wrapup_stage = self.wrapup_stage + 1 if stage is None else stage
         self.wrapup_stage_start = t
+        if self.wrapup_stage == 2:
+            self.wrapup_com_start = self.com_support.copy()
 
     # ------------------------------------------------------------------ break-off
 
@@ -425,6 +440,10 @@ class KickController:
         if phase is Phase.WRAP_UP:
             self.wrapup_stage = 0
             self.wrapup_stage_start = t
+            if self._tk is not None and self._tk.toe[2] < self.toe0[2] + 0.005:
+                # Broken off before the foot left the ground: only bring the CoM back.
+                self.wrapup_stage = 2
+                self.wrapup_com_start = self._tk.com[:2].copy()
         self.phases.append({"name": phase.value, "start_s": round(t, 4), "end_s": None})
 
     def _actuated_from_reading(self, reading: SensorReading) -> FloatArray:

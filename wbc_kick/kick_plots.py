@@ -51,7 +51,8 @@ def save_kick_figure(session: Any, path: Path) -> Path:
     trace.plot(ball[:, 0], ball[:, 1], ".", ms=2, color="tab:orange", label="ball")
     start = ball[0, :2]
     direction = np.deg2rad(session.direction_deg)
-    trace.annotate("", start + 0.3 * np.array([np.cos(direction), np.sin(direction)]), start,
+    tip = start + 0.3 * np.array([np.cos(direction), np.sin(direction)])
+    trace.annotate("", (float(tip[0]), float(tip[1])), (float(start[0]), float(start[1])),
                    arrowprops={"arrowstyle": "->", "color": "tab:red"})
     trace.plot(*start, "o", color="k", label="p_b")
     trace.plot(*ball[-1, :2], "o", color="tab:orange", mfc="none", label="final")

@@ -9,6 +9,7 @@ are stable (they are the CLI's JSON).
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +22,7 @@ from numpy.typing import NDArray
 import formulations
 from wbc_kick.balls import get_ball
 from wbc_kick.config import KickConfig
-from wbc_kick.errors import ConfigError, InvalidRequestError
+from wbc_kick.errors import InvalidRequestError
 from wbc_kick.frames import STAND_HALF_WIDTH, transform_point
 from wbc_kick.kick import KickController, Phase
 from wbc_kick.kinematics import NaoKinematics
@@ -32,7 +33,8 @@ from wbc_kick.planning import load_grids, plan_kick
 from wbc_kick.recording import TrajectoryRecorder, VideoRecorder
 from wbc_kick.request import KickRequest
 from wbc_kick.sim import NoiseConfig, SensorReading, SimConfig, Simulation
-from wbc_kick.stance import check_foot, other_foot
+from wbc_kick.stance import other_foot
+from wbc_kick.support import SupportPolygon, transform_footprint
 
 FloatArray = NDArray[np.float64]
 #: Default ball: in front of the left foot, in Σ_sup of the right (support) foot [m].
@@ -128,6 +130,7 @@ class KickSession:
         self.trace_speed: list[float] = []
         self.initial_ball = self.ball_position()
         self._rest_ticks = 0
+        self._wall = 0.0
         self.recorder = TrajectoryRecorder() if trajectory is not None else None
         self.trajectory_path = trajectory
         self.video = VideoRecorder(self.sim, video) if video is not None else None
@@ -210,11 +213,14 @@ class KickSession:
 
     def step(self) -> SensorReading:
         """One control tick: observe, control, simulate, score."""
+        started = time.perf_counter()
         ball = self.observer.observe(self.reading, self.support)
         command = self.controller.tick(self.reading, ball)
         self.reading = self.sim.step(command)
-        if len(self.sim.soles_on_ground()) == 1:
-            self.com_margin_min = min(self.com_margin_min, self.sim.com_margin())
+        if self.controller.single_support:  # the support sole's polygon
+            footprint = transform_footprint(self.support, *self.sim.sole_pose(self.support))
+            margin = SupportPolygon.from_points(footprint).signed_distance(self.sim.com()[:2])
+            self.com_margin_min = min(self.com_margin_min, margin)
         position = self.ball_position()
         speed = float(np.linalg.norm(self.sim.ball_velocity()[:2]))
         self.trace_t.append(self.sim.time)
@@ -227,6 +233,7 @@ class KickSession:
             self.video.maybe_capture()
         if self.sim.fallen():
             self.fell = True
+        self._wall += time.perf_counter() - started
         return self.reading
 
     def run(self) -> dict[str, Any]:
@@ -293,20 +300,13 @@ class KickSession:
             "qp_failures": c.qp_failures,
             "tick_us": {k: _round(float(np.percentile(tick_us, p)), 1) for k, p in
                         (("p50", 50), ("p90", 90), ("p99", 99), ("max", 100))},
-            "realtime_factor": _round(self.sim.time / max(self._wall_time(), 1e-9), 2),
+            "realtime_factor": _round(self.sim.time / max(self._wall, 1e-9), 2),
             "fdelta_gap_median": _round(float(np.median(gaps))) if gaps.size else None,
             "controller_time_s": _round(wall),
             "duration_s": _round(self.sim.time),
             "mismatch": self.setup.mismatch if isinstance(self.setup.mismatch, str) else "custom",
             "stabilizer": self.setup.config.stabilizer.enabled,
         }
-
-    def _wall_time(self) -> float:
-        return getattr(self, "_wall", 0.0) or sum(r.controller_time_s for r in self.controller.records) * 0 + \
-            self._elapsed()
-
-    def _elapsed(self) -> float:
-        return self.__dict__.setdefault("_t_created", 0.0)
 
 
 def _round(value: float, digits: int = 6) -> float | None:
@@ -321,22 +321,7 @@ def _vec(v: Any) -> list[float] | None:
 def run_kick(setup: KickSetup | None = None, video: Path | None = None, trajectory: Path | None = None,
              observer: BallObserver | None = None) -> dict[str, Any]:
     """Run one kick to the end; the same dictionary as ``wbc-kick kick --json``."""
-    import time
-
-    session = KickSession(setup, observer=observer, video=video, trajectory=trajectory)
-    t0 = time.perf_counter()
-    while not session.finished:
-        session.step()
-    session._wall = time.perf_counter() - t0  # type: ignore[attr-defined]
-    session.close()
-    return session.result()
-
-
-def check_foot_name(foot: str) -> None:
-    """Validate a kicking-foot name ("left", "right")."""
-    check_foot(foot)
-    if foot not in ("left", "right"):
-        raise ConfigError(f"foot must be left or right, got {foot!r}")
+    return KickSession(setup, observer=observer, video=video, trajectory=trajectory).run()
 
 
 __all__ = ["KickSession", "KickSetup", "Phase", "run_kick"]

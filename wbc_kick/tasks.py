@@ -190,13 +190,21 @@ def regularisation(n: int, weight: float) -> Objective:
 # ------------------------------------------------------------------ constraints
 
 
+#: Largest inward CoM move the polygon rows demand in one tick when the CoM is outside [m].
+COM_RECOVERY_STEP = 0.002
+
+
 def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float) -> Constraint:
-    """CoM ground projection inside the polygon shrunk by ``margin``: A (c + J Δu) ≤ b − margin."""
+    """CoM ground projection inside the polygon shrunk by ``margin``: A (c + J Δu) ≤ b − margin.
+
+    A row the CoM already violates asks for at most COM_RECOVERY_STEP of recovery per tick, so
+    the rows stay feasible when a phase switches to a smaller polygon.
+    """
     A = polygon.A[:POLYGON_ROWS]
     G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
     upper = np.full(POLYGON_ROWS, INF)
     G[: len(A)] = A @ tk.J_com[:2]
-    upper[: len(A)] = polygon.b[: len(A)] - margin - A @ tk.com[:2]
+    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - A @ tk.com[:2], -COM_RECOVERY_STEP)
     return Constraint("com_polygon", G, np.full(POLYGON_ROWS, -INF), upper)
 
 

@@ -1,0 +1,156 @@
+"""``daqp``: the QP through one persistent :class:`daqp.Model` (dual active set, dense), no qpsolvers.
+
+DAQP takes ``blower ≤ [x_box; A x] ≤ bupper``: the first entries of the bounds are simple bounds
+on x. The identity rows of the ``joint_limits`` block are passed that way; every other row is a
+general row. The model is set up on the first tick; later ticks copy the numbers into the
+arrays the model was set up with and call ``Model.update`` (H is re-factorised there) and
+``solve``, which starts from the previous tick's active set (DAQP keeps it when ``sense`` is
+not passed). A failed solve discards the model, so a bad tick cannot leave a stale active set.
+
+Bounds at ±1e20 (inactive, :data:`wbc_kick.tasks.INF`) are passed as DAQP's own infinity ±1e30
+(an ``inf`` bound gives NaN solutions in daqp 0.11).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wbc_kick.errors import ConfigError, FormulationUnavailableError
+from wbc_kick.formulation import TickSolution, checked_solution
+from wbc_kick.qp import TickProblem
+from wbc_kick.tasks import INF
+
+try:
+    import daqp
+except ImportError:  # reported by the factory, with how to install it
+    daqp = None
+
+FloatArray = NDArray[np.float64]
+#: DAQP's infinity (its default for absent bounds).
+DAQP_INF = 1e30
+#: DAQP exit flags (https://darnstrom.github.io/daqp/parameters) → TickSolution status.
+EXIT_FLAGS = {2: "solved", 1: "solved", -1: "infeasible", -2: "error", -3: "infeasible", -4: "max_iter",
+              -5: "error", -6: "error", -7: "max_iter"}
+EXIT_MESSAGES = {2: "soft optimal", 1: "optimal", -1: "infeasible", -2: "cycling", -3: "unbounded",
+                 -4: "iteration limit", -5: "non-convex", -6: "overdetermined initial active set",
+                 -7: "time limit"}
+
+
+@dataclass(frozen=True, eq=False)
+class _Layout:
+    """Which rows of the problem are simple bounds (``box``) and which are general rows;
+    ``key`` identifies it (equal keys, equal layouts)."""
+
+    key: tuple[int, int, int, int]
+    box: slice | None
+    general: NDArray[np.intp]
+
+
+def _layout(problem: TickProblem, identity: FloatArray) -> _Layout:
+    """The layout of ``problem``: its ``joint_limits`` block is the box if it is n×n identity."""
+    n = problem.n
+    box = problem.row_blocks.get("joint_limits")
+    if box is not None and not (box.stop - box.start == n and np.array_equal(problem.A[box], identity)):
+        box = None
+    rows = np.arange(problem.m)
+    if box is None:
+        return _Layout((problem.m, n, -1, -1), None, rows)
+    return _Layout((problem.m, n, box.start, box.stop), box, np.concatenate([rows[: box.start], rows[box.stop:]]))
+
+
+class DaqpFormulation:
+    """The QP through one persistent DAQP workspace, warm-started from the last active set.
+
+    Args:
+        **settings: DAQP settings (``primal_tol``, ``iter_limit``, ...; see ``daqp.Model.settings``).
+
+    Raises:
+        FormulationUnavailableError: daqp is not installed.
+        ConfigError: an unknown setting.
+    """
+
+    name = "daqp"
+
+    def __init__(self, **settings: Any) -> None:
+        if daqp is None:
+            raise FormulationUnavailableError("formulation 'daqp' needs daqp; install it with pip install daqp")
+        known = set(daqp.Model().settings)
+        unknown = set(settings) - known
+        if unknown:
+            raise ConfigError(f"unknown daqp settings {sorted(unknown)}; valid settings: {', '.join(sorted(known))}")
+        self.settings = dict(settings)
+        self.setups = 0
+        self._model: Any = None
+        self._layout: _Layout | None = None
+        self._identity = np.zeros((0, 0))
+        # The model reads the arrays it was set up and updated with, so they are owned here.
+        self._H = self._f = self._A = self._upper = self._lower = np.zeros(0)
+
+    def reset(self) -> None:
+        self._model = None
+        self._layout = None
+
+    def _fill(self, problem: TickProblem, layout: _Layout) -> None:
+        """Copy this tick's numbers into the owned arrays (allocated when the shape changes)."""
+        if self._layout is None or self._layout.key != layout.key:
+            m_box = 0 if layout.box is None else problem.n
+            rows = m_box + len(layout.general)
+            self._H = np.empty((problem.n, problem.n))
+            self._f = np.empty(problem.n)
+            self._A = np.empty((len(layout.general), problem.n))
+            self._upper, self._lower = np.empty(rows), np.empty(rows)
+        np.copyto(self._H, problem.H)
+        np.copyto(self._f, problem.c)
+        np.take(problem.A, layout.general, axis=0, out=self._A)
+        m_box = 0
+        if layout.box is not None:
+            m_box = problem.n
+            self._upper[:m_box] = problem.upper[layout.box]
+            self._lower[:m_box] = problem.lower[layout.box]
+        np.take(problem.upper, layout.general, out=self._upper[m_box:])
+        np.take(problem.lower, layout.general, out=self._lower[m_box:])
+        self._upper[self._upper >= INF] = DAQP_INF
+        self._lower[self._lower <= -INF] = -DAQP_INF
+
+    def solve(self, problem: TickProblem) -> TickSolution:
+        t0 = time.perf_counter()
+        try:
+            if self._identity.shape != (problem.n, problem.n):
+                self._identity = np.eye(problem.n)
+            layout = _layout(problem, self._identity)
+            fresh = self._model is None or self._layout is None or self._layout.key != layout.key
+            self._fill(problem, layout)
+            if fresh:
+                self._model = daqp.Model()
+                self._model.settings = self.settings
+                exitflag = self._model.setup(self._H, self._f, self._A, self._upper, self._lower)[0]
+                self._layout = layout
+                self.setups += 1
+            else:
+                exitflag = self._model.update(H=self._H, f=self._f, A=self._A, bupper=self._upper,
+                                              blower=self._lower)
+            t1 = time.perf_counter()
+            if exitflag < 0:
+                self.reset()
+                return checked_solution(problem, None, "error", t1 - t0, 0.0, 0, f"daqp setup/update failed ({exitflag})")
+            x, _, exitflag, info = self._model.solve()
+            t2 = time.perf_counter()
+        except Exception as exc:  # an internal solver error is a failed tick, not a crash
+            self.reset()
+            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
+        status = EXIT_FLAGS.get(int(exitflag), "error")
+        if status != "solved":
+            self.reset()
+        message = EXIT_MESSAGES.get(int(exitflag), f"exit flag {exitflag}")
+        return checked_solution(problem, np.array(x) if status == "solved" else None, status, t1 - t0, t2 - t1,
+                                int(info["iterations"]), message)
+
+
+def create(**settings: Any) -> DaqpFormulation:
+    """Registry factory."""
+    return DaqpFormulation(**settings)

@@ -1,0 +1,118 @@
+"""The closed-loop kick in MuJoCo: the default kick, break-off, bad input, stabiliser on/off."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from wbc_kick.cli import main
+from wbc_kick.config import KickConfig, StabilizerConfig
+from wbc_kick.errors import InvalidRequestError, UnknownNameError, WbcKickError
+from wbc_kick.session import KickSession, KickSetup, run_kick
+
+RESULT_KEYS = {"outcome", "abort_reason", "fell", "foot", "formulation", "seed", "phases", "g_hat",
+               "retraction_point_m", "ball_initial_m", "direction_requested_deg", "direction_actual_deg",
+               "ball_distance_m", "lateral_deviation_max_m", "ball_speed_mps", "com_margin_min_m", "qp_failures",
+               "tick_us", "realtime_factor"}
+
+
+@pytest.fixture(scope="module")
+def default_result():
+    return run_kick(KickSetup())
+
+
+def test_default_kick(default_result):
+    r = default_result
+    assert RESULT_KEYS <= set(r)
+    assert r["outcome"] == "kicked", r
+    assert not r["fell"]
+    assert abs(r["direction_error_deg"]) <= 5.0, r["direction_error_deg"]
+    assert r["ball_distance_m"] > 0.3 and r["ball_speed_mps"] > 0.3
+    assert [p["name"] for p in r["phases"]] == ["preparation", "retraction", "execution", "wrap-up", "done"]
+    assert r["qp_failures"] == 0
+    assert set(r["tick_us"]) == {"p50", "p90", "p99", "max"}
+
+
+def _step_until(session: KickSession, phase: str, extra_ticks: int = 0) -> None:
+    while session.phase != phase and not session.finished:
+        session.step()
+    for _ in range(extra_ticks):
+        session.step()
+
+
+def test_withdrawing_mid_retraction_wraps_up_and_stands():
+    session = KickSession(KickSetup())
+    _step_until(session, "retraction", extra_ticks=10)
+    session.withdraw()
+    result = session.run()
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "withdrawn"
+    assert not result["fell"]
+    assert [p["name"] for p in result["phases"]][-2:] == ["wrap-up", "done"]
+    assert sorted(session.sim.soles_on_ground()) == ["left", "right"]  # back on both feet
+
+
+def test_ball_moved_out_of_reach_mid_retraction_aborts_unreachable():
+    session = KickSession(KickSetup())
+    _step_until(session, "retraction", extra_ticks=10)
+    session.move_ball((0.9, 0.3))
+    result = session.run()
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "unreachable"
+    assert not result["fell"]
+
+
+def test_unreachable_ball_is_aborted_not_an_exception():
+    result = run_kick(KickSetup(ball_xy=(0.7, 0.1)))
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "unreachable"
+    assert not result["fell"]
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"ball_xy": (float("nan"), 0.1)}, {"ball_xy": (0.1, float("inf"))}, {"direction_deg": float("nan")},
+    {"foot": "middle"},
+])
+def test_bad_setups_are_rejected_at_the_edge(kwargs):
+    with pytest.raises(InvalidRequestError):
+        KickSetup(**kwargs)
+
+
+def test_unknown_names_are_rejected():
+    with pytest.raises(UnknownNameError, match="unknown formulation 'fastest'.*osqp"):
+        KickSetup(formulation="fastest")
+    with pytest.raises(UnknownNameError, match="unknown mismatch preset"):
+        KickSetup(mismatch="huge")
+    with pytest.raises(WbcKickError):
+        KickSession(KickSetup()).set_direction(math.inf)
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["kick", "--ball", "nan,0.1"], "finite"),
+    (["kick", "--direction", "inf"], "finite"),
+    (["kick", "--ball", "0.1"], "X,Y"),
+    (["kick", "--formulation", "nope"], "invalid choice"),
+    (["kick", "--power", "0"], "(0, 1]"),
+])
+def test_kick_cli_bad_input(argv, message):
+    proc = subprocess.run([sys.executable, "-m", "wbc_kick.cli", *argv], capture_output=True, text=True)
+    assert proc.returncode == 2, proc.stdout[-500:] + proc.stderr[-500:]
+    assert message in proc.stderr
+
+
+def test_kick_cli_writes_json_and_plot(tmp_path, capsys):
+    out, plot = tmp_path / "kick.json", tmp_path / "kick.png"
+    assert main(["kick", "--json", str(out), "--plot", str(plot)]) == 0
+    result = json.loads(out.read_text())
+    assert result["outcome"] == "kicked"
+    assert plot.stat().st_size > 20_000
+
+
+def test_stabilizer_matters_under_model_mismatch():
+    on = run_kick(KickSetup(mismatch="default", seed=3))
+    off = run_kick(KickSetup(mismatch="default", seed=3, config=KickConfig(
+        stabilizer=StabilizerConfig(enabled=False))))
+    assert not on["fell"]
+    margin_off = -1.0 if off["com_margin_min_m"] is None else off["com_margin_min_m"]
+    assert on["com_margin_min_m"] > margin_off + 0.005, (on["com_margin_min_m"], off["com_margin_min_m"])

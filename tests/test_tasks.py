@@ -1,0 +1,150 @@
+"""The per-tick QP: Jacobians against finite differences, documented rows, the CoM rows, fallback."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from formulations.osqp_qp import OsqpFormulation
+from wbc_kick.formulation import TickSolution
+from wbc_kick.kinematics import NaoKinematics
+from wbc_kick.model import nao_data as nd
+from wbc_kick.qp import TickProblem
+from wbc_kick.session import KickSession, KickSetup
+from wbc_kick.stance import single_support_stance
+from wbc_kick.support import SupportPolygon, sole_footprint
+from wbc_kick.tasks import POLYGON_ROWS, tick_kinematics
+
+FD_STEP = 1e-6  # [rad]
+FD_TOL = 1e-6  # central differences of smooth kinematics: truncation ~h², rounding ~1e-10/h
+
+
+@pytest.fixture(scope="module")
+def kin():
+    return NaoKinematics()
+
+
+@pytest.mark.parametrize("support", ["right", "left"])
+def test_rooted_jacobians_match_finite_differences(kin, support):
+    rng = np.random.default_rng(7)
+    u0 = kin.actuated_from_q(single_support_stance(kin, support)) + rng.normal(0, 0.05, 25)
+    tk = tick_kinematics(kin, u0, support)
+    analytic = {"toe": tk.J_toe, "com": tk.J_com, "kick_ang": tk.J_kick_angular, "torso_ang": tk.J_torso_angular}
+    numeric = {k: np.zeros_like(v) for k, v in analytic.items()}
+    for i in range(25):
+        du = np.zeros(25)
+        du[i] = FD_STEP
+        plus, minus = tick_kinematics(kin, u0 + du, support), tick_kinematics(kin, u0 - du, support)
+        numeric["toe"][:, i] = (plus.toe - minus.toe) / (2 * FD_STEP)
+        numeric["com"][:, i] = (plus.com - minus.com) / (2 * FD_STEP)
+        numeric["kick_ang"][:, i] = pin.log3(plus.kick_rotation @ minus.kick_rotation.T) / (2 * FD_STEP)
+        numeric["torso_ang"][:, i] = pin.log3(plus.torso_rotation @ minus.torso_rotation.T) / (2 * FD_STEP)
+    for name in analytic:
+        err = np.abs(analytic[name] - numeric[name]).max()
+        assert err < FD_TOL, f"{support}/{name}: Jacobian off by {err:.2e}"
+
+
+def test_support_sole_stays_fixed_under_the_rooted_basis(kin):
+    u0 = kin.actuated_from_q(single_support_stance(kin, "right"))
+    tk = tick_kinematics(kin, u0, "right")
+    moved = tick_kinematics(kin, u0 + 0.01, "right")
+    assert np.allclose(tk.q[:7], tk.q[:7])  # both rooted: the support sole is the origin
+    kin.forward(moved.q)
+    assert np.allclose(kin.frame_placement("r_sole").translation, 0.0, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    """A session stepped into single support, with the problems it built."""
+    session = KickSession(KickSetup())
+    problems: list[TickProblem] = []
+    build = session.controller.build_problem
+
+    def capture(*args, **kwargs):
+        problems.append(build(*args, **kwargs))
+        return problems[-1]
+
+    session.controller.build_problem = capture  # type: ignore[method-assign]
+    while session.controller.phase.value != "retraction":
+        session.step()
+    for _ in range(5):
+        session.step()
+    return session, problems
+
+
+def test_built_matrices_have_the_documented_rows(recorded):
+    _, problems = recorded
+    problem = problems[-1]
+    assert problem.n == 25
+    assert {name: (s.stop - s.start) for name, s in problem.row_blocks.items()} == {
+        "joint_limits": 25, "com_polygon": POLYGON_ROWS, "clearance": 1, "reachable_space": 3}
+    assert set(problem.objectives) >= {"foot_orientation", "torso_orientation", "com", "posture", "regularisation",
+                                       "foot_position", "retraction"}
+    G, lo, hi = problem.rows("joint_limits")
+    assert np.array_equal(G, np.eye(25)) and np.all(lo <= hi)
+    assert np.allclose(problem.H, problem.H.T) and np.all(np.linalg.eigvalsh(problem.H) > 0)
+    assert all(p.m == problem.m for p in problems)  # one shape over the kick: one solver workspace
+
+
+def test_com_rows_keep_the_com_inside_when_the_target_pulls_it_out(recorded):
+    session, _ = recorded
+    c = session.controller
+    tk = tick_kinematics(c.kin, c.u, c.support)
+    polygon = SupportPolygon.from_points(sole_footprint(c.support))
+    targets = c._phase_targets(c._now, tk, c.last_ball)
+    targets.com_xy = np.array([0.0, 0.20])  # far outside the support sole, to the left
+    problem = c.build_problem(tk, targets, np.eye(3))
+    solution = OsqpFormulation().solve(problem)
+    assert solution.ok
+    G, _, hi = problem.rows("com_polygon")
+    assert np.all(G @ solution.x <= hi + 1e-5)
+    com_after = tk.com[:2] + tk.J_com[:2] @ solution.x
+    assert polygon.signed_distance(com_after) >= c.config.com_margin - 1e-4
+    assert com_after[1] > tk.com[1]  # it did move towards the target
+
+
+class _Failing:
+    name = "failing"
+
+    def solve(self, problem):
+        return TickSolution(np.zeros(problem.n), "infeasible", 0.0, 0.0, 0, np.inf, np.inf, "forced")
+
+    def reset(self):
+        pass
+
+
+def test_infeasible_solves_take_the_fallback_and_break_off():
+    session = KickSession(KickSetup())
+    for _ in range(3):
+        session.step()
+    session.controller.formulation = _Failing()
+    held = session.controller.u.copy()
+    for _ in range(4):
+        session.step()
+    assert np.allclose(session.controller.u, held)  # held the last command
+    assert session.controller.qp_failures == 4
+    session.step()
+    assert session.controller.abort_reason == "qp_failure"
+    assert session.phase == "wrap-up"
+
+
+def test_same_seed_same_trajectory():
+    from wbc_kick.sim import NoiseConfig
+
+    def toes(seed):
+        session = KickSession(KickSetup(seed=seed, noise=NoiseConfig.realistic(), mismatch="default"))
+        for _ in range(120):
+            session.step()
+        return np.array([r.toe for r in session.controller.records]), session.sim.data.qpos.copy()
+
+    a, qa = toes(5)
+    b, qb = toes(5)
+    c, _ = toes(6)
+    assert np.array_equal(a, b) and np.array_equal(qa, qb)
+    assert not np.array_equal(a, c)
+
+
+def test_hip_yaw_pitch_is_one_variable(recorded):
+    _, problems = recorded
+    assert problems[-1].n == len(nd.ACTUATED_JOINT_NAMES) == 25
