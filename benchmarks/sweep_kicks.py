@@ -18,9 +18,9 @@ from pathlib import Path
 from wbc_kick.session import KickSetup
 from wbc_kick.sweep import grid_setups, markdown_table, run_sweep, summarise, write_csv
 
-# Ball centres in Σ_sup of the right (support) foot: in front of the left foot, across the region
-# where the foot target p_f is reachable for straight kicks.
-BALLS = [(0.15, 0.08), (0.15, 0.12), (0.18, 0.06), (0.18, 0.10), (0.18, 0.14), (0.21, 0.08), (0.21, 0.12)]
+# Ball centres in the stand frame (midway between the soles; --foot auto picks the kicking foot),
+# in front of both feet, across the region where the foot targets are reachable.
+BALLS = [(x, y) for x in (0.15, 0.18, 0.21) for y in (-0.08, -0.04, 0.0, 0.04, 0.08)]
 DIRECTIONS = [-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0]
 
 
@@ -29,12 +29,15 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=-1)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/sweep_truth"))
     parser.add_argument("--formulation", default="osqp")
+    parser.add_argument("--foot", default="auto", choices=("left", "right", "auto"))
     args = parser.parse_args()
-    rows = run_sweep(grid_setups(BALLS, DIRECTIONS, KickSetup(formulation=args.formulation)), jobs=args.jobs)
+    base = KickSetup(formulation=args.formulation, foot=args.foot)
+    rows = run_sweep(grid_setups(BALLS, DIRECTIONS, base), jobs=args.jobs)
     summary = summarise(rows)
     write_csv(rows, args.out.with_suffix(".csv"))
     command = "python benchmarks/sweep_kicks.py " + " ".join(sys.argv[1:])
-    text = [f"# Kick sweep ({args.formulation}, ground-truth ball)", "",
+    text = [f"# Kick sweep ({args.formulation}, foot {args.foot}, ground-truth ball)", "",
+            "Ball positions in the stand frame (midway between the soles), directions in degrees.", "",
             f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
             f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", "",
             "## Summary", "", "```json", json.dumps(summary, indent=2), "```", "", "## Kicks", "",

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -78,7 +79,7 @@ class CasadiSettings:
     tol: float = 1e-6
     toe_step: float = 0.01
     fdelta_weight: float = 0.01
-    warm_start: str = "primal"
+    warm_start: str = "primal-dual"
     jit: bool = False
 
     def __post_init__(self) -> None:
@@ -134,10 +135,13 @@ class _Solver:
                                                         par["delta"]))
         polygon_A = ca.reshape(par["polygon_A"], POLYGON_ROWS, 2)
         constraints = ca.vertcat(polygon_A @ r.com[:2], r.toe)
-        options: dict[str, object] = {
+        options: dict[str, Any] = {
             "ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
             "ipopt.max_iter": settings.max_iter, "ipopt.tol": settings.tol,
             "ipopt.acceptable_tol": 10 * settings.tol, "ipopt.acceptable_iter": 3,
+            # The adaptive barrier update lets a warm-started tick finish in ~2 iterations
+            # (monotone: ~6, measured on a recorded kick).
+            "ipopt.mu_strategy": "adaptive",
         }
         if settings.warm_start == "primal-dual":
             options.update({"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-6,

@@ -41,26 +41,30 @@ EXIT_MESSAGES = {2: "soft optimal", 1: "optimal", -1: "infeasible", -2: "cycling
                  -7: "time limit"}
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True)
 class _Layout:
-    """Which rows of the problem are simple bounds (``box``) and which are general rows;
-    ``key`` identifies it (equal keys, equal layouts)."""
+    """Where the simple bounds (``box``, the identity ``joint_limits`` block) and the general
+    rows (``general``, at most two runs of rows) of a problem are."""
 
-    key: tuple[int, int, int, int]
+    shape: tuple[int, int]
     box: slice | None
-    general: NDArray[np.intp]
+    general: tuple[slice, ...]
+
+    @property
+    def rows(self) -> int:
+        """Entries of DAQP's bound vectors (simple bounds first)."""
+        box = 0 if self.box is None else self.shape[1]
+        return box + sum(g.stop - g.start for g in self.general)
 
 
 def _layout(problem: TickProblem, identity: FloatArray) -> _Layout:
-    """The layout of ``problem``: its ``joint_limits`` block is the box if it is n×n identity."""
-    n = problem.n
+    """The layout of ``problem``: its ``joint_limits`` block is the box if it is the n×n identity."""
+    m, n = problem.m, problem.n
     box = problem.row_blocks.get("joint_limits")
-    if box is not None and not (box.stop - box.start == n and np.array_equal(problem.A[box], identity)):
-        box = None
-    rows = np.arange(problem.m)
-    if box is None:
-        return _Layout((problem.m, n, -1, -1), None, rows)
-    return _Layout((problem.m, n, box.start, box.stop), box, np.concatenate([rows[: box.start], rows[box.stop:]]))
+    if box is None or not (box.stop - box.start == n and np.array_equal(problem.A[box], identity)):
+        return _Layout((m, n), None, (slice(0, m),))
+    general = tuple(g for g in (slice(0, box.start), slice(box.stop, m)) if g.stop > g.start)
+    return _Layout((m, n), box, general)
 
 
 class DaqpFormulation:
@@ -96,26 +100,28 @@ class DaqpFormulation:
         self._layout = None
 
     def _fill(self, problem: TickProblem, layout: _Layout) -> None:
-        """Copy this tick's numbers into the owned arrays (allocated when the shape changes)."""
-        if self._layout is None or self._layout.key != layout.key:
-            m_box = 0 if layout.box is None else problem.n
-            rows = m_box + len(layout.general)
-            self._H = np.empty((problem.n, problem.n))
-            self._f = np.empty(problem.n)
-            self._A = np.empty((len(layout.general), problem.n))
-            self._upper, self._lower = np.empty(rows), np.empty(rows)
+        """Copy this tick's numbers into the owned arrays (allocated when the layout changes)."""
+        n = problem.n
+        if self._layout != layout:
+            self._H, self._f = np.empty((n, n)), np.empty(n)
+            self._A = np.empty((layout.rows - (0 if layout.box is None else n), n))
+            self._upper, self._lower = np.empty(layout.rows), np.empty(layout.rows)
         np.copyto(self._H, problem.H)
         np.copyto(self._f, problem.c)
-        np.take(problem.A, layout.general, axis=0, out=self._A)
-        m_box = 0
+        start = 0
         if layout.box is not None:
-            m_box = problem.n
-            self._upper[:m_box] = problem.upper[layout.box]
-            self._lower[:m_box] = problem.lower[layout.box]
-        np.take(problem.upper, layout.general, out=self._upper[m_box:])
-        np.take(problem.lower, layout.general, out=self._lower[m_box:])
-        self._upper[self._upper >= INF] = DAQP_INF
-        self._lower[self._lower <= -INF] = -DAQP_INF
+            self._upper[:n] = problem.upper[layout.box]
+            self._lower[:n] = problem.lower[layout.box]
+            start = n
+        row = 0
+        for rows in layout.general:
+            count = rows.stop - rows.start
+            self._A[row: row + count] = problem.A[rows]
+            self._upper[start + row: start + row + count] = problem.upper[rows]
+            self._lower[start + row: start + row + count] = problem.lower[rows]
+            row += count
+        np.putmask(self._upper, self._upper >= INF, DAQP_INF)
+        np.putmask(self._lower, self._lower <= -INF, -DAQP_INF)
 
     def solve(self, problem: TickProblem) -> TickSolution:
         t0 = time.perf_counter()
@@ -123,7 +129,7 @@ class DaqpFormulation:
             if self._identity.shape != (problem.n, problem.n):
                 self._identity = np.eye(problem.n)
             layout = _layout(problem, self._identity)
-            fresh = self._model is None or self._layout is None or self._layout.key != layout.key
+            fresh = self._model is None or self._layout != layout
             self._fill(problem, layout)
             if fresh:
                 self._model = daqp.Model()

@@ -42,9 +42,11 @@ INSTALL = {
     "clarabel": "pip install 'qpsolvers[clarabel]'",
 }
 #: Backend settings that differ from the backend's own defaults. proxqp's default eps_abs of 1e-3
-#: is about one joint step (x is of the order of 1e-3 rad), so it is tightened.
+#: is about one joint step (x is of the order of 1e-3 rad), so it is tightened; without an
+#: iteration cap it spent about a minute on an infeasible tick (with one it reports
+#: PRIMAL_INFEASIBLE after ~10 iterations).
 DEFAULT_SETTINGS: dict[str, dict[str, Any]] = {
-    "proxqp": {"eps_abs": 1e-7, "eps_rel": 0.0},
+    "proxqp": {"eps_abs": 1e-7, "eps_rel": 0.0, "max_iter": 1000},
     "daqp": {},
     "quadprog": {},
     "clarabel": {},
@@ -66,8 +68,16 @@ class QpsolversProblem:
 
 
 def split_rows(problem: TickProblem) -> QpsolversProblem:
-    """Convert l ≤ A x ≤ u into box + one-sided G rows + equalities (see the module doc)."""
+    """Convert l ≤ A x ≤ u into box + one-sided G rows + equalities (see the module doc).
+
+    Raises:
+        ValueError: H, c or A hold NaN/inf, or a bound is NaN (the backends do not check; ProxQP
+            then runs to its iteration cap for seconds).
+    """
     n = problem.n
+    if not (np.isfinite(problem.H).all() and np.isfinite(problem.c).all() and np.isfinite(problem.A).all()
+            and not np.isnan(problem.lower).any() and not np.isnan(problem.upper).any()):
+        raise ValueError("non-finite problem data (NaN/inf in H, c, A or NaN in the bounds)")
     general = np.ones(problem.m, dtype=bool)
     lb = ub = None
     block = problem.row_blocks.get("joint_limits")

@@ -80,7 +80,7 @@ def test_bad_setups_are_rejected_at_the_edge(kwargs):
 
 
 def test_unknown_names_are_rejected():
-    with pytest.raises(UnknownNameError, match="unknown formulation 'fastest'.*osqp"):
+    with pytest.raises(UnknownNameError, match=r"unknown formulation 'fastest'.*osqp"):
         KickSetup(formulation="fastest")
     with pytest.raises(UnknownNameError, match="unknown mismatch preset"):
         KickSetup(mismatch="huge")
@@ -93,7 +93,7 @@ def test_unknown_names_are_rejected():
     (["kick", "--direction", "inf"], "finite"),
     (["kick", "--ball", "0.1"], "X,Y"),
     (["kick", "--formulation", "nope"], "invalid choice"),
-    (["kick", "--power", "0"], "(0, 1]"),
+    (["kick", "--power", "0"], "in (0, 1]"),
 ])
 def test_kick_cli_bad_input(argv, message):
     proc = subprocess.run([sys.executable, "-m", "wbc_kick.cli", *argv], capture_output=True, text=True)

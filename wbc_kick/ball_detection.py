@@ -3,10 +3,11 @@
 Both SPL balls (:data:`wbc_kick.balls.BALLS`) are supported:
 
 * ``orange``: HSV segmentation of the ball's orange (hue ≤ 25° of OpenCV's 0–180 scale, saturated).
-* ``spl`` (black and white): every pixel that is not carpet green is a candidate; thin field lines
-  are removed by a morphological opening, and a blob counts as the ball only if it is round and
-  holds both black and white patches (the robot's own grey parts hold no black patches, so a ball
-  that overlaps the robot in the image merges with it and is missed).
+* ``spl`` (black and white): every pixel that is neither carpet green nor the robot's blue-tinted
+  grey is a candidate; thin field lines are removed by a morphological opening, and a blob counts
+  as the ball only if it is round and holds both black and white patches. This relies on the
+  scene's colours (the ball's white is neutral, the robot's is not); a ball overlapping a white
+  field line wider than the opening merges with it and scores lower.
 
 Per blob the circle comes from the blob's pixel moments when the blob is a whole disc (sub-pixel
 centre, radius from the area), and from a least-squares circle fit to its outline otherwise: a
@@ -30,13 +31,17 @@ FloatArray = NDArray[np.float64]
 ImageArray = NDArray[np.uint8]
 
 #: Detections with a lower confidence are not reported.
-MIN_CONFIDENCE = 0.3
+MIN_CONFIDENCE = 0.5
 #: Blobs with fewer pixels are noise.
 MIN_BLOB_PIXELS = 8
 #: A blob filling at least this part of its enclosing disc is a whole, unoccluded ball.
 WHOLE_DISC_FILL = 0.85
-#: Outline points within this distance of the enclosing circle lie on the ball's own edge [px].
+#: Outline points within this distance [px] (or share of the radius) of a fitted circle lie on its edge.
 ARC_TOLERANCE_PX = 1.5
+ARC_TOLERANCE_SHARE = 0.08
+#: Rounds of refitting the circle to the outline points near the last fit (drops the outline of
+#: whatever hides or touches the ball).
+FIT_ROUNDS = 3
 #: The contour runs through boundary pixel centres, half a pixel inside the blob's edge [px].
 EDGE_OFFSET_PX = 0.5
 
@@ -47,6 +52,10 @@ _ORANGE_WRAP_LOW = np.array([170, 120, 50], dtype=np.uint8)
 _ORANGE_WRAP_HIGH = np.array([179, 255, 255], dtype=np.uint8)
 _GREEN_LOW = np.array([35, 60, 75], dtype=np.uint8)
 _GREEN_HIGH = np.array([90, 255, 255], dtype=np.uint8)
+#: The robot's grey (rgba 0.85 0.85 0.88, soles 0.25 0.25 0.28) has a faint blue tint; the SPL
+#: ball's black and white are neutral (S ≈ 0).
+_ROBOT_LOW = np.array([100, 4, 0], dtype=np.uint8)
+_ROBOT_HIGH = np.array([140, 60, 255], dtype=np.uint8)
 #: SPL ball patches: black below this value, white above ``_WHITE_V`` with low saturation.
 _BLACK_V = 60
 _WHITE_V = 150
@@ -83,7 +92,7 @@ def detect_ball(image_rgb: ImageArray, ball_name: str) -> Detection | None:
     image = np.ascontiguousarray(image_rgb)
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8 or image.size == 0:
         return None
-    hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
+    hsv = np.asarray(cv2.cvtColor(image, cv2.COLOR_RGB2HSV), dtype=np.uint8)
     mask = _orange_mask(hsv) if ball_name == "orange" else _spl_mask(hsv)
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     best: Detection | None = None
@@ -94,7 +103,7 @@ def detect_ball(image_rgb: ImageArray, ball_name: str) -> Detection | None:
         cv2.drawContours(blob, [contour], -1, 255, thickness=cv2.FILLED)
         if cv2.countNonZero(blob) < MIN_BLOB_PIXELS:
             continue
-        candidate = _fit_disc(contour, blob)
+        candidate = _fit_disc(np.asarray(contour, dtype=np.int32), blob)
         if candidate is None:
             continue
         if ball_name != "orange" and not _has_black_and_white(hsv, candidate):
@@ -111,10 +120,11 @@ def _orange_mask(hsv: ImageArray) -> ImageArray:
 
 
 def _spl_mask(hsv: ImageArray) -> ImageArray:
-    not_carpet = cv2.bitwise_not(cv2.inRange(hsv, _GREEN_LOW, _GREEN_HIGH))
+    background = cv2.bitwise_or(cv2.inRange(hsv, _GREEN_LOW, _GREEN_HIGH), cv2.inRange(hsv, _ROBOT_LOW, _ROBOT_HIGH))
+    candidates = cv2.bitwise_not(background)
     # Field lines are one or two pixels wide in these images; the ball is much wider.
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
-    return np.asarray(cv2.morphologyEx(not_carpet, cv2.MORPH_OPEN, kernel))
+    return np.asarray(cv2.morphologyEx(candidates, cv2.MORPH_OPEN, kernel))
 
 
 def _fit_disc(contour: NDArray[np.int32], blob: ImageArray) -> Detection | None:
@@ -131,11 +141,16 @@ def _fit_disc(contour: NDArray[np.int32], blob: ImageArray) -> Detection | None:
         m = cv2.moments(blob, binaryImage=True)
         u, v, radius = m["m10"] / m["m00"], m["m01"] / m["m00"], float(np.sqrt(pixels / np.pi))
     else:
-        arc = points[~on_border]
-        if not clipped:  # hidden by something: keep the outline on the enclosing circle
-            distance = np.hypot(arc[:, 0] - eu, arc[:, 1] - ev)
-            arc = arc[np.abs(distance - (enclosing - EDGE_OFFSET_PX)) <= ARC_TOLERANCE_PX]
-        fitted = _least_squares_circle(arc)
+        outline = points[~on_border]
+        # Hidden by something: the enclosing circle is the ball's while more than half the outline
+        # shows; cut by the border: start from a fit to the outline off the border.
+        fitted = (eu, ev, enclosing - EDGE_OFFSET_PX) if not clipped else _least_squares_circle(outline)
+        for _ in range(FIT_ROUNDS):
+            if fitted is None:
+                return None
+            distance = np.hypot(outline[:, 0] - fitted[0], outline[:, 1] - fitted[1])
+            tolerance = max(ARC_TOLERANCE_PX, ARC_TOLERANCE_SHARE * fitted[2])
+            fitted = _least_squares_circle(outline[np.abs(distance - fitted[2]) <= tolerance])
         if fitted is None:
             return None
         u, v, radius = fitted[0], fitted[1], fitted[2] + EDGE_OFFSET_PX
@@ -185,7 +200,7 @@ def _has_black_and_white(hsv: ImageArray, detection: Detection) -> bool:
     value, saturation = hsv[..., 2][inside], hsv[..., 1][inside]
     black = np.count_nonzero(value < _BLACK_V) / total
     white = np.count_nonzero((value > _WHITE_V) & (saturation < _WHITE_S)) / total
-    return black >= _SPL_PATCH_SHARE and white >= _SPL_PATCH_SHARE
+    return bool(black >= _SPL_PATCH_SHARE and white >= _SPL_PATCH_SHARE)
 
 
 __all__ = ["MIN_CONFIDENCE", "Detection", "detect_ball"]

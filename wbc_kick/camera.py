@@ -162,10 +162,10 @@ def sphere_ray(intrinsics: CameraIntrinsics, u: float, v: float, radius_px: floa
 
 def intersect_height(origin: FloatArray, direction: FloatArray, height: float) -> FloatArray | None:
     """Where the ray origin + s·direction (s > 0) meets the plane z = ``height`` [m]; None if it does not."""
-    if direction[2] >= -1e-9:  # parallel or pointing up: with the camera above the plane, no hit
+    if not direction[2] < -1e-9:  # parallel, pointing up or NaN: with the camera above the plane, no hit
         return None
     s = (height - origin[2]) / direction[2]
-    return None if s <= 0.0 else np.asarray(origin + s * direction)
+    return np.asarray(origin + s * direction) if s > 0.0 else None
 
 
 class CameraRenderer:

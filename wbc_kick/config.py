@@ -42,23 +42,24 @@ class TaskWeights:
 class StabilizerConfig:
     """Body-inclination P-control (paper §V), gains after NaoTH's.
 
-    The measured CoM (encoders + IMU attitude) is compared with the centre of the support
-    polygon; its angular offset φ seen from the sole [deg] beyond a dead band drives the torso
-    inclination: θ = clamp(k ⊙ (φ − dead band), ±limit), and shifts the QP's CoM target by
-    k_com ⊙ (the offset beyond the dead band), integrated and clamped.
+    The measured CoM (encoders + IMU attitude) is compared with the CoM target (over the
+    support polygon); its angular offset φ seen from the sole [deg] beyond a dead band drives the
+    torso inclination: θ = clamp(k ⊙ (φ − dead band), ±limit); and a PD on the offset e [m]
+    moves the QP's CoM target: Δc = clamp(−k_com (e − dead band) − k_d ė, ±com_limit).
     """
 
     enabled: bool = True
     gains: tuple[float, float] = (-0.3, -0.2)  # pitch from x offset, roll from y offset [deg/deg]
     thresholds_deg: tuple[float, float] = (2.0, 3.0)
     limit_deg: float = 30.0
-    com_gain: float = 0.02  # CoM-target correction per tick and per m of offset beyond the dead band [1/tick]
-    com_dead_band: float = 0.010  # [m]
-    com_limit: float = 0.02  # [m]
+    com_gain: float = 0.5  # CoM-target correction per m of offset beyond the dead band [m/m]
+    com_damping: float = 0.05  # CoM-target correction per m/s of offset rate [s]
+    com_dead_band: float = 0.005  # [m]
+    com_limit: float = 0.03  # [m]
 
     def __post_init__(self) -> None:
         _check_positive(self, ("limit_deg", "com_limit"))
-        _check_positive(self, ("com_gain", "com_dead_band"), allow_zero=True)
+        _check_positive(self, ("com_gain", "com_damping", "com_dead_band"), allow_zero=True)
         if any(t < 0 or not math.isfinite(t) for t in self.thresholds_deg):
             raise ConfigError(f"stabiliser thresholds must be ≥ 0 deg, got {self.thresholds_deg}")
         if not all(math.isfinite(g) for g in self.gains):
@@ -79,13 +80,17 @@ class KickConfig:
         shift_time, lift_time, hold_time: preparation timing [s] (NaoTH: 500 ms hold).
         retraction_speed: foot speed towards p_r [m/s].
         retraction_min_time, retraction_max_time: [s].
-        execution_speed: foot target speed along the path at power 1 [m/s] (NaoTH ≈ 1.8).
+        execution_speed: foot target speed along the path at power 1 [m/s]. NaoTH reaches ≈ 1.8 on
+            the real robot; our quasi-static stabiliser keeps balance up to about 1 m/s.
         power: 0..1, scales the execution speed (within the joint velocity limits).
         follow_through: how far past p_f the foot pushes along v_h [m].
+        execution_dwell: time the target stays at the end of the path before wrap-up [s].
         execution_timeout: [s].
         wrapup_speed: [m/s].
         retraction_mode: "ascent" (f_δ ascent inside the QP, the paper's local optimisation)
             or "argmax" (track the grid argmax p_r).
+        ascent_tolerance: when the ascent stalls with ĝ(toe) more than this below ĝ(p_r), the
+            retraction tracks the argmax for the rest of the phase.
         hold_retraction: stay in retraction (experiments VI.A/B).
         max_qp_failures: consecutive failed solves before breaking off.
         planar: the paper's 2-D case (foot height = ball radius).
@@ -103,12 +108,14 @@ class KickConfig:
     retraction_speed: float = 0.4
     retraction_min_time: float = 0.4
     retraction_max_time: float = 2.5
-    execution_speed: float = 1.8
+    execution_speed: float = 0.9
     power: float = 1.0
-    follow_through: float = 0.05
+    follow_through: float = 0.06
+    execution_dwell: float = 0.1
     execution_timeout: float = 0.6
     wrapup_speed: float = 0.4
     retraction_mode: str = "ascent"
+    ascent_tolerance: float = 0.01
     hold_retraction: bool = False
     max_qp_failures: int = 5
     planar: bool = True
@@ -129,4 +136,4 @@ class KickConfig:
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
                                "retraction_max_time", "execution_speed", "execution_timeout", "wrapup_speed"))
         _check_positive(self, ("com_margin_lost", "clearance", "hold_time", "retraction_min_time",
-                               "follow_through"), allow_zero=True)
+                               "follow_through", "execution_dwell"), allow_zero=True)

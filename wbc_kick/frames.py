@@ -32,8 +32,18 @@ def support_from_torso(kin: NaoKinematics, q: FloatArray, support: str) -> pin.S
 
 
 def support_from_world(sole_rotation: ArrayLike, sole_position: ArrayLike) -> pin.SE3:
-    """Transform from world to Σ_sup given the support sole's world pose (3×3, 3,)."""
-    return pin.SE3(np.asarray(sole_rotation, dtype=float), np.asarray(sole_position, dtype=float)).inverse()
+    """Transform from world to Σ_sup given the support sole's world pose (3×3, 3,).
+
+    Σ_sup keeps z up (paper §II.D): only the sole's yaw is used, so a sole rocking on its edge
+    does not tilt the frame (and the ball does not seem to sink into the floor). Its origin is
+    the sole point projected on the floor.
+    """
+    rotation = np.asarray(sole_rotation, dtype=float)
+    yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+    c, s = np.cos(yaw), np.sin(yaw)
+    level = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    origin = np.asarray(sole_position, dtype=float) * (1.0, 1.0, 0.0)
+    return pin.SE3(level, origin).inverse()
 
 
 def transform_point(transform: pin.SE3, point: ArrayLike) -> FloatArray:

@@ -27,12 +27,12 @@ from wbc_kick.formulation import Formulation, TickSolution
 from wbc_kick.kinematics import NaoKinematics
 from wbc_kick.model import nao_data as nd
 from wbc_kick.observer import BallEstimate
-from wbc_kick.path import shortest_path
+from wbc_kick.path import pull_string, shortest_path
 from wbc_kick.planning import KickPlan, plan_for_foot
 from wbc_kick.qp import TickProblem, assemble
 from wbc_kick.reachable import ReachableGrid
 from wbc_kick.request import KickRequest
-from wbc_kick.retraction import f_delta, f_delta_gradient
+from wbc_kick.retraction import f_delta, f_delta_gradient, g_hat
 from wbc_kick.sim import SensorReading
 from wbc_kick.stabilizer import BodyInclinationController, measured_com
 from wbc_kick.stance import other_foot, root_at_sole, single_support_stance
@@ -58,7 +58,7 @@ FloatArray = NDArray[np.float64]
 #: Largest toe-yaw target [rad] (the coupled HipYawPitch also turns the support leg).
 MAX_FOOT_YAW = 0.4
 #: Toe height of the kick point above the sole [m].
-TOE_ABOVE_SOLE = -nd.TOE_LEFT[2] - nd.FOOT_HEIGHT
+TOE_ABOVE_SOLE = nd.TOE_LEFT[2] + nd.FOOT_HEIGHT
 
 
 class Phase(StrEnum):
@@ -169,7 +169,11 @@ class KickController:
         self.wrapup_stage = 0
         self.wrapup_stage_start = 0.0
         self.wrapup_com_start = self.com_support.copy()
+        self.wrapup_landing: FloatArray | None = None
         self._toe_history: list[FloatArray] = []
+        self._tracking_argmax = False
+        #: Times the f_δ ascent stalled on a poor local optimum and handed over to the grid argmax.
+        self.retraction_handovers = 0
         self.last_ball: BallEstimate | None = None
         self._now = 0.0
         self._double: SupportPolygon | None = None
@@ -268,7 +272,8 @@ class KickController:
             retraction_point=plan.retraction.point if plan is not None and self.phase is Phase.RETRACTION else nan3,
             foot_target=plan.geometry.foot_target if plan is not None else nan3,
             hit_direction=plan.geometry.hit_direction if plan is not None else nan3,
-            delta=self.config.delta, grid=targets.grid)
+            delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
+            ascent=targets.ascent_gradient is not None)
         return assemble(objectives, constraints, len(tk.u), x_scale=self.max_step, context=context)
 
     def _solve(self, problem: TickProblem) -> TickSolution:
@@ -334,11 +339,19 @@ class KickController:
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
                           polygon=self.support_polygon, foot_yaw=yaw, toe_step=step, grid=self.grid,
                           toe_height_min=TOE_ABOVE_SOLE + c.clearance)
-        if c.retraction_mode == "ascent":
+        if c.retraction_mode == "ascent" and not self._tracking_argmax:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step
         self._toe_history = [*self._toe_history[-9:], tk.toe.copy()]
         settled = len(self._toe_history) == 10 and np.linalg.norm(self._toe_history[-1] - self._toe_history[0]) < 2e-3
+        if settled and not self._tracking_argmax and elapsed >= c.retraction_min_time:
+            # The ascent is local: stalled on a poor local optimum of f_δ, it hands over to the argmax.
+            aligned = float(g_hat(tk.toe, p_f, v_h)) >= plan.retraction.g_hat - c.ascent_tolerance
+            if not aligned:
+                self._tracking_argmax = True
+                self.retraction_handovers += 1
+                self._toe_history = []
+                settled = False
         if not c.hold_retraction and elapsed >= c.retraction_min_time and (settled or elapsed >= c.retraction_max_time):
             self._start_execution(t, tk)
         return targets
@@ -348,12 +361,13 @@ class KickController:
         p_f, v_h = self.plan.geometry.foot_target, self.plan.geometry.hit_direction
         path = shortest_path(self.grid, tk.toe, p_f)
         middle = [*path.waypoints[1:-1]] if path.reachable else []
-        points = [tk.toe, *middle, p_f, p_f + v_h * self.config.follow_through]
-        pts = np.array(points)
+        route = pull_string(self.grid, np.array([tk.toe, *middle, p_f]))
+        pts = np.vstack([route, p_f + v_h * self.config.follow_through])
         pts[:, 2] = np.maximum(pts[:, 2], TOE_ABOVE_SOLE + self.config.clearance)
         seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         self.path_points = pts
         self.path_s = np.concatenate([[0.0], np.cumsum(seg)])
+        self._arrival: float | None = None
         self._enter(Phase.EXECUTION, t)
 
     def _execution(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
@@ -365,7 +379,12 @@ class KickController:
         v_h = self.plan.geometry.hit_direction
         yaw = float(np.clip(math.atan2(v_h[1], v_h[0]), -MAX_FOOT_YAW, MAX_FOOT_YAW))
         end = self.path_points[-1]
-        if (s >= self.path_s[-1] and np.linalg.norm(tk.toe - end) < 0.015) or elapsed > c.execution_timeout:
+        arrived = s >= self.path_s[-1] and np.linalg.norm(tk.toe - end) < 0.015
+        if arrived and self._arrival is None:
+            self._arrival = elapsed
+        # The servos lag the commanded toe: dwell at the end so the real foot gets through the ball.
+        dwelt = self._arrival is not None and elapsed - self._arrival >= c.execution_dwell
+        if dwelt or elapsed > c.execution_timeout:
             self._enter(Phase.WRAP_UP, t)
         return Targets(toe=target, com_xy=self.com_support, polygon=self.support_polygon, foot_yaw=yaw,
                        foot_weight=c.weights.foot_execution, toe_step=0.05,
@@ -382,15 +401,20 @@ class KickController:
                 self._next_wrapup_stage(t)
             return Targets(toe=lifted_over_stand, com_xy=self.com_support, polygon=self.support_polygon,
                            toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
-        if self.wrapup_stage == 1:  # foot down
-            if np.linalg.norm(tk.toe - self.toe0) < 0.003 or elapsed > 1.0:
+        if self.wrapup_stage == 1:  # foot down (where it is, when balance was lost)
+            landing = self.toe0 if self.wrapup_landing is None else self.wrapup_landing
+            if np.linalg.norm(tk.toe - landing) < 0.003 or elapsed > 1.0:
+                self._double = None if self.wrapup_landing is not None else self._double
                 self._next_wrapup_stage(t)
-            return Targets(toe=self.toe0, com_xy=self.com_support, polygon=self.support_polygon, toe_step=step * 0.5)
+            return Targets(toe=landing, com_xy=self.com_support, polygon=self.support_polygon,
+                           toe_step=step if self.wrapup_landing is not None else step * 0.5)
         s = _smooth(elapsed / c.shift_time)  # CoM back between the feet
         if elapsed >= c.shift_time + 0.2:
             self._enter(Phase.DONE, t)
-        return Targets(toe=self.toe0, com_xy=(1 - s) * self.wrapup_com_start + s * self.com0,
-                       polygon=self._double_polygon(tk))
+        polygon = self._double_polygon(tk)
+        feet = self.com0 if self.wrapup_landing is None else polygon.centroid
+        landing = self.toe0 if self.wrapup_landing is None else self.wrapup_landing
+        return Targets(toe=landing, com_xy=(1 - s) * self.wrapup_com_start + s * feet, polygon=polygon)
 
     def _next_wrapup_stage(self, t: float, stage: int | None = None) -> None:
         self.wrapup_stage = self.wrapup_stage + 1 if stage is None else stage
@@ -405,8 +429,11 @@ class KickController:
             return self._break_off("withdrawn")
         if not ball.valid:
             return self._break_off("ball_lost")
+        position = np.asarray(ball.position, dtype=float)
+        if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
+            position = np.array([position[0], position[1], self.ball_radius])
         try:
-            request = KickRequest(ball.position, self.direction, self.foot)
+            request = KickRequest(position, self.direction, self.foot)
         except Exception:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
         plan = plan_for_foot(request, self.foot, self.grid, self.ball_radius, self.config.delta, self.config.planar,
@@ -428,6 +455,12 @@ class KickController:
         if self.abort_reason is None and self.phase in (Phase.PREPARATION, Phase.RETRACTION, Phase.EXECUTION):
             self.abort_reason = reason
             self._enter(Phase.WRAP_UP, self._now)
+            if reason == "com_margin" and self.wrapup_stage == 0 and self._tk is not None:
+                # Balance is being lost: put the foot down right below it to widen the support
+                # polygon, instead of first carrying it back to its stand place.
+                toe = self._tk.toe
+                self.wrapup_landing = np.array([toe[0], toe[1], self.toe0[2]])
+                self._next_wrapup_stage(self._now, stage=1)
 
     # ------------------------------------------------------------------ helpers
 

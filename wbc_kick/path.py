@@ -106,3 +106,31 @@ def shortest_path(
     waypoints.flags.writeable = False
     indices.flags.writeable = False
     return ExecutionPath(reachable=True, waypoints=waypoints, length_m=length, reason=None, indices=indices)
+
+
+def line_in_grid(grid: ReachableGrid, a: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
+    """Whether the straight segment a → b [m] stays in reachable cells (sampled at res/4)."""
+    length = float(np.linalg.norm(b - a))
+    samples = max(2, math.ceil(4 * length / grid.resolution) + 1)
+    points = a + np.linspace(0.0, 1.0, samples)[:, None] * (b - a)
+    return all(grid.contains(p) for p in points)
+
+
+def pull_string(grid: ReachableGrid, points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Shorten a polyline through the grid by straight shortcuts that stay in reachable cells.
+
+    A 26-neighbour grid path only moves in 26 directions; the kick's direction is set by the
+    final approach, so the path is pulled taut (greedy line of sight from each kept point).
+    """
+    points = np.asarray(points, dtype=float)
+    if len(points) <= 2:
+        return points
+    kept = [points[0]]
+    i = 0
+    while i < len(points) - 1:
+        j = len(points) - 1
+        while j > i + 1 and not line_in_grid(grid, points[i], points[j]):
+            j -= 1
+        kept.append(points[j])
+        i = j
+    return np.array(kept)

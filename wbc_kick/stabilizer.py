@@ -48,13 +48,17 @@ class BodyInclinationController:
 
     config: StabilizerConfig
 
+    dt: float = 0.01
+
     def __post_init__(self) -> None:
         self.offset = np.zeros(2)
         self.inclination = np.zeros(2)
+        self._previous: FloatArray | None = None
 
     def reset(self) -> None:
         self.offset[:] = 0.0
         self.inclination[:] = 0.0
+        self._previous = None
 
     def update(self, com: FloatArray, target_xy: FloatArray) -> tuple[FloatArray, FloatArray]:
         """One tick: ``com`` the measured CoM [m] (Σ_sup), ``target_xy`` the polygon centre [m]."""
@@ -71,8 +75,11 @@ class BodyInclinationController:
         roll = np.clip(-k_roll * beyond[1], -limit, limit)
         self.inclination = np.radians(np.array([roll, pitch]))
         correction = _dead_band(error, np.full(2, self.config.com_dead_band))
-        self.offset = np.clip(self.offset - self.config.com_gain * correction, -self.config.com_limit,
-                              self.config.com_limit)
+        rate = np.zeros(2) if self._previous is None else (error - self._previous) / self.dt
+        self._previous = error
+        # PD on the CoM error moves the QP's CoM target against it (NaoTH's CoM PID, kI = 0).
+        self.offset = np.clip(-self.config.com_gain * correction - self.config.com_damping * rate,
+                              -self.config.com_limit, self.config.com_limit)
         return self.inclination.copy(), self.offset.copy()
 
     @staticmethod

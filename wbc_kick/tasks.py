@@ -69,6 +69,8 @@ class TickContext:
         foot_target, hit_direction: p_f and v_h [m] (NaN before a plan exists).
         delta: δ of f_δ.
         grid: the kicking foot's reachable grid when the toe must stay inside it, else None.
+        toe_step: the per-tick clip of the toe move [m].
+        ascent: whether the toe's horizontal motion is the f_δ ascent (retraction, "ascent" mode).
     """
 
     kinematics: TickKinematics
@@ -91,6 +93,8 @@ class TickContext:
     hit_direction: FloatArray
     delta: float
     grid: ReachableGrid | None
+    toe_step: float = 0.01
+    ascent: bool = False
 
 
 def rooted_basis(kin: NaoKinematics, support: str) -> FloatArray:

@@ -16,7 +16,7 @@
         <geom group="3" contype="1" conaffinity="1" density="0" rgba="0.5 0.5 0.9 0.3" />
       </default>
       <default class="sole">
-        <geom group="3" contype="1" conaffinity="1" density="0" friction="1.0 0.005 0.0001" condim="4" rgba="0.9 0.5 0.2 0.3" />
+        <geom group="3" contype="1" conaffinity="1" density="0" friction="1.0 0.03 0.0001" condim="4" rgba="0.9 0.5 0.2 0.3" />
       </default>
       <default class="fsr">
         <site type="box" group="5" rgba="0.2 0.9 0.2 0.4" />

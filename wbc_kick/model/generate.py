@@ -206,7 +206,7 @@ def mjcf_robot_string() -> str:
     col = ET.SubElement(default, "default", {"class": "collision"})
     ET.SubElement(col, "geom", group="3", contype="1", conaffinity="1", density="0", rgba="0.5 0.5 0.9 0.3")
     sole = ET.SubElement(default, "default", {"class": "sole"})
-    ET.SubElement(sole, "geom", group="3", contype="1", conaffinity="1", density="0", friction="1.0 0.005 0.0001",
+    ET.SubElement(sole, "geom", group="3", contype="1", conaffinity="1", density="0", friction="1.0 0.03 0.0001",
                   condim="4", rgba="0.9 0.5 0.2 0.3")
     fsr = ET.SubElement(default, "default", {"class": "fsr"})
     ET.SubElement(fsr, "site", type="box", group="5", rgba="0.2 0.9 0.2 0.4")

@@ -1,0 +1,250 @@
+"""The contract every registered formulation keeps, on the same recorded tick problems.
+
+In the style of qpsolvers' per-solver tests: one test body over ``formulations.names()``, a
+tolerance table per formulation, and messages that name the formulation and the tick. The tick
+problems are recorded once per module from short closed-loop kicks with the default formulation
+(ticks of preparation, retraction and execution); the reference optimum of each is computed
+independently with SciPy's SLSQP.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pytest
+from scipy.optimize import LinearConstraint, minimize
+
+import formulations
+from wbc_kick.errors import FormulationUnavailableError, UnknownNameError
+from wbc_kick.formulation import STATUSES, Formulation, TickSolution
+from wbc_kick.qp import TickProblem
+from wbc_kick.session import KickSession, KickSetup
+from wbc_kick.tasks import INF
+
+#: The closed-loop kicks the problems come from (default set-up, and a turned kick).
+SCENARIOS = (KickSetup(), KickSetup(direction_deg=-30.0))
+#: Ticks kept per scenario and phase (evenly spread over the phase, in tick order).
+TICKS_PER_PHASE = {"preparation": 5, "retraction": 10, "execution": 5, "wrap-up": 3}
+#: A kick is stepped at most this long [ticks] (recording stops in wrap-up).
+MAX_TICKS = 400
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """What a formulation must meet on every recorded tick.
+
+    Attributes:
+        joint_limits: largest violation of the joint position/velocity rows [rad].
+        com_polygon: largest violation of the CoM support-polygon rows [m].
+        cost_gap: largest ½xᵀHx + cᵀx above the reference optimum; None where the formulation
+            solves another problem than the QP (not compared).
+        determinism: largest difference [rad] between two replays of the same ticks (after reset).
+        enforces_constraints: the QP's rows are constraints of this formulation (an infeasible
+            tick must then fail; otherwise its violation must be reported).
+        max_failures: ticks allowed to end without status "solved".
+    """
+
+    joint_limits: float = 1e-7
+    com_polygon: float = 1e-7
+    cost_gap: float | None = 1e-9
+    determinism: float = 0.0
+    enforces_constraints: bool = True
+    max_failures: int = 0
+
+
+TOLERANCES: dict[str, Tolerance] = {
+    # First-order/interior methods stop at their tolerances: rows met to ~eps, the cost to ~eps
+    # (H has weak directions, λ_min ≈ 5e-4, where a small cost difference is a large Δx).
+    "osqp": Tolerance(joint_limits=5e-5, com_polygon=5e-5, cost_gap=1e-5),
+    "qpsolvers-proxqp": Tolerance(joint_limits=1e-6, com_polygon=1e-6, cost_gap=5e-6),
+    "qpsolvers-daqp": Tolerance(),
+    "qpsolvers-quadprog": Tolerance(),
+    "qpsolvers-clarabel": Tolerance(joint_limits=1e-7, com_polygon=1e-7, cost_gap=5e-8),
+    "daqp": Tolerance(),
+    # DLS: joint rows by clipping; the CoM rows are not enforced, only bounded by the tasks.
+    "grid": Tolerance(joint_limits=1e-12, com_polygon=0.01, cost_gap=None, enforces_constraints=False),
+    # Nonlinear versions of the tick (their own problem): rows met to solver tolerance, cost not compared.
+    "casadi": Tolerance(joint_limits=1e-6, com_polygon=1e-4, cost_gap=None, determinism=1e-9),
+    "placo": Tolerance(joint_limits=1e-6, com_polygon=1e-3, cost_gap=None, determinism=1e-9,
+                       enforces_constraints=False),
+}
+DEFAULT_TOLERANCE = Tolerance(joint_limits=1e-6, com_polygon=1e-4, cost_gap=None, determinism=1e-9)
+
+
+# ------------------------------------------------------------------ recorded problems
+
+
+def _record(setup: KickSetup) -> list[tuple[str, TickProblem]]:
+    """(phase, problem) of every tick of one kick up to its wrap-up, solved by the default formulation."""
+    session = KickSession(setup)
+    controller = session.controller
+    solve = controller.formulation.solve
+    recorded: list[tuple[str, TickProblem]] = []
+
+    def recording_solve(problem: TickProblem) -> TickSolution:
+        recorded.append((controller.phase.value, problem))
+        return solve(problem)
+
+    controller.formulation.solve = recording_solve  # type: ignore[method-assign]
+    wrap_up_ticks = 0
+    for _ in range(MAX_TICKS):
+        if session.finished or wrap_up_ticks > 2 * TICKS_PER_PHASE["wrap-up"]:
+            break
+        session.step()
+        wrap_up_ticks += controller.phase.value in ("wrap-up", "done")
+    return recorded
+
+
+def _pick(recorded: list[tuple[str, TickProblem]]) -> list[tuple[str, TickProblem]]:
+    """Up to ``TICKS_PER_PHASE`` ticks per phase, evenly spread, in tick order."""
+    chosen: list[int] = []
+    for phase, count in TICKS_PER_PHASE.items():
+        indices = [i for i, (p, _) in enumerate(recorded) if p == phase]
+        if indices:
+            spread = np.linspace(0, len(indices) - 1, min(count, len(indices))).round().astype(int)
+            chosen.extend(indices[k] for k in sorted(set(spread.tolist())))
+    return [recorded[i] for i in sorted(chosen)]
+
+
+def _reference_cost(problem: TickProblem) -> float:
+    """The QP's optimum by SLSQP (independent of every formulation); NaN if SLSQP does not converge."""
+    finite = (problem.lower > -INF) | (problem.upper < INF)
+    rows = LinearConstraint(problem.A[finite], np.where(problem.lower[finite] > -INF, problem.lower[finite], -np.inf),
+                            np.where(problem.upper[finite] < INF, problem.upper[finite], np.inf))
+    result = minimize(problem.cost, np.zeros(problem.n), jac=lambda x: problem.H @ x + problem.c, method="SLSQP",
+                      constraints=[rows], options={"ftol": 1e-15, "maxiter": 500})
+    ok = result.success and problem.violation(result.x) <= 1e-10
+    return float(problem.cost(result.x)) if ok else math.nan
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """The recorded ticks, one group per kick (a formulation is reset between groups)."""
+
+    kicks: tuple[tuple[tuple[str, TickProblem], ...], ...]
+    reference_costs: dict[int, float]
+
+    @property
+    def ticks(self) -> list[tuple[str, TickProblem]]:
+        return [tick for kick in self.kicks for tick in kick]
+
+
+@pytest.fixture(scope="module")
+def scenario() -> Scenario:
+    kicks = tuple(tuple(_pick(_record(setup))) for setup in SCENARIOS)
+    costs = {id(problem): _reference_cost(problem) for kick in kicks for _, problem in kick}
+    return Scenario(kicks, costs)
+
+
+def _create(name: str) -> Formulation:
+    try:
+        return formulations.create(name)
+    except FormulationUnavailableError as exc:
+        pytest.skip(f"formulation {name!r} is unavailable: {exc}")
+
+
+def _replay(formulation: Formulation, scenario: Scenario) -> list[TickSolution]:
+    """Solve every recorded tick in order, resetting between kicks (as the controller does)."""
+    solutions = []
+    for kick in scenario.kicks:
+        formulation.reset()
+        solutions.extend(formulation.solve(problem) for _, problem in kick)
+    return solutions
+
+
+# ------------------------------------------------------------------ tests
+
+
+def test_recorded_ticks_cover_the_kick_phases(scenario: Scenario) -> None:
+    phases = [phase for phase, _ in scenario.ticks]
+    assert len(phases) >= 24, f"only {len(phases)} ticks recorded: {phases}"
+    for phase in ("preparation", "retraction", "execution"):
+        assert phase in phases, f"no {phase} tick recorded (phases: {sorted(set(phases))})"
+    valid = [c for c in scenario.reference_costs.values() if math.isfinite(c)]
+    assert len(valid) >= 0.9 * len(phases), "SLSQP reference failed on more than 10 % of the ticks"
+
+
+@pytest.mark.parametrize("name", formulations.names())
+def test_formulation_contract(name: str, scenario: Scenario) -> None:
+    formulation = _create(name)
+    tol = TOLERANCES.get(name, DEFAULT_TOLERANCE)
+    assert formulation.name == name, f"{name}: instance calls itself {formulation.name!r}"
+    first = _replay(formulation, scenario)
+    second = _replay(formulation, scenario)
+    failures = []
+    for k, ((phase, problem), a, b) in enumerate(zip(scenario.ticks, first, second, strict=True)):
+        where = f"{name}, tick {k} ({phase})"
+        assert a.status in STATUSES, f"{where}: unknown status {a.status!r}"
+        assert a.x.shape == (problem.n,) and np.all(np.isfinite(a.x)), f"{where}: non-finite command"
+        assert a.build_time_s >= 0 and a.solve_time_s >= 0 and a.iterations >= 0, f"{where}: negative timing"
+        if not a.ok:
+            failures.append(f"tick {k} ({phase}): {a.status} {a.message}")
+            continue
+        joint = problem.block_violation(a.x, "joint_limits")
+        assert joint <= tol.joint_limits, f"{where}: joint-limit violation {joint:.3g} rad > {tol.joint_limits:g}"
+        com = problem.block_violation(a.x, "com_polygon")
+        assert com <= tol.com_polygon, f"{where}: CoM-polygon violation {com:.3g} m > {tol.com_polygon:g}"
+        assert a.constraint_violation == pytest.approx(problem.violation(a.x), abs=1e-12), \
+            f"{where}: reported violation {a.constraint_violation:.3g} is not the recomputed one"
+        difference = float(np.max(np.abs(a.x - b.x)))
+        assert difference <= tol.determinism, f"{where}: replay differs by {difference:.3g} rad"
+        reference = scenario.reference_costs[id(problem)]
+        if tol.cost_gap is not None and math.isfinite(reference):
+            gap = problem.cost(a.x) - reference
+            assert gap <= tol.cost_gap, f"{where}: cost {gap:.3g} above the optimum (allowed {tol.cost_gap:g})"
+    assert len(failures) <= tol.max_failures, f"{name}: {len(failures)} failed ticks: {failures[:5]}"
+
+
+def _toe_lifted(problem: TickProblem, height: float) -> TickProblem:
+    """``problem`` with the toe required ``height`` [m] above where it is, in its rows and its context."""
+    rows = problem.row_blocks["clearance"]
+    lower = problem.lower.copy()
+    lower[rows] = height
+    context = problem.context
+    if context is not None:
+        context = replace(context, toe_height_min=float(context.kinematics.toe[2]) + height)
+    return replace(problem, lower=lower, context=context)
+
+
+@pytest.mark.parametrize("name", formulations.names())
+def test_failing_tick_returns_a_status_and_the_next_tick_solves(name: str, scenario: Scenario) -> None:
+    formulation = _create(name)
+    tol = TOLERANCES.get(name, DEFAULT_TOLERANCE)
+    phase, valid = next(t for t in scenario.ticks if t[0] == "retraction")
+    assert formulation.solve(valid).ok, f"{name}: the {phase} tick does not solve"
+
+    nan_cost = replace(valid, c=np.full(valid.n, np.nan), context=None)
+    broken = formulation.solve(nan_cost)
+    assert not broken.ok, f"{name}: a NaN cost vector gave status 'solved'"
+    assert np.array_equal(broken.x, np.zeros(valid.n)), f"{name}: a failed tick must command Δu = 0"
+
+    # The toe 1 m higher within one tick: no Δu within the joint steps reaches it.
+    unreachable = _toe_lifted(valid, 1.0)
+    result = formulation.solve(unreachable)
+    if tol.enforces_constraints:
+        assert result.status in ("infeasible", "max_iter", "error"), \
+            f"{name}: an infeasible tick gave status {result.status!r}"
+    else:
+        assert result.constraint_violation >= 0.5, \
+            f"{name}: the violated clearance row is reported as {result.constraint_violation:.3g} m"
+
+    again = formulation.solve(valid)
+    assert again.ok, f"{name}: after a failed tick the next valid tick gave {again.status!r} ({again.message})"
+
+
+def test_unknown_formulation_name_lists_the_valid_names() -> None:
+    with pytest.raises(UnknownNameError) as excinfo:
+        formulations.create("no-such-solver")
+    message = str(excinfo.value)
+    assert "no-such-solver" in message
+    for name in formulations.names():
+        assert name in message, f"the error does not list {name!r}: {message}"
+
+
+def test_unknown_daqp_setting_is_a_config_error() -> None:
+    from wbc_kick.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="iter_limit"):
+        formulations.create("daqp", iter_limt=10)
