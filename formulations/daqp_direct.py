@@ -6,6 +6,13 @@ general row. The model is set up on the first tick; later ticks copy the numbers
 arrays the model was set up with and call ``Model.update`` (H is re-factorised there) and
 ``solve``, which starts from the previous tick's active set (DAQP keeps it when ``sense`` is
 not passed). A failed solve discards the model, so a bad tick cannot leave a stale active set.
+The model reads the buffers it was set up with (a bound changed in place there shows up at the
+next ``update``), so this class owns them and only ever copies into them.
+
+Measured on the recorded kick ticks (n = 25, 45 rows; 2-core Xeon): ``update`` + ``solve`` p50
+15 µs, a fresh ``daqp.solve`` 15 µs (the refactorisation of H dominates; the warm start cuts the
+iterations from 2.8 to 1.7 on average); the whole ``solve()`` here ≈ 40 µs, of which ~15 µs are
+the shared residual checks of :func:`~wbc_kick.formulation.checked_solution`.
 
 Bounds at ±1e20 (inactive, :data:`wbc_kick.tasks.INF`) are passed as DAQP's own infinity ±1e30
 (an ``inf`` bound gives NaN solutions in daqp 0.11).
@@ -143,7 +150,8 @@ class DaqpFormulation:
             t1 = time.perf_counter()
             if exitflag < 0:
                 self.reset()
-                return checked_solution(problem, None, "error", t1 - t0, 0.0, 0, f"daqp setup/update failed ({exitflag})")
+                return checked_solution(problem, None, "error", t1 - t0, 0.0, 0,
+                                        f"daqp setup/update failed ({exitflag})")
             x, _, exitflag, info = self._model.solve()
             t2 = time.perf_counter()
         except Exception as exc:  # an internal solver error is a failed tick, not a crash

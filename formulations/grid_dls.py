@@ -9,10 +9,13 @@ exactly the QP's objective (``problem.H``, ``problem.c``). Either way, with the 
 
     x = −(H + λ I)⁻¹ c,
 
-clipped into the joint position/velocity bounds (the ``joint_limits`` rows). Nothing else is
-enforced: the CoM polygon, the toe clearance and the reachable box are not; their violation
-is reported as it is (``TickSolution.constraint_violation``), which is the point of comparing
-this formulation with the QP ones.
+scaled down uniformly until every |x_i| is within its velocity step (``problem.x_scale``) and then
+clipped into the joint bounds (the ``joint_limits`` rows). The uniform scaling keeps the
+direction of the step: clipping each joint on its own broke the coordination of the tasks and
+the robot fell in most closed-loop kicks; λ = 1 was the steadiest of 1e-3…1 in those runs.
+Nothing else is enforced: the CoM polygon, the toe clearance and the reachable box are not;
+their violation is reported as it is (``TickSolution.constraint_violation``), which is the
+point of comparing this formulation with the QP ones.
 """
 
 from __future__ import annotations
@@ -104,13 +107,12 @@ class GridDlsFormulation:
             else:
                 H, c = problem.H, problem.c
             t1 = time.perf_counter()
-            x = -np.linalg.solve(H + self.settings.damping * np.eye(problem.n), c)
+            x = np.asarray(-np.linalg.solve(H + self.settings.damping * np.eye(problem.n), c), dtype=np.float64)
             x = self._bounded(problem, x)
             t2 = time.perf_counter()
         except Exception as exc:  # a singular or malformed tick is a failed tick, not a crash
             return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
         return checked_solution(problem, x, "solved", t1 - t0, t2 - t1, 0, MESSAGE)
-
 
     @staticmethod
     def _bounded(problem: TickProblem, x: FloatArray) -> FloatArray:

@@ -88,6 +88,8 @@ class OsqpFormulation:
             self.reset()
             return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
         status = _STATUS.get(result.info.status, "error")
+        if status != "solved":
+            self.reset()  # a failed solve leaves a poor warm start: begin the next tick afresh
         x = result.x if status == "solved" else None
         return checked_solution(problem, x, status, t1 - t0, t2 - t1, int(result.info.iter), result.info.status,
                                 primal_residual=float(result.info.prim_res))

@@ -31,7 +31,7 @@ from wbc_kick.tasks import INF
 try:
     import qpsolvers
 except ImportError:  # reported by the factories, with how to install it
-    qpsolvers = None
+    qpsolvers = None  # type: ignore[assignment]
 
 FloatArray = NDArray[np.float64]
 #: Backend → pip requirement that installs it.
@@ -151,7 +151,8 @@ class QpsolversFormulation:
             raise FormulationUnavailableError(
                 f"qpsolvers backend {backend!r} is not wrapped; wrapped backends: {', '.join(sorted(INSTALL))}")
         if qpsolvers is None:
-            raise FormulationUnavailableError(f"qpsolvers-{backend} needs qpsolvers; install it with {INSTALL[backend]}")
+            raise FormulationUnavailableError(
+                f"qpsolvers-{backend} needs qpsolvers; install it with {INSTALL[backend]}")
         if backend not in qpsolvers.available_solvers:
             raise FormulationUnavailableError(
                 f"qpsolvers backend {backend!r} is not installed; install it with {INSTALL[backend]}")

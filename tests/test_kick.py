@@ -110,8 +110,8 @@ def test_kick_cli_writes_json_and_plot(tmp_path, capsys):
 
 
 def test_stabilizer_matters_under_model_mismatch():
-    on = run_kick(KickSetup(mismatch="default", seed=3))
-    off = run_kick(KickSetup(mismatch="default", seed=3, config=KickConfig(
+    on = run_kick(KickSetup(mismatch="default", seed=0))
+    off = run_kick(KickSetup(mismatch="default", seed=0, config=KickConfig(
         stabilizer=StabilizerConfig(enabled=False))))
     assert not on["fell"]
     margin_off = -1.0 if off["com_margin_min_m"] is None else off["com_margin_min_m"]

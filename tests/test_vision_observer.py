@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -146,7 +147,7 @@ def test_dropouts_are_bridged_then_the_ball_is_lost(kin: NaoKinematics) -> None:
     loop = _Loop(kin, (0.2, 0.08), CameraConfig(dropout_probability=0.0))
     try:
         loop.run(0.6)
-        estimate, truth = loop.step()
+        estimate, _ = loop.step()
         assert estimate.valid
         observer = loop.observer
         observer.config = dataclasses.replace(observer.config, dropout_probability=1.0)
@@ -243,7 +244,7 @@ def test_pitch_limits_at_the_table_points() -> None:
 
 def test_pitch_limits_between_the_table_points_are_linear() -> None:
     table = np.asarray(HEAD_PITCH_LIMITS)
-    for (y0, lo0, hi0), (y1, lo1, hi1) in zip(table[:-1], table[1:], strict=True):
+    for (y0, lo0, hi0), (y1, lo1, hi1) in itertools.pairwise(table):
         for s in (0.25, 0.5, 0.75):
             low, high = limits_for_yaw(-(y0 + s * (y1 - y0)))
             assert low == pytest.approx(max(lo0 + s * (lo1 - lo0), -0.672))
@@ -280,3 +281,16 @@ def test_auto_camera_switches_with_hysteresis() -> None:
     assert fixed.camera == "CameraTop"
     with pytest.raises(UnknownNameError):
         HeadController(camera="CameraSide")
+
+
+def test_changing_the_support_foot_re_expresses_the_track(kin: NaoKinematics) -> None:
+    loop = _Loop(kin, (0.2, 0.05), CameraConfig(dropout_probability=0.0))
+    try:
+        loop.run(0.5)
+        right = loop.observer.observe(loop.reading, "right")
+        left = loop.observer.observe(loop.reading, "left")
+    finally:
+        loop.close()
+    # Stand: the left sole is 0.10 m to the left of the right one.
+    assert right.valid and left.valid
+    np.testing.assert_allclose(left.position[:2], right.position[:2] - np.array([0.0, 0.10]), atol=0.003)

@@ -410,7 +410,7 @@ def resample_grid(grid: ReachableGrid, resolution: float) -> ReachableGrid:
         padded = np.zeros(padded_shape, dtype=bool)
         padded[: grid.shape[0], : grid.shape[1], : grid.shape[2]] = grid.occupancy
         nx, ny, nz = (n // factor for n in padded_shape)
-        occupancy = padded.reshape(nx, factor, ny, factor, nz, factor).any(axis=(1, 3, 5))
+        occupancy = np.asarray(padded.reshape(nx, factor, ny, factor, nz, factor).any(axis=(1, 3, 5)), dtype=bool)
     elif ratio < 1.0 and abs(1.0 / ratio - round(1.0 / ratio)) < 1e-9:
         factor = round(1.0 / ratio)
         occupancy = np.repeat(np.repeat(np.repeat(grid.occupancy, factor, 0), factor, 1), factor, 2)
@@ -480,7 +480,8 @@ def active_constraint_scaling(stats: dict[str, TickStats]) -> list[dict[str, Any
         for count in sorted(set(active.tolist())):
             chosen = ticks[active == count]
             rows.append({"formulation": name, "active_rows": int(count), "ticks": int(chosen.size),
-                         "tick_us_p50": float(np.median(chosen)) * 1e6, "tick_us_p90": float(np.percentile(chosen, 90)) * 1e6})
+                         "tick_us_p50": float(np.median(chosen)) * 1e6,
+                         "tick_us_p90": float(np.percentile(chosen, 90)) * 1e6})
     return rows
 
 
@@ -539,9 +540,8 @@ def summary_row(name: str, stats: TickStats | None, kicks: Sequence[KickOutcome]
         "solve_us_p50": solve["p50"], "solve_us_p99": solve["p99"],
         "iterations_p50": float(np.median(stats.iterations)) if stats and stats.iterations else None,
         "foot_error_m_median": _nanmedian(stats.foot_error_m) if stats else None,
-        "fdelta_gap": _nanmedian(gaps_end) if gaps_end else replay_gap,
+        "fdelta_gap": replay_gap,
         "fdelta_gap_closed_loop": _nanmedian(gaps_end) if gaps_end else None,
-        "fdelta_gap_replay": replay_gap,
         "g_hat_reached": _nanmedian(g_end) if g_end else (_nanmedian(stats.g_hat) if stats else None),
         "com_violation_max_m": _nanmax(stats.com_violation_m) if stats else None,
         "joint_limit_violation_max_rad": _nanmax(stats.joint_violation_rad) if stats else None,
@@ -635,8 +635,8 @@ def _exp(value: Any) -> str:
 
 
 MAIN_COLUMNS = ("formulation", "tick p50 [µs]", "p90", "p99", "max", "build p50", "solve p50", "iter p50",
-                "foot err [mm]", "f_δ gap", "ĝ", "CoM viol [mm]", "joint viol [rad]", "vel viol [rad]", "failures",
-                "kicks ok", "dir err [°]", "lateral [m]")
+                "foot err [mm]", "f_δ gap", "f_δ gap end", "ĝ end", "CoM viol [mm]", "joint viol [rad]",
+                "vel viol [rad]", "failures", "kicks ok", "dir err [°]", "lateral [m]")
 
 
 def _main_cells(row: dict[str, Any]) -> list[str]:
@@ -646,7 +646,8 @@ def _main_cells(row: dict[str, Any]) -> list[str]:
     return [row["formulation"], _fmt(row["tick_us_p50"]), _fmt(row["tick_us_p90"]), _fmt(row["tick_us_p99"]),
             _fmt(row["tick_us_max"], 0), _fmt(row["build_us_p50"]), _fmt(row["solve_us_p50"]),
             _fmt(row["iterations_p50"], 0), _fmt(row["foot_error_m_median"], 2, 1e3), _fmt(row["fdelta_gap"], 4),
-            _fmt(row["g_hat_reached"], 4), _fmt(row["com_violation_max_m"], 2, 1e3),
+            _fmt(row["fdelta_gap_closed_loop"], 4), _fmt(row["g_hat_reached"], 4),
+            _fmt(row["com_violation_max_m"], 2, 1e3),
             _exp(row["joint_limit_violation_max_rad"]), _exp(row["velocity_limit_violation_max_rad"]),
             str(row["failures"]), kicks, _fmt(row["direction_error_deg_median"]),
             _fmt(row["lateral_deviation_m_median"], 3)]
@@ -669,15 +670,18 @@ def to_markdown(report: BenchReport) -> str:
     packages = ", ".join(f"{k} {v}" for k, v in m["packages"].items() if v is not None)
     lines = [
         "# Formulation benchmark", "",
-        f"- machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), Python {m['python']}, {m['platform']}",
+        f"- machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), Python {m['python']}, "
+        f"{m['platform']}",
         f"- packages: {packages}",
         f"- replay: {sum(c['recorded_ticks'])} ticks recorded with {c['recording_formulation']} "
         f"(phases {c['recorded_phases']}), interleaved; closed loop: {c['kicks']} kicks of set "
         f"'{c['scenarios']}' ({'; '.join(c['kick_scenarios']) or 'none'})",
         f"- wall time {report.wall_time_s:.0f} s", "",
-        "Tick = wall time of `solve()` (build + solve + the formulation's own checks); foot error: "
-        "‖toe + J Δu − target‖ outside retraction; f_δ gap = f_δ(p_r) − f_δ(toe) at the end of retraction "
-        "(closed loop; replay if no kicks), ĝ at that toe; violations: largest over the replay.", "",
+        "Replay (same recorded ticks for all): tick = wall time of `solve()` (build + solve + the formulation's "
+        "own checks); foot err = ‖toe + J Δu − target‖ outside retraction; f_δ gap = median over retraction "
+        "ticks of f_δ(p_r) − f_δ(toe + J Δu) against the grid argmax p_r; violations: largest. Closed loop: "
+        "f_δ gap end and ĝ end at the toe of the last retraction tick (median over kicks; ĝ from the replay "
+        "if no kicks), kicks ok, and |direction error| and lateral deviation medians over the kicked kicks.", "",
         main_table(report), "",
     ]
     argmax = report.scaling.get("argmax_vs_resolution")
@@ -735,6 +739,7 @@ def latency_figure(report: BenchReport) -> Any:
         ax.set_xscale("log")
         ax.set_title(names[k], fontsize=10)
         ax.set_xlabel("tick [µs]")
+        ax.set_ylabel("ticks")
         ax.legend(fontsize=7, loc="upper right")
     if not names:
         axes[0, 0].text(0.5, 0.5, "no formulation available", ha="center", va="center")

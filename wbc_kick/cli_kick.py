@@ -15,8 +15,6 @@ def _unit(text: str) -> float:
 
 
 def _cmd_kick(args: argparse.Namespace) -> int:
-    from dataclasses import replace
-
     from wbc_kick.cli import emit_json
     from wbc_kick.config import KickConfig, StabilizerConfig
     from wbc_kick.errors import ConfigError
@@ -28,9 +26,8 @@ def _cmd_kick(args: argparse.Namespace) -> int:
                         stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
-                      ball=args.ball_model)
-    setup = replace(setup)
-    session = KickSession(setup, video=args.video, trajectory=args.trajectory)
+                      ball=args.ball_model, vision=args.vision)
+    session = KickSession(setup, video=args.video, trajectory=args.trajectory, camera_video=args.camera_video)
     result = session.run()
     if args.plot is not None:
         from wbc_kick.kick_plots import save_kick_figure
@@ -63,6 +60,9 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     kick.add_argument("--power", type=_unit, default=1.0, help="execution speed scale (0, 1]")
     kick.add_argument("--retraction-mode", choices=("ascent", "argmax"), default="ascent",
                       help="f_δ ascent inside the QP (default) or tracking of the grid argmax")
+    kick.add_argument("--vision", choices=("camera", "truth"), default="camera",
+                      help="where the ball estimate comes from: the robot's camera (default) or ground truth")
+    kick.add_argument("--camera-video", type=Path, help="write what the robot saw, with detection and estimate")
     kick.add_argument("--seed", type=int, default=0)
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     kick.add_argument("--video", type=Path, help="write an mp4/gif of the kick")

@@ -87,6 +87,7 @@ class KickConfig:
         execution_dwell: time the target stays at the end of the path before wrap-up [s].
         execution_timeout: [s].
         wrapup_speed: [m/s].
+        wrapup_settle_time: the foot holds still this long when wrap-up begins [s].
         retraction_mode: "ascent" (f_δ ascent inside the QP, the paper's local optimisation)
             or "argmax" (track the grid argmax p_r).
         ascent_tolerance: when the ascent stalls with ĝ(toe) more than this below ĝ(p_r), the
@@ -113,7 +114,8 @@ class KickConfig:
     follow_through: float = 0.06
     execution_dwell: float = 0.1
     execution_timeout: float = 0.6
-    wrapup_speed: float = 0.4
+    wrapup_speed: float = 0.25
+    wrapup_settle_time: float = 0.3
     retraction_mode: str = "ascent"
     ascent_tolerance: float = 0.01
     hold_retraction: bool = False
@@ -136,4 +138,4 @@ class KickConfig:
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
                                "retraction_max_time", "execution_speed", "execution_timeout", "wrapup_speed"))
         _check_positive(self, ("com_margin_lost", "clearance", "hold_time", "retraction_min_time",
-                               "follow_through", "execution_dwell"), allow_zero=True)
+                               "follow_through", "execution_dwell", "wrapup_settle_time"), allow_zero=True)

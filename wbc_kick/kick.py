@@ -170,6 +170,7 @@ class KickController:
         self.wrapup_stage_start = 0.0
         self.wrapup_com_start = self.com_support.copy()
         self.wrapup_landing: FloatArray | None = None
+        self._wrapup_hold = self.toe_stance.copy()
         self._toe_history: list[FloatArray] = []
         self._tracking_argmax = False
         #: Times the f_δ ascent stalled on a poor local optimum and handed over to the grid argmax.
@@ -396,8 +397,11 @@ class KickController:
         step = c.wrapup_speed * self.dt
         lifted_over_stand = np.array([self.toe0[0], self.toe0[1], self.toe_stance[2]])
         elapsed = t - self.wrapup_stage_start
+        if self.wrapup_stage == 0 and elapsed < c.wrapup_settle_time:  # let the body settle after the kick
+            return Targets(toe=self._wrapup_hold, com_xy=self.com_support, polygon=self.support_polygon,
+                           toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
         if self.wrapup_stage == 0:  # back over the stand place, lifted
-            if np.linalg.norm(tk.toe - lifted_over_stand) < 0.01 or elapsed > 2.0:
+            if np.linalg.norm(tk.toe - lifted_over_stand) < 0.01 or elapsed > 2.0 + c.wrapup_settle_time:
                 self._next_wrapup_stage(t)
             return Targets(toe=lifted_over_stand, com_xy=self.com_support, polygon=self.support_polygon,
                            toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
@@ -473,6 +477,7 @@ class KickController:
         if phase is Phase.WRAP_UP:
             self.wrapup_stage = 0
             self.wrapup_stage_start = t
+            self._wrapup_hold = self._tk.toe.copy() if self._tk is not None else self.toe_stance
             if self._tk is not None and self._tk.toe[2] < self.toe0[2] + 0.005:
                 # Broken off before the foot left the ground: only bring the CoM back.
                 self.wrapup_stage = 2

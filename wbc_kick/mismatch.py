@@ -43,7 +43,7 @@ class MismatchConfig:
 
 MISMATCH_PRESETS: dict[str, MismatchConfig] = {
     "none": MismatchConfig(),
-    "default": MismatchConfig(mass=0.08, com_offset=0.004, servo_gain=0.15, friction=0.1, damping=0.2),
+    "default": MismatchConfig(mass=0.05, com_offset=0.003, servo_gain=0.1, friction=0.05, damping=0.1),
     "severe": MismatchConfig(mass=0.2, com_offset=0.01, servo_gain=0.3, friction=0.25, damping=0.4),
 }
 

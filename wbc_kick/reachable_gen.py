@@ -9,9 +9,9 @@ A cell is reachable when, standing on the other foot (support sole fixed at the 
 * damped least-squares IK of both legs (the coupled HipYawPitch as one coordinate, HipRoll,
   HipPitch, KneePitch, AnklePitch, AnkleRoll on each side) puts the kick point within
   ``position_tolerance`` (1 mm) of the cell centre, with the kicking sole parallel to the ground
-  and the foot pointing forward (rotation ≤ ``tilt_tolerance``) and the CoM above the support
-  sole's centroid, so the posture is statically balanced. The paper ignores the foot's
-  rotation; we keep the sole flat, which is what a kick along the ground needs;
+  (tilt ≤ ``tilt_tolerance``; its yaw is free) and the CoM above the support sole's centroid, so
+  the posture is statically balanced. The paper ignores the foot's rotation; we keep the sole
+  flat, which is what a kick along the ground needs;
 * every joint is inside its limits (the IK clamps them);
 * the kicking foot and shank keep ``collision_margin`` from the support leg's foot, shank and
   thigh (coal distances between the model's collision primitives, through Pinocchio);
@@ -41,6 +41,7 @@ from wbc_kick.ik import (
     ComTask,
     FrameOrientationTask,
     FramePositionTask,
+    FrameTiltTask,
     PostureTask,
     Task,
     solve_ik,
@@ -118,9 +119,7 @@ class _CellChecker:
             FramePositionTask(SOLE_FRAME[self.support], np.zeros(3), weight=1e4),
             FrameOrientationTask(SOLE_FRAME[self.support], np.eye(3), weight=1e4),
             ComTask(np.array([centroid[0], centroid[1], 0.0]), weight=1.0),
-            # Sole flat and the foot pointing forward: a free yaw would let the heel swing into the
-            # support foot, and the controller aims the toe with the yaw task anyway.
-            FrameOrientationTask(SOLE_FRAME[spec.foot], np.eye(3), weight=1.0),
+            FrameTiltTask(SOLE_FRAME[spec.foot], np.array([0.0, 0.0, 1.0]), weight=1.0),
             PostureTask(self.stance),
         ]
         self.tolerances = (1e-4, 1e-3, 2e-3, spec.tilt_tolerance, math.inf, spec.position_tolerance)
@@ -254,7 +253,7 @@ def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -
     checker_meta = {
         "foot_point": f"{TOE_FRAME[spec.foot]}: centre of the round toe at mid foot height",
         "support_foot": other_foot(spec.foot),
-        "sole": "parallel to the ground, foot pointing forward; CoM over the support sole's centroid",
+        "sole": "parallel to the ground (yaw free); CoM over the support sole's centroid",
         "position_tolerance_m": spec.position_tolerance,
         "tilt_tolerance_rad": spec.tilt_tolerance,
         "collision_margin_m": spec.collision_margin,

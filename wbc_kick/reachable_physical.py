@@ -36,13 +36,15 @@ class PhysicalGridSpec:
 
     Attributes:
         dwell_ticks: control ticks spent at each cell (10 ms each).
-        tolerance: largest distance reached point ↔ cell centre for a verified cell [m].
+        tolerance: largest distance reached point ↔ cell centre for a verified cell [m]. The servos
+            sag under load, so the encoder-measured toe sits about 2 cm below a commanded lifted
+            point in the one-leg stance; 3 cm keeps those cells and rejects the ones that fail.
         mismatch: model-mismatch preset of the simulated robot ("none": the nominal robot).
         seed: seed of the simulation (noise, mismatch).
     """
 
     dwell_ticks: int = 8
-    tolerance: float = 0.01
+    tolerance: float = 0.03
     mismatch: str = "none"
     seed: int = 0
 
@@ -71,6 +73,8 @@ def _new_session(foot: str, spec: PhysicalGridSpec):  # type: ignore[no-untyped-
     setup = KickSetup(ball_xy=(0.6, 0.0), foot=foot, config=config, mismatch=spec.mismatch, seed=spec.seed,
                       grid_stage="kinematic")
     session = KickSession(setup)
+    # An override from the start: the foot is placed cell by cell, no ball is planned for.
+    session.controller.toe_target_override = session.controller.toe_stance.copy()
     while session.phase != "retraction" and not session.finished:
         session.step()
     return session

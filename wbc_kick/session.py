@@ -21,13 +21,15 @@ from numpy.typing import NDArray
 
 import formulations
 from wbc_kick.balls import get_ball
+from wbc_kick.camera import CameraConfig
 from wbc_kick.config import KickConfig
-from wbc_kick.errors import InvalidRequestError
-from wbc_kick.frames import STAND_HALF_WIDTH, transform_point
+from wbc_kick.errors import InvalidRequestError, UnknownNameError
+from wbc_kick.frames import STAND_HALF_WIDTH, support_from_world, transform_point
 from wbc_kick.kick import KickController, Phase
 from wbc_kick.kinematics import NaoKinematics
 from wbc_kick.metrics import ball_outcome
 from wbc_kick.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
+from wbc_kick.model import nao_data as nd
 from wbc_kick.observer import BallObserver, GroundTruthObserver
 from wbc_kick.planning import load_grids, plan_kick
 from wbc_kick.recording import TrajectoryRecorder, VideoRecorder
@@ -35,10 +37,14 @@ from wbc_kick.request import KickRequest
 from wbc_kick.sim import NoiseConfig, SensorReading, SimConfig, Simulation
 from wbc_kick.stance import other_foot
 from wbc_kick.support import SupportPolygon, transform_footprint
+from wbc_kick.vision import CameraObserver
 
 FloatArray = NDArray[np.float64]
 #: Default ball: in front of the left foot, in Σ_sup of the right (support) foot [m].
 DEFAULT_BALL_XY = (0.16, 0.10)
+VISIONS = ("camera", "truth")
+#: Longest time the camera may take to find the ball before the kick starts [s].
+ACQUISITION_TIME = 1.0
 #: After the kick the ball is tracked until it rests, at most this long after contact [s].
 BALL_TRACK_TIME = 4.0
 MAX_KICK_TIME = 12.0
@@ -59,6 +65,8 @@ class KickSetup:
         ball: ball model name.
         noise: sensor noise.
         grid_stage: which committed reachable grids to use.
+        vision: "camera" (the robot's camera sees the ball) or "truth" (the simulator's ball).
+        camera: camera settings when vision is "camera".
     """
 
     ball_xy: tuple[float, float] = DEFAULT_BALL_XY
@@ -71,6 +79,8 @@ class KickSetup:
     ball: str = "orange"
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     grid_stage: str = "kinematic"
+    vision: str = "truth"
+    camera: CameraConfig = field(default_factory=CameraConfig)
 
     def __post_init__(self) -> None:
         values = (*self.ball_xy, self.direction_deg)
@@ -83,6 +93,8 @@ class KickSetup:
         formulations.get(self.formulation)
         if isinstance(self.mismatch, str):
             mismatch_preset(self.mismatch)
+        if self.vision not in VISIONS:
+            raise UnknownNameError("vision", self.vision, VISIONS)
 
 
 def _direction(deg: float) -> FloatArray:
@@ -101,7 +113,8 @@ class KickSession:
     """
 
     def __init__(self, setup: KickSetup | None = None, observer: BallObserver | None = None,
-                 video: Path | None = None, trajectory: Path | None = None) -> None:
+                 video: Path | None = None, trajectory: Path | None = None,
+                 camera_video: Path | None = None) -> None:
         self.setup = setup or KickSetup()
         s = self.setup
         self.ball = get_ball(s.ball)
@@ -116,13 +129,21 @@ class KickSession:
         rotation, position = self.sim.sole_pose(self.support)
         self.frame0 = pin.SE3(rotation, position)
         self._place_ball(self._ball_in_support())
+        self.camera: CameraObserver | None = None
+        if observer is None and s.vision == "camera":
+            self.camera = CameraObserver(self.sim, self.kin, s.ball, s.camera, keep_frames=camera_video is not None)
+            observer = self.camera
         self.observer = observer or GroundTruthObserver(self.sim)
+        self.camera_video = camera_video
+        self._camera_frames: list[Any] = []
+        self.estimate_errors: list[float] = []
         self.controller = KickController(
             kin=self.kin, grids=self.grids, formulation=formulations.create(s.formulation), config=s.config,
             ball_radius=self.ball.radius, foot=self.foot, direction=_direction(s.direction_deg),
             dt=self.sim.config.control_dt)
         self.direction_deg = s.direction_deg
         self.reading: SensorReading = self.sim.read_sensors()
+        self.acquired = self._acquire_ball()
         self.fell = False
         self.com_margin_min = math.inf
         self.trace_t: list[float] = []
@@ -136,6 +157,19 @@ class KickSession:
         self.video = VideoRecorder(self.sim, video) if video is not None else None
 
     # ------------------------------------------------------------------ set-up
+
+    def _acquire_ball(self) -> bool:
+        """Let the camera find the ball before the first controller tick (the head turns to it)."""
+        if self.camera is None:
+            return True
+        head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
+        while self.sim.time < ACQUISITION_TIME:
+            if self.camera.observe(self.reading, self.support).valid:
+                return True
+            command = self.sim.target.copy()
+            command[head] = self.camera.head_target()
+            self.reading = self.sim.step(command)
+        return False
 
     def _choose_foot(self) -> str:
         s = self.setup
@@ -215,6 +249,9 @@ class KickSession:
         """One control tick: observe, control, simulate, score."""
         started = time.perf_counter()
         ball = self.observer.observe(self.reading, self.support)
+        if self.camera is not None:
+            self.controller.head_target = self.camera.head_target()
+            self._score_estimate(ball)
         command = self.controller.tick(self.reading, ball)
         self.reading = self.sim.step(command)
         if self.controller.single_support:  # the support sole's polygon
@@ -236,6 +273,16 @@ class KickSession:
         self._wall += time.perf_counter() - started
         return self.reading
 
+    def _score_estimate(self, ball: Any) -> None:
+        """Estimate error while the ball rests before contact (truth is used for scoring only)."""
+        if self.camera_video is not None and self.camera is not None and self.camera.last_frame is not None:
+            if not self._camera_frames or self._camera_frames[-1] is not self.camera.last_frame:
+                self._camera_frames.append(self.camera.last_frame)
+        resting = math.isnan(self._contact_time()) and float(np.linalg.norm(self.sim.ball_velocity()[:2])) < 0.01
+        if ball.valid and resting:
+            truth = transform_point(support_from_world(*self.sim.sole_pose(self.support)), self.sim.ball_position())
+            self.estimate_errors.append(float(np.linalg.norm(ball.position[:2] - truth[:2])))
+
     def run(self) -> dict[str, Any]:
         """Step until :attr:`finished`; write video/trajectory; return :meth:`result`."""
         while not self.finished:
@@ -250,6 +297,14 @@ class KickSession:
         if self.video is not None:
             self.video.close()
             self.video = None
+        if self.camera is not None:
+            if self.camera_video is not None and self._camera_frames:
+                import imageio.v2 as imageio
+
+                self.camera_video.parent.mkdir(parents=True, exist_ok=True)
+                imageio.mimsave(self.camera_video, self._camera_frames, fps=int(self.setup.camera.rate_hz),
+                                macro_block_size=8)
+            self.camera.close()
 
     # ------------------------------------------------------------------ result
 
@@ -266,7 +321,10 @@ class KickSession:
                                     np.asarray(self.trace_ball) if self.trace_ball else self.initial_ball[None],
                                     np.asarray(self.trace_speed) if self.trace_speed else np.zeros(1),
                                     self.direction_deg)
-        if self.fell:
+        reason: str | None
+        if not self.acquired:
+            outcome, reason = "aborted", "ball_lost"
+        elif self.fell:
             outcome, reason = "fell", c.abort_reason
         elif c.abort_reason is not None:
             outcome, reason = "aborted", c.abort_reason
@@ -306,6 +364,19 @@ class KickSession:
             "duration_s": _round(self.sim.time),
             "mismatch": self.setup.mismatch if isinstance(self.setup.mismatch, str) else "custom",
             "stabilizer": self.setup.config.stabilizer.enabled,
+            "vision": self.setup.vision,
+            **self._vision_result(),
+        }
+
+    def _vision_result(self) -> dict[str, Any]:
+        if self.camera is None:
+            return {}
+        errors = np.asarray(self.estimate_errors)
+        return {
+            "ball_estimate_error_m": {"median": _round(float(np.median(errors))), "max": _round(float(errors.max()))}
+            if errors.size else None,
+            "frames_processed": self.camera.frames_processed,
+            "detections_missed": self.camera.detections_missed,
         }
 
 
@@ -319,9 +390,9 @@ def _vec(v: Any) -> list[float] | None:
 
 
 def run_kick(setup: KickSetup | None = None, video: Path | None = None, trajectory: Path | None = None,
-             observer: BallObserver | None = None) -> dict[str, Any]:
+             observer: BallObserver | None = None, camera_video: Path | None = None) -> dict[str, Any]:
     """Run one kick to the end; the same dictionary as ``wbc-kick kick --json``."""
-    return KickSession(setup, observer=observer, video=video, trajectory=trajectory).run()
+    return KickSession(setup, observer=observer, video=video, trajectory=trajectory, camera_video=camera_video).run()
 
 
 __all__ = ["KickSession", "KickSetup", "Phase", "run_kick"]

@@ -199,6 +199,7 @@ class CameraObserver:
         self._rng = np.random.default_rng(self.config.seed)
         self._pending: deque[_Pending] = deque()
         self._next_frame: float | None = None
+        self._support: str | None = None
 
     # ---------------------------------------------------------------- public
 
@@ -234,6 +235,9 @@ class CameraObserver:
 
     def _observe(self, reading: SensorReading, support: str) -> BallEstimate:
         now = reading.time
+        if self._support is not None and support != self._support:
+            self._change_support(reading, self._support, support)
+        self._support = support
         if self._next_frame is None:
             self._next_frame = now
         if now >= self._next_frame - 1e-9:
@@ -246,6 +250,15 @@ class CameraObserver:
         estimate = self._estimate(now)
         self._point_head(now, reading, support, estimate)
         return estimate
+
+    def _change_support(self, reading: SensorReading, old: str, new: str) -> None:
+        """Re-express the track in Σ_sup of the new support foot (both soles from the encoders now)."""
+        torso_old = self.kinematics.poses(reading.joint_positions, reading.imu_orientation, old).torso
+        torso_new = self.kinematics.poses(reading.joint_positions, reading.imu_orientation, new).torso
+        new_from_old = torso_new * torso_old.inverse()
+        yaw = math.atan2(new_from_old.rotation[1, 0], new_from_old.rotation[0, 0])
+        rotation = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
+        self.filter.change_frame(rotation, np.asarray(new_from_old.translation[:2]))
 
     def _capture(self, reading: SensorReading, support: str) -> None:
         """Take one frame: dropout, render, detect (with fallback to the other camera), queue."""

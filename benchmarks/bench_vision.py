@@ -1,0 +1,126 @@
+"""Vision benchmark: per-frame cost of render, detection and projection, and what the camera
+observer costs a standing simulation (real-time factor with the observer on vs off, same run).
+
+Prints medians and p99, and ratios against peers measured in the same run (these machines are
+noisy; compare ratios, not absolute times). Rendering is offscreen (``MUJOCO_GL=egl``).
+
+    MUJOCO_GL=egl python benchmarks/bench_vision.py [--frames 300] [--seconds 3] [--repeats 3] [--ball orange]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # imported after MUJOCO_GL is set
+import numpy as np
+
+from wbc_kick.ball_detection import detect_ball
+from wbc_kick.camera import CameraConfig, CameraRenderer, optical_pose
+from wbc_kick.frames import support_from_world, transform_point
+from wbc_kick.kinematics import NaoKinematics
+from wbc_kick.model import nao_data as nd
+from wbc_kick.sim import SimConfig, Simulation
+from wbc_kick.vision import CameraObserver, MeasuredKinematics, locate_ball
+
+HEAD = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
+
+
+def _percentiles(samples: list[float]) -> dict[str, float]:
+    arr = np.asarray(samples)
+    return {"p50": float(np.median(arr)), "p99": float(np.percentile(arr, 99)), "max": float(arr.max())}
+
+
+def _scene(ball: str) -> Simulation:
+    """The stand keyframe, the ball 0.2 m ahead, the head pitched so the bottom camera sees it."""
+    sim = Simulation(SimConfig(ball=ball))
+    to_world = support_from_world(*sim.sole_pose("right")).inverse()
+    sim.set_ball(transform_point(to_world, [0.2, 0.08, sim.ball.radius]))
+    sim.data.qpos[sim.model.joint("HeadYaw").qposadr[0]] = 0.1
+    sim.data.qpos[sim.model.joint("HeadPitch").qposadr[0]] = 0.45
+    mujoco.mj_forward(sim.model, sim.data)
+    return sim
+
+
+def frame_stages(frames: int, ball: str) -> dict[str, object]:
+    """Time of each stage per frame [ms]: render (both cameras), detect, project (kinematics + ray)."""
+    sim = _scene(ball)
+    config = CameraConfig()
+    measured = MeasuredKinematics(NaoKinematics())
+    reading = sim.read_sensors()
+    times: dict[str, list[float]] = {"render_bottom_ms": [], "render_top_ms": [], "detect_ms": [],
+                                     "project_ms": []}
+    misses = 0
+    with CameraRenderer(sim, config) as renderer:
+        intrinsics = renderer.intrinsics("CameraBottom")
+        for _ in range(frames):
+            t0 = time.perf_counter()
+            renderer.render("CameraTop")
+            t1 = time.perf_counter()
+            image = renderer.render("CameraBottom")
+            t2 = time.perf_counter()
+            detection = detect_ball(image, ball)
+            t3 = time.perf_counter()
+            if detection is None:
+                misses += 1
+                continue
+            poses = measured.poses(reading.joint_positions, reading.imu_orientation, "right")
+            locate_ball(detection, optical_pose(poses.cameras["CameraBottom"]), intrinsics, sim.ball.radius, 0.58)
+            t4 = time.perf_counter()
+            for key, dt in zip(times, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+                times[key].append(dt * 1e3)
+    stats = {key: _percentiles(values) for key, values in times.items()}
+    render = stats["render_bottom_ms"]["p50"]
+    return {**stats, "misses": misses, "frames": frames,
+            "ratio_detect_vs_render_p50": stats["detect_ms"]["p50"] / render,
+            "ratio_project_vs_render_p50": stats["project_ms"]["p50"] / render}
+
+
+def standing_rtf(seconds: float, repeats: int, ball: str) -> dict[str, object]:
+    """RTF of the standing harness (servos hold the keyframe) without and with the camera observer."""
+    kin = NaoKinematics()
+    off, on, frames = [], [], []
+    for _ in range(repeats):
+        sim = _scene(ball)
+        command = sim.target.copy()
+        reading = sim.read_sensors()
+        ticks = round(seconds / sim.config.control_dt)
+        t0 = time.perf_counter()
+        for _ in range(ticks):
+            reading = sim.step(command)
+        off.append(seconds / (time.perf_counter() - t0))
+
+        sim = _scene(ball)
+        observer = CameraObserver(sim, kin, ball, CameraConfig())
+        command = sim.target.copy()
+        reading = sim.read_sensors()
+        t0 = time.perf_counter()
+        for _ in range(ticks):
+            observer.observe(reading, "right")
+            command[HEAD] = observer.head_target()
+            reading = sim.step(command)
+        on.append(seconds / (time.perf_counter() - t0))
+        frames.append(observer.frames_processed)
+        observer.close()
+    return {"rtf_observer_off_median": float(np.median(off)), "rtf_observer_on_median": float(np.median(on)),
+            "ratio_on_vs_off": float(np.median(on) / np.median(off)), "frames_processed_per_run": frames}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--frames", type=int, default=300)
+    parser.add_argument("--seconds", type=float, default=3.0)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--ball", default="orange", choices=["orange", "spl"])
+    args = parser.parse_args()
+    result = {"frame_stages": frame_stages(args.frames, args.ball),
+              "standing": standing_rtf(args.seconds, args.repeats, args.ball)}
+    print(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()

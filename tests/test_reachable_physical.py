@@ -1,0 +1,41 @@
+"""Stage 2 of the reachable space: the physical verification runs the controller in MuJoCo."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wbc_kick.errors import ConfigError
+from wbc_kick.planning import load_grids
+from wbc_kick.reachable import ReachableGrid
+from wbc_kick.reachable_physical import PhysicalGridSpec, _serpentine, verify_layer
+
+
+def test_serpentine_alternates_rows():
+    cells = np.array([[0, 0], [0, 1], [1, 0], [1, 1], [2, 0]])
+    assert _serpentine(cells).tolist() == [[0, 0], [0, 1], [1, 1], [1, 0], [2, 0]]
+
+
+def test_a_few_cells_are_verified_in_physics():
+    grid = load_grids("kinematic")["left"]
+    layer = grid.rounded_index(0.0, 0.0, 0.045)[2]
+    # Keep three reachable cells near the one-leg stance's toe so the episode is short.
+    occupancy = np.zeros_like(grid.occupancy)
+    near = np.argwhere(grid.occupancy[:, :, layer])
+    centres = grid.origin[:2] + grid.resolution * near
+    chosen = near[np.argsort(np.linalg.norm(centres - (0.05, 0.09), axis=1))[:3]]
+    occupancy[chosen[:, 0], chosen[:, 1], layer] = True
+    small = ReachableGrid(occupancy, grid.origin, grid.resolution, "kinematic", "left", grid.model_hash,
+                          grid.generator_version)
+    k, ok, reached = verify_layer(small, layer, PhysicalGridSpec(dwell_ticks=15))
+    assert k == layer
+    for i, j in chosen:
+        assert np.all(np.isfinite(reached[i, j])), "every visited cell records the reached point"
+        assert np.linalg.norm(reached[i, j] - small.cell_center((i, j, layer))) < 0.04
+    assert ok[chosen[:, 0], chosen[:, 1]].sum() >= 2
+    assert not ok[~occupancy[:, :, layer]].any()
+
+
+def test_bad_spec():
+    with pytest.raises(ConfigError, match="dwell_ticks"):
+        PhysicalGridSpec(dwell_ticks=0)
