@@ -1,6 +1,6 @@
-"""Sweep of kicks over ball positions × directions with the ground-truth ball (issue: the kick).
+"""Sweep of kicks over ball positions × directions (ground-truth ball or the robot's camera).
 
-    python benchmarks/sweep_kicks.py [--jobs 2] [--out benchmarks/sweep_truth]
+    python benchmarks/sweep_kicks.py [--jobs 2] [--vision truth|camera] [--out benchmarks/sweep_truth]
 
 Writes ``<out>.csv`` and ``<out>.md`` (the table, the summary and this command) and prints the
 summary. The bar: ≥ 90 % kicked, the rest aborted with a reason, no fall.
@@ -30,13 +30,14 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("benchmarks/sweep_truth"))
     parser.add_argument("--formulation", default="osqp")
     parser.add_argument("--foot", default="auto", choices=("left", "right", "auto"))
+    parser.add_argument("--vision", default="truth", choices=("truth", "camera"))
     args = parser.parse_args()
-    base = KickSetup(formulation=args.formulation, foot=args.foot)
+    base = KickSetup(formulation=args.formulation, foot=args.foot, vision=args.vision)
     rows = run_sweep(grid_setups(BALLS, DIRECTIONS, base), jobs=args.jobs)
     summary = summarise(rows)
     write_csv(rows, args.out.with_suffix(".csv"))
     command = "python benchmarks/sweep_kicks.py " + " ".join(sys.argv[1:])
-    text = [f"# Kick sweep ({args.formulation}, foot {args.foot}, ground-truth ball)", "",
+    text = [f"# Kick sweep ({args.formulation}, foot {args.foot}, vision {args.vision})", "",
             "Ball positions in the stand frame (midway between the soles), directions in degrees.", "",
             f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
             f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", "",

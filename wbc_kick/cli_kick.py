@@ -37,6 +37,20 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from wbc_kick.cli import emit_json
+    from wbc_kick.experiments import adapt_direction, adapt_position, save_adaptation_figure
+    from wbc_kick.session import KickSetup
+
+    setup = KickSetup(formulation=args.formulation, vision=args.vision, seed=args.seed, ball=args.ball_model)
+    run = adapt_position if args.experiment == "adapt-position" else adapt_direction
+    trace = run(setup, hold_s=args.hold)
+    if args.plot is not None:
+        save_adaptation_figure(trace, args.plot)
+    emit_json(trace.to_dict(), args.json)
+    return 0
+
+
 def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     """Add ``kick`` to the ``wbc-kick`` parser."""
     import formulations
@@ -70,3 +84,18 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     kick.add_argument("--trajectory", type=Path, help="write the trajectory (.npz or .csv)")
     kick.add_argument("--json", type=Path, help="also write the JSON result to this file")
     kick.set_defaults(handler=_cmd_kick)
+
+    experiment = sub.add_parser("experiment",
+                                help="the paper's experiments (VI.A adapt-position, VI.B adapt-direction)")
+    esub = experiment.add_subparsers(dest="experiment", required=True, metavar="NAME")
+    for name, text in (("adapt-position", "hold the retraction while the ball moves between positions (Fig. 8)"),
+                       ("adapt-direction", "hold the retraction while the direction changes 0° → −45° (Fig. 9)")):
+        exp = esub.add_parser(name, help=text, description=text)
+        exp.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
+        exp.add_argument("--vision", choices=("camera", "truth"), default="camera")
+        exp.add_argument("--hold", type=finite_float, default=2.0, help="seconds between changes [s]")
+        exp.add_argument("--seed", type=int, default=0)
+        exp.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
+        exp.add_argument("--plot", type=Path, help="foot target and real foot over time (.png/.svg/.pdf)")
+        exp.add_argument("--json", type=Path, help="also write the JSON summary here")
+        exp.set_defaults(handler=_cmd_experiment)

@@ -1,0 +1,63 @@
+"""The kick with the camera in the loop: the default kick, a lost ball, a ball that rolls away,
+and the paper's adaptation experiments VI.A/VI.B."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from wbc_kick.cli import main
+from wbc_kick.experiments import adapt_direction, adapt_position
+from wbc_kick.session import KickSession, KickSetup, run_kick
+
+
+def _until(session: KickSession, phase: str, ticks: int = 0) -> None:
+    while session.phase != phase and not session.finished:
+        session.step()
+    for _ in range(ticks):
+        session.step()
+
+
+def test_default_kick_with_the_camera():
+    result = run_kick(KickSetup(vision="camera"))
+    assert result["outcome"] == "kicked", result
+    assert result["frames_processed"] > 50
+    assert 0 <= result["detections_missed"] < result["frames_processed"]
+    error = result["ball_estimate_error_m"]
+    assert error["median"] <= 0.01 and math.isfinite(error["max"])
+
+
+def test_lost_ball_breaks_off_with_ball_lost():
+    session = KickSession(KickSetup(vision="camera"))
+    _until(session, "preparation", ticks=30)
+    session.move_ball((-1.5, 0.0))  # behind the robot: out of view of both cameras
+    result = session.run()
+    assert result["abort_reason"] == "ball_lost", result["abort_reason"]
+    assert not result["fell"]
+
+
+def test_ball_rolling_out_of_reach_aborts_unreachable():
+    session = KickSession(KickSetup(vision="truth"))
+    _until(session, "retraction", ticks=5)
+    session.move_ball((0.16, 0.10), velocity_xy=(0.8, 0.0))  # it rolls ~0.8 m: out of reach
+    result = session.run()
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "unreachable"
+    assert not result["fell"]
+
+
+def test_adaptation_experiments_record_the_changes():
+    direction = adapt_direction(KickSetup(vision="truth"), hold_s=0.6)
+    assert direction.changes == (0.0, -45.0, 0.0) and len(direction.change_times) == 3
+    assert len(direction.adaptation_times()) == 3 and not direction.fell
+    position = adapt_position(KickSetup(vision="truth"), positions=((0.16, 0.10), (0.18, 0.10)), hold_s=0.6)
+    summary = position.to_dict()
+    assert summary["experiment"] == "adapt-position" and len(summary["adaptation_time_s"]) == 2
+    json.dumps(summary)  # JSON-ready
+
+
+def test_experiment_cli_help(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["experiment", "adapt-direction", "--help"])
+    assert exc.value.code == 0 and "--plot" in capsys.readouterr().out
