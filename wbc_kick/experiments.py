@@ -99,7 +99,7 @@ def adapt_position(setup: KickSetup | None = None, positions: Sequence[tuple[flo
                    hold_s: float = 2.0) -> AdaptationTrace:
     """VI.A: the ball is moved between ``positions`` (Σ_sup, [m]) every ``hold_s`` seconds."""
     setup = setup or KickSetup(config=KickConfig())
-    setup = replace(setup, ball_xy=tuple(positions[0]))
+    setup = replace(setup, ball_xy=(float(positions[0][0]), float(positions[0][1])))
     return _run("adapt-position", setup, positions, hold_s, lambda s, xy: s.move_ball(xy))
 
 
