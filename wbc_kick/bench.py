@@ -23,10 +23,12 @@ tick is counted, never raised.
 
 from __future__ import annotations
 
+import datetime
 import importlib.metadata
 import math
 import os
 import platform
+import sys
 import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
@@ -165,7 +167,9 @@ def machine_info() -> dict[str, Any]:
             versions[package] = None
     usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     return {"cpu": cpu, "cores": os.cpu_count(), "usable_cores": usable, "python": platform.python_version(),
-            "platform": platform.platform(), "packages": versions}
+            "platform": platform.platform(), "packages": versions,
+            "command": " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
+            "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")}
 
 
 def create_formulations(names: Iterable[str]) -> tuple[dict[str, Formulation], dict[str, str]]:
@@ -670,6 +674,8 @@ def to_markdown(report: BenchReport) -> str:
     packages = ", ".join(f"{k} {v}" for k, v in m["packages"].items() if v is not None)
     lines = [
         "# Formulation benchmark", "",
+        f"- command: `{m.get('command', '')}`",
+        f"- date: {m.get('date', '')}",
         f"- machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), Python {m['python']}, "
         f"{m['platform']}",
         f"- packages: {packages}",
