@@ -33,7 +33,16 @@ from wbc_kick.casadi_kinematics import CasadiKinematics
 from wbc_kick.errors import ConfigError
 from wbc_kick.formulation import TickSolution, checked_solution
 from wbc_kick.qp import TickProblem
-from wbc_kick.tasks import INF, POLYGON_ROWS, TickContext, joint_bounds, reachable_box_constraint, yaw_rotation
+from wbc_kick.tasks import (
+    INF,
+    POLYGON_ROWS,
+    TickContext,
+    clipped_toe_target,
+    joint_bounds,
+    reachable_box_constraint,
+    toe_weights,
+    yaw_rotation,
+)
 
 FloatArray = NDArray[np.float64]
 #: IPOPT return status → TickSolution status.
@@ -66,8 +75,6 @@ class CasadiSettings:
     Attributes:
         max_iter: IPOPT iteration cap per tick.
         tol: IPOPT convergence tolerance (scaled KKT error).
-        toe_step: largest toe move asked per tick [m] (the toe target is clipped to it, as the QP
-            clips its toe error; TickContext has no per-tick step).
         fdelta_weight: weight of −f_δ during retraction (small: the toe target already holds the
             f_δ ascent step) [-].
         warm_start: "primal" (x0 = last Δu) or "primal-dual" (also IPOPT's warm_start_init_point
@@ -77,7 +84,6 @@ class CasadiSettings:
 
     max_iter: int = 20
     tol: float = 1e-6
-    toe_step: float = 0.01
     fdelta_weight: float = 0.01
     warm_start: str = "primal-dual"
     jit: bool = False
@@ -85,7 +91,7 @@ class CasadiSettings:
     def __post_init__(self) -> None:
         if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
             raise ConfigError(f"casadi max_iter must be an integer ≥ 1, got {self.max_iter!r}")
-        for name in ("tol", "toe_step"):
+        for name in ("tol",):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"casadi {name} must be a finite number > 0, got {value!r}")
@@ -220,7 +226,7 @@ class CasadiNlpFormulation:
         polygon_hi = np.full(POLYGON_ROWS, INF)
         polygon_hi[:rows] = polygon.b[:rows] - context.com_margin
         values = {
-            "u": tk.u, "toe_target": self._toe_target(context), "toe_weight": self._toe_weights(context),
+            "u": tk.u, "toe_target": clipped_toe_target(context), "toe_weight": toe_weights(context),
             "foot_rotation": yaw_rotation(context.foot_yaw).ravel(order="F"),
             "foot_weight": np.array([context.weights.foot_tilt, context.weights.foot_tilt, context.weights.foot_yaw]),
             "torso_rotation": np.asarray(context.torso_target, dtype=float).ravel(order="F"),
@@ -242,25 +248,6 @@ class CasadiNlpFormulation:
             args["lam_x0"] = self._lam_x
             args["lam_g0"] = self._lam_g
         return args
-
-    def _toe_target(self, context: TickContext) -> FloatArray:
-        """The toe target moved at most ``toe_step`` [m] from the current toe (the QP's clipped error)."""
-        toe = context.kinematics.toe
-        error = np.asarray(context.toe_target, dtype=float) - toe
-        step = float(getattr(context, "toe_step", self.settings.toe_step))
-        norm = float(np.linalg.norm(error))
-        return toe + (error * (step / norm) if norm > step else error)
-
-    @staticmethod
-    def _ascent(context: TickContext) -> bool:
-        """Retraction in "ascent" mode: the toe target is one f_δ step, not the grid argmax p_r."""
-        p_r = context.retraction_point
-        return bool(np.all(np.isfinite(p_r)) and not np.allclose(context.toe_target[:2], p_r[:2]))
-
-    def _toe_weights(self, context: TickContext) -> FloatArray:
-        """(x, y, z) toe weights: in ascent the xy move is the QP's retraction term (its weight)."""
-        xy = context.weights.retraction if self._ascent(context) else context.foot_weight
-        return np.array([xy, xy, context.foot_weight])
 
     def _fdelta(self, context: TickContext) -> dict[str, FloatArray]:
         """f_δ data; its weight is zero outside retraction or before a plan exists."""

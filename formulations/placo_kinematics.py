@@ -7,7 +7,7 @@ joint angles from u, both HipYawPitch joints at u's one value, base such that th
 the world origin, i.e. Σ_sup) and the persistent tasks get the tick's targets:
 
 * support sole: hard frame task at the identity (the base follows the joints);
-* kicking toe: soft position tasks (xy and z masks, the target clipped to ``toe_step``);
+* kicking toe: soft position tasks (xy and z masks, the target clipped to the tick's toe step);
 * kicking sole: soft orientation tasks, tilt (xy mask) and yaw (z mask); torso: soft orientation;
 * CoM: soft xy and height tasks; posture: one joints task per distinct posture weight; L2
   regularisation of the joints (the coupled RHipYawPitch is not counted twice);
@@ -41,7 +41,14 @@ from wbc_kick.model import nao_data as nd
 from wbc_kick.paths import model_file
 from wbc_kick.qp import TickProblem
 from wbc_kick.stance import SOLE_FRAME, TOE_FRAME
-from wbc_kick.tasks import INF, TickContext, reachable_box_constraint, yaw_rotation
+from wbc_kick.tasks import (
+    INF,
+    TickContext,
+    clipped_toe_target,
+    reachable_box_constraint,
+    toe_weights,
+    yaw_rotation,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -52,15 +59,12 @@ class PlacoSettings:
 
     Attributes:
         dt: solver time step for the velocity limits [s] (the control period).
-        toe_step: largest toe move asked per tick [m] (the toe target is clipped to it, as the
-            QP clips its toe error).
     """
 
     dt: float = 0.01
-    toe_step: float = 0.01
 
     def __post_init__(self) -> None:
-        for name in ("dt", "toe_step"):
+        for name in ("dt",):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"placo {name} must be a finite number > 0, got {value!r}")
@@ -230,7 +234,7 @@ class PlacoFormulation:
             return checked_solution(problem, None, "error", 0.0, 0.0, 0, "placo needs problem.context (TickContext)")
         try:
             tasks = self._tasks_for(context)
-            tasks.update(context, self._toe_target(context), self._toe_weights(context))
+            tasks.update(context, clipped_toe_target(context), toe_weights(context))
             t1 = time.perf_counter()
             tasks.solver.solve(True)
             t2 = time.perf_counter()
@@ -251,21 +255,6 @@ class PlacoFormulation:
                                                self.settings.dt)
         return self._tasks[support]
 
-    def _toe_target(self, context: TickContext) -> FloatArray:
-        """The toe target moved at most ``toe_step`` [m] from the current toe."""
-        toe = context.kinematics.toe
-        error = np.asarray(context.toe_target, dtype=float) - toe
-        step = float(getattr(context, "toe_step", self.settings.toe_step))
-        norm = float(np.linalg.norm(error))
-        return toe + (error * (step / norm) if norm > step else error)
-
-    @staticmethod
-    def _toe_weights(context: TickContext) -> FloatArray:
-        """(x, y, z) toe weights: in "ascent" retraction the xy move is the QP's retraction term."""
-        p_r = context.retraction_point
-        ascent = bool(np.all(np.isfinite(p_r)) and not np.allclose(context.toe_target[:2], p_r[:2]))
-        xy = context.weights.retraction if ascent else context.foot_weight
-        return np.array([xy, xy, context.foot_weight])
 
 
 def create(**settings: object) -> PlacoFormulation:

@@ -129,7 +129,7 @@ def test_missing_context_is_a_status_not_an_exception(name: str, problems: list[
 
 
 @pytest.mark.parametrize(("name", "settings"), [("casadi", {"max_iter": 0}), ("casadi", {"warm_start": "dual"}),
-                                                 ("placo", {"dt": -0.01}), ("placo", {"toe_step": math.nan})])
+                                                 ("placo", {"dt": -0.01}), ("placo", {"dt": math.nan})])
 def test_bad_settings_are_config_errors(name: str, settings: dict[str, Any]) -> None:
     with pytest.raises(ConfigError, match=next(iter(settings))):
         formulations.create(name, **settings)

@@ -97,6 +97,21 @@ class TickContext:
     ascent: bool = False
 
 
+def clipped_toe_target(context: TickContext) -> FloatArray:
+    """The context's toe target moved at most ``toe_step`` [m] from the current toe, as the QP's
+    clipped toe error does (for formulations that build their own tasks)."""
+    toe = context.kinematics.toe
+    error = np.asarray(context.toe_target, dtype=float) - toe
+    norm = float(np.linalg.norm(error))
+    return toe + (error * (context.toe_step / norm) if norm > context.toe_step else error)
+
+
+def toe_weights(context: TickContext) -> FloatArray:
+    """(x, y, z) toe weights of the tick: in ascent retraction the xy move is the QP's retraction term."""
+    xy = context.weights.retraction if context.ascent else context.foot_weight
+    return np.array([xy, xy, context.foot_weight])
+
+
 def rooted_basis(kin: NaoKinematics, support: str) -> FloatArray:
     """B (nv × 25): joint-space Δu → generalized velocity with the support sole fixed."""
     J_s = kin.frame_jacobian(SOLE_FRAME[support])
