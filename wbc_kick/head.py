@@ -75,7 +75,7 @@ class HeadConfig:
     """
 
     max_speed: float = 2.0
-    yaw_slack: float = 0.3
+    yaw_slack: float = 0.5
     near_distance: float = 0.7
     hysteresis: float = 0.05
     search_yaw: float = 0.0
