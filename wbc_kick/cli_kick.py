@@ -51,6 +51,43 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_accuracy(args: argparse.Namespace) -> int:
+    from wbc_kick.accuracy import run_accuracy, save_accuracy_figure
+    from wbc_kick.cli import emit_json
+    from wbc_kick.session import KickSetup
+    from wbc_kick.sim import NoiseConfig
+
+    base = KickSetup(foot="auto", vision=args.vision, noise=NoiseConfig.realistic(), mismatch=args.mismatch,
+                     formulation=args.formulation)
+    report = run_accuracy(args.kicks, jobs=args.jobs, seed=args.seed, csv_path=args.csv, backend=args.backend,
+                          scheduler=args.scheduler, base=base)
+    if args.plot is not None:
+        save_accuracy_figure(report, args.plot)
+    if args.json is not None:
+        emit_json(report, args.json, echo=False)
+    emit_json(report["summary"], None)
+    return 0
+
+
+def _cmd_stabilizer(args: argparse.Namespace) -> int:
+    from wbc_kick.cli import emit_json
+    from wbc_kick.stabilizer_experiment import public, run_stabilizer_experiment, save_stabilizer_figure
+
+    report = run_stabilizer_experiment(args.mismatch, tuple(range(args.seeds)))
+    if args.plot is not None:
+        save_stabilizer_figure(report, args.plot)
+    emit_json(public(report), args.json)
+    return 0
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from wbc_kick.cli import emit_json
+    from wbc_kick.tuning import tune
+
+    emit_json(tune(args.trials, args.storage, args.study, args.kicks, args.heldout, args.seed), args.json)
+    return 0
+
+
 def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     """Add ``kick`` to the ``wbc-kick`` parser."""
     import formulations
@@ -99,3 +136,35 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
         exp.add_argument("--plot", type=Path, help="foot target and real foot over time (.png/.svg/.pdf)")
         exp.add_argument("--json", type=Path, help="also write the JSON summary here")
         exp.set_defaults(handler=_cmd_experiment)
+
+    from wbc_kick.sweep import BACKENDS
+
+    acc = esub.add_parser("accuracy", help="direction accuracy over many kicks (paper VI.C, Fig. 10)")
+    acc.add_argument("--kicks", type=int, default=50)
+    acc.add_argument("--jobs", type=int, default=1, help="parallel trials (joblib processes)")
+    acc.add_argument("--backend", choices=BACKENDS, default="loky", help="joblib backend (dask: a Dask cluster)")
+    acc.add_argument("--scheduler", help="Dask scheduler address for --backend dask")
+    acc.add_argument("--csv", type=Path, help="append trial rows here as they finish; rerun to resume")
+    acc.add_argument("--vision", choices=("camera", "truth"), default="camera")
+    acc.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
+    acc.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
+    acc.add_argument("--seed", type=int, default=0)
+    acc.add_argument("--plot", type=Path)
+    acc.add_argument("--json", type=Path, help="the summary and every kick (with its ball trace)")
+    acc.set_defaults(handler=_cmd_accuracy)
+    stab = esub.add_parser("stabilizer", help="two feet → one leg with and without the stabiliser (Figs. 6, 7)")
+    stab.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
+    stab.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 of the mismatch")
+    stab.add_argument("--plot", type=Path)
+    stab.add_argument("--json", type=Path)
+    stab.set_defaults(handler=_cmd_stabilizer)
+
+    tune = sub.add_parser("tune", help="tune δ, stabiliser gains, speeds and margins with Optuna")
+    tune.add_argument("--trials", type=int, default=20)
+    tune.add_argument("--storage", default="sqlite:///out/tune.db", help="Optuna storage URL (SQLite, PostgreSQL...)")
+    tune.add_argument("--study", default="wbc-kick")
+    tune.add_argument("--kicks", type=int, default=4, help="training kicks per trial")
+    tune.add_argument("--heldout", type=int, default=4, help="held-out kicks for the final comparison")
+    tune.add_argument("--seed", type=int, default=0)
+    tune.add_argument("--json", type=Path)
+    tune.set_defaults(handler=_cmd_tune)

@@ -1,20 +1,35 @@
-"""Many seeded kicks in parallel (joblib processes), one result row each, as CSV/Markdown."""
+"""Many seeded kicks in parallel: joblib processes (or a Dask cluster through joblib's Dask
+backend), one result row each, appended to a CSV as trials finish so an interrupted sweep
+resumes where it stopped.
+"""
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import itertools
-from collections.abc import Iterable, Sequence
-from dataclasses import replace
+import json
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
+from wbc_kick.errors import ConfigError
 from wbc_kick.session import KickSetup, run_kick
 
 #: Columns of a sweep row (the rest of the result dictionary is dropped).
-COLUMNS = ("ball_x", "ball_y", "direction_deg", "foot", "formulation", "seed", "outcome", "abort_reason", "fell",
-           "g_hat", "direction_error_deg", "lateral_deviation_max_m", "ball_distance_m", "ball_speed_mps",
+COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "formulation", "seed", "outcome", "abort_reason",
+           "fell", "g_hat", "direction_error_deg", "lateral_deviation_max_m", "ball_distance_m", "ball_speed_mps",
            "com_margin_min_m", "qp_failures", "tick_us_p50", "tick_us_p99")
+BACKENDS = ("loky", "threading", "dask")
+
+Row = dict[str, Any]
+
+
+def trial_id(setup: KickSetup) -> str:
+    """A stable id of a set-up (hash of all its fields): the key a resumed sweep skips by."""
+    text = json.dumps(asdict(setup), sort_keys=True, default=str)
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
 def grid_setups(balls: Sequence[tuple[float, float]], directions: Sequence[float], base: KickSetup | None = None,
@@ -25,24 +40,99 @@ def grid_setups(balls: Sequence[tuple[float, float]], directions: Sequence[float
             for ball, direction, seed in itertools.product(balls, directions, seeds)]
 
 
-def _row(setup: KickSetup) -> dict[str, Any]:
-    result = run_kick(setup)
-    row = {"ball_x": setup.ball_xy[0], "ball_y": setup.ball_xy[1], "direction_deg": setup.direction_deg,
-           "tick_us_p50": result["tick_us"]["p50"], "tick_us_p99": result["tick_us"]["p99"]}
+def result_row(setup: KickSetup, result: dict[str, Any]) -> Row:
+    """The CSV row of one kick's result dictionary."""
+    row = {"trial": trial_id(setup), "ball_x": setup.ball_xy[0], "ball_y": setup.ball_xy[1],
+           "direction_deg": setup.direction_deg, "tick_us_p50": result["tick_us"]["p50"],
+           "tick_us_p99": result["tick_us"]["p99"]}
     row.update({k: result.get(k) for k in COLUMNS if k not in row})
     return row
 
 
-def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True) -> list[dict[str, Any]]:
-    """Run every set-up (in parallel processes); rows in the order of ``setups``."""
-    from joblib import Parallel, delayed
+def kick_row(setup: KickSetup) -> Row:
+    """Run one kick; its CSV row."""
+    return result_row(setup, run_kick(setup))
+
+
+def read_rows(path: Path) -> list[Row]:
+    """Rows of a sweep CSV (values as text, the booleans and numbers parsed back)."""
+    def parse(value: str) -> Any:
+        if value in ("True", "False"):
+            return value == "True"
+        if value in ("", "None"):
+            return None
+        try:
+            return float(value)
+        except ValueError:
+            return value
+
+    with path.open(newline="") as fh:
+        return [{k: (v if k in ("trial", "outcome", "abort_reason", "foot", "formulation") and v not in ("", "None")
+                     else parse(v)) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True, csv_path: Path | None = None,
+              backend: str = "loky", scheduler: str | None = None,
+              row: Callable[[KickSetup], Row] = kick_row) -> list[Row]:
+    """Run every set-up; rows in the order of ``setups``.
+
+    With ``csv_path`` the rows already in that file are kept (matched by :func:`trial_id`) and the
+    others are appended one by one as they finish. ``backend`` "dask" sends the trials to the
+    Dask cluster at ``scheduler`` (e.g. "tcp://127.0.0.1:8786") through joblib's Dask backend.
+    """
+    from joblib import Parallel, delayed, parallel_config
     from tqdm.auto import tqdm
 
-    results = Parallel(n_jobs=jobs, return_as="generator")(delayed(_row)(s) for s in setups)
-    return list(tqdm(results, total=len(setups), desc="kicks", disable=not progress))
+    if backend not in BACKENDS:
+        raise ConfigError(f"unknown backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
+    done: dict[str, Row] = {}
+    if csv_path is not None and csv_path.is_file():
+        done = {str(r["trial"]): r for r in read_rows(csv_path)}
+    ids = [trial_id(s) for s in setups]
+    todo = [(i, s) for i, s in zip(ids, setups, strict=True) if i not in done]
+    client = None
+    if backend == "dask":
+        from dask.distributed import Client
+
+        if scheduler is None:
+            raise ConfigError("the dask backend needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)")
+        client = Client(scheduler)
+    writer = _CsvAppender(csv_path) if csv_path is not None else None
+    try:
+        with parallel_config(backend=backend, n_jobs=jobs):
+            results = Parallel(return_as="generator_unordered")(delayed(row)(s) for _, s in todo)
+            for result in tqdm(results, total=len(todo), desc="trials", disable=not progress):
+                done[str(result["trial"])] = result
+                if writer is not None:
+                    writer.append(result)
+    finally:
+        if writer is not None:
+            writer.close()
+        if client is not None:
+            client.close()
+    return [done[i] for i in ids]
 
 
-def summarise(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+class _CsvAppender:
+    """Appends rows to a CSV (header once), flushed after every row."""
+
+    def __init__(self, path: Path) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        new = not path.is_file() or path.stat().st_size == 0
+        self._fh = path.open("a", newline="")
+        self._writer = csv.DictWriter(self._fh, fieldnames=COLUMNS, extrasaction="ignore")
+        if new:
+            self._writer.writeheader()
+
+    def append(self, row: Row) -> None:
+        self._writer.writerow(row)
+        self._fh.flush()
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def summarise(rows: Sequence[Row]) -> dict[str, Any]:
     """Counts of outcomes, falls and abort reasons."""
     n = len(rows)
     kicked = sum(r["outcome"] == "kicked" for r in rows)
@@ -55,15 +145,15 @@ def summarise(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "abort_reasons": reasons}
 
 
-def write_csv(rows: Sequence[dict[str, Any]], path: Path) -> None:
+def write_csv(rows: Sequence[Row], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
 
 
-def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str] = COLUMNS) -> str:
+def markdown_table(rows: Sequence[Row], columns: Sequence[str] = COLUMNS) -> str:
     def fmt(v: Any) -> str:
         return f"{v:.4g}" if isinstance(v, float) else str(v)
 

@@ -1,0 +1,92 @@
+"""Experiments at scale: accuracy and stabiliser runs end to end, resume, Dask backend, Optuna."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from wbc_kick.accuracy import run_accuracy, save_accuracy_figure
+from wbc_kick.cli import main
+from wbc_kick.errors import ConfigError
+from wbc_kick.session import KickSetup
+from wbc_kick.stabilizer_experiment import public, run_stabilizer_experiment
+from wbc_kick.sweep import grid_setups, read_rows, run_sweep, trial_id
+
+
+def fake_row(setup: KickSetup) -> dict:
+    """A stand-in for a kick: instant and deterministic (module level, so Dask can ship it)."""
+    return {"trial": trial_id(setup), "ball_x": setup.ball_xy[0], "ball_y": setup.ball_xy[1],
+            "direction_deg": setup.direction_deg, "outcome": "kicked", "fell": False, "seed": setup.seed}
+
+
+SETUPS = grid_setups([(0.16, 0.10)], [0.0, -15.0, 15.0])
+
+
+def test_accuracy_runs_end_to_end(tmp_path):
+    report = run_accuracy(2, jobs=1, base=KickSetup(foot="auto", vision="truth"), progress=False)
+    summary = report["summary"]
+    assert {"kicks", "kicked", "fell", "lateral_deviation_m_median", "lateral_deviation_m_p90",
+            "direction_error_deg_median"} <= set(summary)
+    assert summary["kicks"] == 2 and len(report["kicks"]) == 2
+    assert all("ball_trace_m" in row for row in report["kicks"])
+    out = tmp_path / "accuracy.png"
+    save_accuracy_figure(report, out)
+    assert out.stat().st_size > 10_000
+    json.dumps(report)
+
+
+def test_stabilizer_experiment_end_to_end():
+    report = public(run_stabilizer_experiment("default", (0,)))
+    assert set(report["runs"]) == {"on", "off"}
+    assert {"com_tracking_error_rms_m", "com_margin_min_m", "time_outside_polygon_s", "fell"} <= set(
+        report["runs"]["on"][0])
+
+
+def test_an_interrupted_sweep_resumes(tmp_path):
+    csv_path = tmp_path / "trials.csv"
+    calls: list[str] = []
+
+    def counting_row(setup):
+        calls.append(trial_id(setup))
+        return fake_row(setup)
+
+    first = run_sweep(SETUPS[:2], jobs=1, progress=False, csv_path=csv_path, row=counting_row)
+    assert len(first) == 2 and len(read_rows(csv_path)) == 2
+    rows = run_sweep(SETUPS, jobs=1, progress=False, csv_path=csv_path, row=counting_row)
+    assert len(calls) == 3  # only the missing trial ran again
+    assert [r["trial"] for r in rows] == [trial_id(s) for s in SETUPS]
+    assert len(read_rows(csv_path)) == 3
+
+
+def test_dask_backend_against_a_local_cluster():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as c:
+        rows = run_sweep(SETUPS, jobs=-1, progress=False, backend="dask", scheduler=c.scheduler_address,
+                         row=fake_row)
+    assert [r["trial"] for r in rows] == [trial_id(s) for s in SETUPS]
+
+
+def test_bad_backend():
+    with pytest.raises(ConfigError, match="valid backends"):
+        run_sweep(SETUPS, backend="spark", row=fake_row)
+    with pytest.raises(ConfigError, match="scheduler"):
+        run_sweep(SETUPS, backend="dask", row=fake_row)
+
+
+def test_optuna_study_persists_to_sqlite_and_resumes(tmp_path):
+    pytest.importorskip("optuna")
+    from wbc_kick.tuning import tune
+
+    storage = f"sqlite:///{tmp_path / 'tune.db'}"
+    first = tune(trials=1, storage=storage, study="t", kicks=1, heldout=1)
+    second = tune(trials=1, storage=storage, study="t", kicks=1, heldout=1)
+    assert first["trials"] == 1 and second["trials"] == 2
+    assert set(second["best_params"]) >= {"delta", "execution_speed", "com_margin"}
+
+
+def test_experiment_clis_have_help(capsys):
+    for argv in (["experiment", "accuracy", "--help"], ["experiment", "stabilizer", "--help"], ["tune", "--help"]):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 0
