@@ -40,14 +40,7 @@ def as_vector3(value: ArrayLike, name: str = "point") -> tuple[float, float, flo
 
 def _frozen_vector(value: ArrayLike, name: str) -> NDArray[np.float64]:
     """``value`` as a read-only float (3,) array; InvalidRequestError if it is not a finite 3-vector."""
-    try:
-        vector = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InvalidRequestError(f"{name} must be a 3-vector of numbers, got {value!r}") from exc
-    if vector.shape != (3,):
-        raise InvalidRequestError(f"{name} must have shape (3,), got shape {vector.shape}")
-    if not np.all(np.isfinite(vector)):
-        raise InvalidRequestError(f"{name} must be finite (no NaN or inf), got {vector.tolist()}")
+    vector = np.array(as_vector3(value, name), dtype=np.float64)
     vector.flags.writeable = False
     return vector
 
