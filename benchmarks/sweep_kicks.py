@@ -2,8 +2,11 @@
 
     python benchmarks/sweep_kicks.py [--jobs 2] [--vision truth|camera] [--out benchmarks/sweep_truth]
 
-Writes ``<out>.csv`` and ``<out>.md`` (the table, the summary and this command) and prints the
-summary. The bar: ≥ 90 % kicked, the rest aborted with a reason, no fall.
+The requests are ball positions × directions, kept where the reference planner can reach
+them (some foot's grid holds the foot target and a retraction point with ĝ ≥ g_hat_min): that is
+the reachable region. The others are listed apart (no foot reaches them without walking) and are
+also run with ``--all``. Writes ``<out>.csv`` and ``<out>.md`` (the table, the summary and this
+command) and prints the summary. The bar: ≥ 90 % kicked, the rest aborted with a reason, no fall.
 """
 
 from __future__ import annotations
@@ -16,11 +19,11 @@ import sys
 from pathlib import Path
 
 from wbc_kick.session import KickSetup
-from wbc_kick.sweep import grid_setups, markdown_table, run_sweep, summarise, write_csv
+from wbc_kick.sweep import markdown_table, reachable_setups, run_sweep, summarise, write_csv
 
-# Ball centres in the stand frame (midway between the soles; --foot auto picks the kicking foot),
-# in front of both feet, across the region where the foot targets are reachable.
-BALLS = [(x, y) for x in (0.15, 0.18, 0.21) for y in (-0.08, -0.04, 0.0, 0.04, 0.08)]
+# Ball centres in the stand frame (midway between the soles; --foot auto picks the kicking foot):
+# in front of each foot, from its inner to its outer edge, at three distances.
+BALLS = [(x, y) for x in (0.15, 0.18, 0.21) for y in (-0.09, -0.07, -0.05, 0.05, 0.07, 0.09)]
 DIRECTIONS = [-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0]
 
 
@@ -31,18 +34,27 @@ def main() -> None:
     parser.add_argument("--formulation", default="osqp")
     parser.add_argument("--foot", default="auto", choices=("left", "right", "auto"))
     parser.add_argument("--vision", default="truth", choices=("truth", "camera"))
+    parser.add_argument("--all", action="store_true", help="also run the requests outside the reachable region")
     args = parser.parse_args()
     base = KickSetup(formulation=args.formulation, foot=args.foot, vision=args.vision)
-    rows = run_sweep(grid_setups(BALLS, DIRECTIONS, base), jobs=args.jobs)
-    summary = summarise(rows)
+    inside, outside = reachable_setups(BALLS, DIRECTIONS, base)
+    rows = run_sweep(inside + outside if args.all else inside, jobs=args.jobs)
+    summary = {**summarise(rows), "outside_reachable_region": len(outside),
+               "balls": len(BALLS), "directions": DIRECTIONS}
     write_csv(rows, args.out.with_suffix(".csv"))
     command = "python benchmarks/sweep_kicks.py " + " ".join(sys.argv[1:])
     text = [f"# Kick sweep ({args.formulation}, foot {args.foot}, vision {args.vision})", "",
-            "Ball positions in the stand frame (midway between the soles), directions in degrees.", "",
+            "Ball positions in the stand frame (midway between the soles), directions in degrees.",
+            f"{len(inside)} of {len(inside) + len(outside)} ball × direction requests lie in the reachable region "
+            "(the reference planner reaches them with some foot); "
+            + ("all are run." if args.all else "those are run, the rest are listed below."), "",
             f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
             f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", "",
             "## Summary", "", "```json", json.dumps(summary, indent=2), "```", "", "## Kicks", "",
-            markdown_table(rows), ""]
+            markdown_table(rows), "",
+            "## Outside the reachable region (no foot reaches them without walking)", "",
+            ", ".join(f"({x:g}, {y:g}) {d:+g}°" for (x, y), d in ((o.ball_xy, o.direction_deg) for o in outside))
+            or "none", ""]
     args.out.with_suffix(".md").write_text("\n".join(text))
     print(json.dumps(summary, indent=2))
 

@@ -82,7 +82,12 @@ class KickConfig:
         retraction_min_time, retraction_max_time: [s].
         execution_speed: foot target speed along the path at power 1 [m/s]. NaoTH reaches ≈ 1.8 on
             the real robot; our quasi-static stabiliser keeps balance up to about 1 m/s.
+        execution_acceleration: the toe target's speed ramps up at this rate [m/s²] (execution and
+            the return in wrap-up).
         power: 0..1, scales the execution speed (within the joint velocity limits).
+        max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
+            comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
+            its heel (or toe) into the support leg, outside the space the grid was verified for.
         follow_through: how far past p_f the foot pushes along v_h [m].
         execution_dwell: time the target stays at the end of the path before wrap-up [s].
         execution_timeout: [s].
@@ -110,7 +115,9 @@ class KickConfig:
     retraction_min_time: float = 0.4
     retraction_max_time: float = 2.5
     execution_speed: float = 0.9
+    execution_acceleration: float = 6.0
     power: float = 1.0
+    max_foot_yaw: float = 0.1
     follow_through: float = 0.06
     execution_dwell: float = 0.1
     execution_timeout: float = 0.6
@@ -136,6 +143,7 @@ class KickConfig:
         if self.max_qp_failures < 1:
             raise ConfigError(f"max_qp_failures must be ≥ 1, got {self.max_qp_failures}")
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
-                               "retraction_max_time", "execution_speed", "execution_timeout", "wrapup_speed"))
-        _check_positive(self, ("com_margin_lost", "clearance", "hold_time", "retraction_min_time",
+                               "retraction_max_time", "execution_speed", "execution_acceleration", "execution_timeout",
+                               "wrapup_speed"))
+        _check_positive(self, ("max_foot_yaw", "com_margin_lost", "clearance", "hold_time", "retraction_min_time",
                                "follow_through", "execution_dwell", "wrapup_settle_time"), allow_zero=True)

@@ -55,8 +55,6 @@ from wbc_kick.tasks import (
 )
 
 FloatArray = NDArray[np.float64]
-#: Largest toe-yaw target [rad] (the coupled HipYawPitch also turns the support leg).
-MAX_FOOT_YAW = 0.4
 #: Toe height of the kick point above the sole [m].
 TOE_ABOVE_SOLE = nd.TOE_LEFT[2] + nd.FOOT_HEIGHT
 
@@ -171,6 +169,7 @@ class KickController:
         self.wrapup_com_start = self.com_support.copy()
         self.wrapup_landing: FloatArray | None = None
         self._wrapup_hold = self.toe_stance.copy()
+        self._return_route: tuple[FloatArray, FloatArray] | None = None
         self._toe_history: list[FloatArray] = []
         self._tracking_argmax = False
         #: Times the f_δ ascent stalled on a poor local optimum and handed over to the grid argmax.
@@ -335,7 +334,7 @@ class KickController:
         assert plan is not None  # _check_request set it or broke off
         p_f, v_h = plan.geometry.foot_target, plan.geometry.hit_direction
         height = float(np.clip(p_f[2], self.grid.bounds[2, 0], self.grid.bounds[2, 1]))
-        yaw = float(np.clip(math.atan2(v_h[1], v_h[0]), -MAX_FOOT_YAW, MAX_FOOT_YAW))
+        yaw = self._foot_yaw(v_h)
         step = c.retraction_speed * self.dt
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
                           polygon=self.support_polygon, foot_yaw=yaw, toe_step=step, grid=self.grid,
@@ -357,17 +356,22 @@ class KickController:
             self._start_execution(t, tk)
         return targets
 
+    def _grid_route(self, start: FloatArray, goal: FloatArray, tail: FloatArray | None = None
+                    ) -> tuple[FloatArray, FloatArray]:
+        """A toe route from ``start`` to ``goal`` [m] through the reachable grid, pulled taut, kept
+        above the clearance (and on to ``tail``): its points and their arc length s [m]."""
+        path = shortest_path(self.grid, start, goal)
+        middle = [*path.waypoints[1:-1]] if path.reachable else []
+        pts = pull_string(self.grid, np.array([start, *middle, goal]))
+        if tail is not None:
+            pts = np.vstack([pts, tail])
+        pts[:, 2] = np.maximum(pts[:, 2], TOE_ABOVE_SOLE + self.config.clearance)
+        return pts, np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+
     def _start_execution(self, t: float, tk: TickKinematics) -> None:
         assert self.plan is not None
         p_f, v_h = self.plan.geometry.foot_target, self.plan.geometry.hit_direction
-        path = shortest_path(self.grid, tk.toe, p_f)
-        middle = [*path.waypoints[1:-1]] if path.reachable else []
-        route = pull_string(self.grid, np.array([tk.toe, *middle, p_f]))
-        pts = np.vstack([route, p_f + v_h * self.config.follow_through])
-        pts[:, 2] = np.maximum(pts[:, 2], TOE_ABOVE_SOLE + self.config.clearance)
-        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-        self.path_points = pts
-        self.path_s = np.concatenate([[0.0], np.cumsum(seg)])
+        self.path_points, self.path_s = self._grid_route(tk.toe, p_f, p_f + v_h * self.config.follow_through)
         self._arrival: float | None = None
         self._enter(Phase.EXECUTION, t)
 
@@ -375,10 +379,10 @@ class KickController:
         """Move the toe along the grid's shortest path to p_f and through the ball."""
         assert self.path_points is not None and self.path_s is not None and self.plan is not None
         c = self.config
-        s = min(c.execution_speed * c.power * elapsed, self.path_s[-1])
-        target = np.array([np.interp(s, self.path_s, self.path_points[:, k]) for k in range(3)])
+        s = min(_ramped_distance(elapsed, c.execution_speed * c.power, c.execution_acceleration), self.path_s[-1])
+        target = _along(self.path_points, self.path_s, s)
         v_h = self.plan.geometry.hit_direction
-        yaw = float(np.clip(math.atan2(v_h[1], v_h[0]), -MAX_FOOT_YAW, MAX_FOOT_YAW))
+        yaw = self._foot_yaw(v_h)
         end = self.path_points[-1]
         arrived = s >= self.path_s[-1] and np.linalg.norm(tk.toe - end) < 0.015
         if arrived and self._arrival is None:
@@ -400,11 +404,20 @@ class KickController:
         if self.wrapup_stage == 0 and elapsed < c.wrapup_settle_time:  # let the body settle after the kick
             return Targets(toe=self._wrapup_hold, com_xy=self.com_support, polygon=self.support_polygon,
                            toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
-        if self.wrapup_stage == 0:  # back over the stand place, lifted
+        if self.wrapup_stage == 0:  # back over the stand place, lifted: first away from the support leg
+            if self._return_route is None:
+                outward = 1.0 if self.foot == "left" else -1.0
+                aside_y = self.toe0[1] if outward * (self.toe0[1] - tk.toe[1]) > 0 else tk.toe[1]
+                aside = np.array([tk.toe[0], aside_y, max(tk.toe[2], self.toe_stance[2])])
+                points = np.array([tk.toe, aside, lifted_over_stand])
+                self._return_route = points, np.concatenate(
+                    [[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+            points, arc = self._return_route
+            s = _ramped_distance(elapsed - c.wrapup_settle_time, c.wrapup_speed, c.execution_acceleration)
             if np.linalg.norm(tk.toe - lifted_over_stand) < 0.01 or elapsed > 2.0 + c.wrapup_settle_time:
                 self._next_wrapup_stage(t)
-            return Targets(toe=lifted_over_stand, com_xy=self.com_support, polygon=self.support_polygon,
-                           toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
+            return Targets(toe=_along(points, arc, min(s, arc[-1])), com_xy=self.com_support,
+                           polygon=self.support_polygon, toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
         if self.wrapup_stage == 1:  # foot down (where it is, when balance was lost)
             landing = self.toe0 if self.wrapup_landing is None else self.wrapup_landing
             if np.linalg.norm(tk.toe - landing) < 0.003 or elapsed > 1.0:
@@ -476,6 +489,7 @@ class KickController:
         self._now = t
         if phase is Phase.WRAP_UP:
             self.wrapup_stage = 0
+            self._return_route = None
             self.wrapup_stage_start = t
             self._wrapup_hold = self._tk.toe.copy() if self._tk is not None else self.toe_stance
             if self._tk is not None and self._tk.toe[2] < self.toe0[2] + 0.005:
@@ -483,6 +497,11 @@ class KickController:
                 self.wrapup_stage = 2
                 self.wrapup_com_start = self._tk.com[:2].copy()
         self.phases.append({"name": phase.value, "start_s": round(t, 4), "end_s": None})
+
+    def _foot_yaw(self, hit_direction: FloatArray) -> float:
+        """Toe yaw target [rad]: along v_h, clipped to ``max_foot_yaw``."""
+        limit = self.config.max_foot_yaw
+        return float(np.clip(math.atan2(hit_direction[1], hit_direction[0]), -limit, limit))
 
     def _actuated_from_reading(self, reading: SensorReading) -> FloatArray:
         return self.kin.actuated_from_q(self.kin.q_from_naoqi(reading.joint_positions))
@@ -522,6 +541,21 @@ class KickController:
             solve_time_s=solution.solve_time_s, iterations=solution.iterations, toe=tk.toe, toe_target=targets.toe,
             com_model=tk.com, com_measured=com_meas, retraction_point=p_r, g_hat=g_hat, fdelta_gap=gap,
             violation=solution.constraint_violation, controller_time_s=elapsed))
+
+
+def _ramped_distance(t: float, speed: float, acceleration: float) -> float:
+    """Distance [m] after t [s] from rest: constant acceleration [m/s²] up to ``speed`` [m/s], then
+    constant speed (a step in foot speed would jerk the support foot off its contact)."""
+    t = max(t, 0.0)
+    t_ramp = speed / acceleration
+    if t < t_ramp:
+        return 0.5 * acceleration * t * t
+    return 0.5 * speed * t_ramp + speed * (t - t_ramp)
+
+
+def _along(points: FloatArray, arc: FloatArray, s: float) -> FloatArray:
+    """The point at arc length s [m] on a polyline."""
+    return np.array([np.interp(s, arc, points[:, k]) for k in range(points.shape[1])])
 
 
 def _smooth(s: float) -> float:

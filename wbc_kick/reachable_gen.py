@@ -9,9 +9,12 @@ A cell is reachable when, standing on the other foot (support sole fixed at the 
 * damped least-squares IK of both legs (the coupled HipYawPitch as one coordinate, HipRoll,
   HipPitch, KneePitch, AnklePitch, AnkleRoll on each side) puts the kick point within
   ``position_tolerance`` (1 mm) of the cell centre, with the kicking sole parallel to the ground
-  (tilt ≤ ``tilt_tolerance``; its yaw is free) and the CoM above the support sole's centroid, so
-  the posture is statically balanced. The paper ignores the foot's rotation; we keep the sole
-  flat, which is what a kick along the ground needs;
+  (tilt ≤ ``tilt_tolerance``), its yaw drawn weakly towards the support sole's and at most
+  ``yaw_limit``, and the CoM above the support sole's centroid, so the posture is statically
+  balanced. The paper ignores the foot's rotation; we keep the sole flat, which is what a kick
+  along the ground needs, and nearly unyawed, which is how the controller holds it (the toe is
+  round: the kick direction comes from the contact point). A free yaw lets the IK swing the heel
+  into the support foot and leaves spurious holes beside it;
 * every joint is inside its limits (the IK clamps them);
 * the kicking foot and shank keep ``collision_margin`` from the support leg's foot, shank and
   thigh (coal distances between the model's collision primitives, through Pinocchio);
@@ -40,8 +43,8 @@ from wbc_kick.errors import ConfigError
 from wbc_kick.ik import (
     ComTask,
     FrameOrientationTask,
-    FramePositionTask,
     FrameTiltTask,
+    FramePositionTask,
     PostureTask,
     Task,
     solve_ik,
@@ -61,7 +64,7 @@ from wbc_kick.stance import (
 )
 
 FloatArray = NDArray[np.float64]
-GENERATOR_VERSION = "1"
+GENERATOR_VERSION = "2"
 #: Thigh + tibia [m] (§1.2): the hip-to-ankle distance with a straight knee.
 LEG_LENGTH = 0.100 + 0.1029
 #: How far the kicking hip may travel from its stance place when the support leg bends [m].
@@ -79,6 +82,7 @@ class KinematicGridSpec:
         position_tolerance: IK convergence on the kick point [m].
         tilt_tolerance: sole tilt allowed [rad].
         collision_margin: least distance kicking foot/shank ↔ support leg [m].
+        yaw_limit: largest kicking-sole yaw relative to the support sole [rad].
         lowest_sole_height: lowest layer's sole height above the floor [m].
     """
 
@@ -87,11 +91,12 @@ class KinematicGridSpec:
     position_tolerance: float = 1e-3
     tilt_tolerance: float = math.radians(1.0)
     collision_margin: float = 0.005
+    yaw_limit: float = 0.15
     lowest_sole_height: float = 0.005
 
     def __post_init__(self) -> None:
         check_foot(self.foot)
-        for name in ("resolution", "position_tolerance", "tilt_tolerance", "collision_margin"):
+        for name in ("resolution", "position_tolerance", "tilt_tolerance", "collision_margin", "yaw_limit"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"{name} must be a finite number > 0, got {value!r}")
@@ -121,8 +126,9 @@ class _CellChecker:
             ComTask(np.array([centroid[0], centroid[1], 0.0]), weight=1.0),
             FrameTiltTask(SOLE_FRAME[spec.foot], np.array([0.0, 0.0, 1.0]), weight=1.0),
             PostureTask(self.stance),
+            FrameOrientationTask(SOLE_FRAME[spec.foot], np.eye(3), weight=1e-2),  # yaw preference
         ]
-        self.tolerances = (1e-4, 1e-3, 2e-3, spec.tilt_tolerance, math.inf, spec.position_tolerance)
+        self.tolerances = (1e-4, 1e-3, 2e-3, spec.tilt_tolerance, math.inf, math.inf, spec.position_tolerance)
         self.geometry = pin.buildGeomFromUrdf(self.kin.model, str(model_file("nao.urdf")), pin.GeometryType.COLLISION)
         kick_links = {f"{prefix}Tibia", "l_ankle" if spec.foot == "left" else "r_ankle"}
         sp = "R" if prefix == "L" else "L"
@@ -197,6 +203,8 @@ class _CellChecker:
         sole = self.kin.frame_placement(SOLE_FRAME[self.spec.foot])
         if sole.translation[2] < -1e-6:
             return False
+        if abs(math.atan2(sole.rotation[1, 0], sole.rotation[0, 0])) > self.spec.yaw_limit:
+            return False
         pin.updateGeometryPlacements(self.kin.model, self.kin.data, self.geometry, self.geometry_data)
         pin.computeDistances(self.geometry, self.geometry_data)
         distances = [r.min_distance for r in self.geometry_data.distanceResults]
@@ -253,7 +261,8 @@ def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -
     checker_meta = {
         "foot_point": f"{TOE_FRAME[spec.foot]}: centre of the round toe at mid foot height",
         "support_foot": other_foot(spec.foot),
-        "sole": "parallel to the ground (yaw free); CoM over the support sole's centroid",
+        "sole": "parallel to the ground, yaw towards 0 and within yaw_limit; CoM over the support sole's centroid",
+        "yaw_limit_rad": spec.yaw_limit,
         "position_tolerance_m": spec.position_tolerance,
         "tilt_tolerance_rad": spec.tilt_tolerance,
         "collision_margin_m": spec.collision_margin,

@@ -40,6 +40,31 @@ def grid_setups(balls: Sequence[tuple[float, float]], directions: Sequence[float
             for ball, direction, seed in itertools.product(balls, directions, seeds)]
 
 
+def reachable_setups(balls: Sequence[tuple[float, float]], directions: Sequence[float], base: KickSetup | None = None,
+                     seeds: Iterable[int] = (0,)) -> tuple[list[KickSetup], list[KickSetup]]:
+    """Split balls × directions × seeds into the requests the reference planner can reach (some
+    foot's grid holds the foot target and a retraction point with ĝ ≥ ``g_hat_min``) and the rest.
+
+    "Across the reachable region" means the first list; the second is geometry (no foot can
+    reach that ball in that direction without walking), reported apart from the controller's
+    results. Balls are in the stand frame (``foot="auto"``) or the support frame of ``base.foot``.
+    """
+    from wbc_kick.balls import get_ball
+    from wbc_kick.planning import load_grids, plan_kick
+    from wbc_kick.request import KickRequest
+
+    base = base or KickSetup()
+    grids = load_grids(base.grid_stage)
+    radius = get_ball(base.ball).radius
+    inside, outside = [], []
+    for setup in grid_setups(balls, directions, base, seeds):
+        request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
+        plan = plan_kick(request, grids, radius, setup.config.delta)
+        ok = plan.reachable and plan.retraction.g_hat >= setup.config.g_hat_min
+        (inside if ok else outside).append(setup)
+    return inside, outside
+
+
 def result_row(setup: KickSetup, result: dict[str, Any]) -> Row:
     """The CSV row of one kick's result dictionary."""
     row = {"trial": trial_id(setup), "ball_x": setup.ball_xy[0], "ball_y": setup.ball_xy[1],

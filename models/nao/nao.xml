@@ -205,6 +205,8 @@
     <exclude body1="RHip" body2="RTibia" />
     <exclude body1="LThigh" body2="LAnklePitch" />
     <exclude body1="RThigh" body2="RAnklePitch" />
+    <exclude body1="LTibia" body2="l_ankle" />
+    <exclude body1="RTibia" body2="r_ankle" />
     <exclude body1="LBicep" body2="LForeArm" />
     <exclude body1="RBicep" body2="RForeArm" />
   </contact>

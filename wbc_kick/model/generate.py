@@ -225,11 +225,14 @@ def mjcf_robot_string() -> str:
     _mj_body(torso, "torso", children)
 
     contact = ET.SubElement(root, "contact")
-    # Overlapping neighbours that are not parent/child (MuJoCo excludes those itself).
+    # Overlapping neighbours that are not parent/child (MuJoCo excludes those itself). The shin's
+    # box and its own sole are a joint apart: their crude shapes touch at large ankle pitch where
+    # the real foot and shin do not, and that contact jams the ankle of the support leg.
     for a, b in (("torso", "LHip"), ("torso", "RHip"), ("LHip", "RHip"), ("torso", "LThigh"), ("torso", "RThigh"),
                  ("torso", "Head"), ("torso", "LBicep"), ("torso", "RBicep"), ("LPelvis", "LThigh"),
                  ("RPelvis", "RThigh"), ("LHip", "LTibia"), ("RHip", "RTibia"), ("LThigh", "LAnklePitch"),
-                 ("RThigh", "RAnklePitch"), ("LBicep", "LForeArm"), ("RBicep", "RForeArm")):
+                 ("RThigh", "RAnklePitch"), ("LTibia", "l_ankle"), ("RTibia", "r_ankle"), ("LBicep", "LForeArm"),
+                 ("RBicep", "RForeArm")):
         ET.SubElement(contact, "exclude", body1=a, body2=b)
 
     eq = ET.SubElement(root, "equality")
