@@ -45,7 +45,9 @@ class StabilizerConfig:
     The measured CoM (encoders + IMU attitude) is compared with the CoM target (over the
     support polygon); its angular offset φ seen from the sole [deg] beyond a dead band drives the
     torso inclination: θ = clamp(k ⊙ (φ − dead band), ±limit); and a PD on the offset e [m]
-    moves the QP's CoM target: Δc = clamp(−k_com (e − dead band) − k_d ė, ±com_limit).
+    moves the QP's CoM target: Δc = clamp(−k_com (e − dead band) − k_d ė + Δc_cop, ±com_limit), where
+    Δc_cop = −k_cop ∫ (CoP − target) dt integrates the support sole's FSR centre of pressure
+    (standing still it is the real CoM's ground point, which sees the mass errors the encoders cannot).
     """
 
     enabled: bool = True
@@ -56,10 +58,11 @@ class StabilizerConfig:
     com_damping: float = 0.05  # CoM-target correction per m/s of offset rate [s]
     com_dead_band: float = 0.005  # [m]
     com_limit: float = 0.03  # [m]
+    cop_gain: float = 1.0  # CoP-error integral gain [1/s]
 
     def __post_init__(self) -> None:
         _check_positive(self, ("limit_deg", "com_limit"))
-        _check_positive(self, ("com_gain", "com_damping", "com_dead_band"), allow_zero=True)
+        _check_positive(self, ("com_gain", "com_damping", "com_dead_band", "cop_gain"), allow_zero=True)
         if any(t < 0 or not math.isfinite(t) for t in self.thresholds_deg):
             raise ConfigError(f"stabiliser thresholds must be ≥ 0 deg, got {self.thresholds_deg}")
         if not all(math.isfinite(g) for g in self.gains):
@@ -85,6 +88,9 @@ class KickConfig:
         execution_acceleration: the toe target's speed ramps up at this rate [m/s²] (execution and
             the return in wrap-up).
         power: 0..1, scales the execution speed (within the joint velocity limits).
+        toe_lift: the toe centre meets the ball this far above its centre [m] (below the toe's
+            half height, 15 mm, the ball still meets the toe's vertical side); the sole then
+            clears the floor by r_b − 15 mm + toe_lift.
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
@@ -117,6 +123,7 @@ class KickConfig:
     execution_speed: float = 0.9
     execution_acceleration: float = 6.0
     power: float = 1.0
+    toe_lift: float = 0.01
     max_foot_yaw: float = 0.1
     follow_through: float = 0.06
     execution_dwell: float = 0.1
@@ -140,6 +147,8 @@ class KickConfig:
             raise ConfigError(f"power must be within (0, 1], got {self.power!r}")
         if self.retraction_mode not in ("ascent", "argmax"):
             raise ConfigError(f"retraction_mode must be 'ascent' or 'argmax', got {self.retraction_mode!r}")
+        if not (math.isfinite(self.toe_lift) and 0.0 <= self.toe_lift < 0.015):
+            raise ConfigError(f"toe_lift must be within [0, 0.015) m (the toe's half height), got {self.toe_lift!r}")
         if self.max_qp_failures < 1:
             raise ConfigError(f"max_qp_failures must be ≥ 1, got {self.max_qp_failures}")
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",

@@ -33,7 +33,7 @@ from wbc_kick.qp import TickProblem, assemble
 from wbc_kick.reachable import ReachableGrid
 from wbc_kick.request import KickRequest
 from wbc_kick.retraction import f_delta, f_delta_gradient, g_hat
-from wbc_kick.sim import SensorReading
+from wbc_kick.sim import FSR_NAMES, SensorReading
 from wbc_kick.stabilizer import BodyInclinationController, measured_com
 from wbc_kick.stance import other_foot, root_at_sole, single_support_stance
 from wbc_kick.support import SupportPolygon, sole_footprint, transform_footprint
@@ -162,14 +162,14 @@ class KickController:
         self._head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
-        self.path_points: FloatArray | None = None
-        self.path_s: FloatArray | None = None
+        #: The execution's toe route (grid path to p_f and on through the ball).
+        self.route: ToeRoute | None = None
         self.wrapup_stage = 0
         self.wrapup_stage_start = 0.0
         self.wrapup_com_start = self.com_support.copy()
         self.wrapup_landing: FloatArray | None = None
         self._wrapup_hold = self.toe_stance.copy()
-        self._return_route: tuple[FloatArray, FloatArray] | None = None
+        self._return_route: ToeRoute | None = None
         self._toe_history: list[FloatArray] = []
         self._tracking_argmax = False
         #: Times the f_δ ascent stalled on a poor local optimum and handed over to the grid argmax.
@@ -180,6 +180,11 @@ class KickController:
         self._tk: TickKinematics | None = None
         #: Whether this tick's targets keep the robot on the support foot alone.
         self.single_support = False
+        prefix = "L" if self.support == "left" else "R"
+        self._support_fsr = np.array([i for i, n in enumerate(FSR_NAMES) if n.startswith(prefix)])
+        frames = {f.name: f for f in nd.FRAMES}
+        self._support_fsr_xy = np.array([frames[FSR_NAMES[i]].xyz[:2] for i in self._support_fsr])
+        self._weight = float(sum(link.inertial.mass for link in nd.LINKS)) * 9.81
         self.t0 = 0.0
         self.toe0 = self.toe_stance.copy()
         self.com0 = self.com_support.copy()
@@ -217,7 +222,8 @@ class KickController:
         self._tk = tk
         targets = self._phase_targets(t, tk, ball)
         self.single_support = targets.polygon is self.support_polygon
-        inclination, offset = self.stabilizer.update(com_meas, targets.com_xy)
+        cop = self._support_cop(reading) if self.single_support else None
+        inclination, offset = self.stabilizer.update(com_meas, targets.com_xy, cop)
         targets.com_xy = targets.com_xy + offset
         self._check_balance(t, com_meas, targets)
         problem = self.build_problem(tk, targets, BodyInclinationController.rotation(inclination))
@@ -356,35 +362,32 @@ class KickController:
             self._start_execution(t, tk)
         return targets
 
-    def _grid_route(self, start: FloatArray, goal: FloatArray, tail: FloatArray | None = None
-                    ) -> tuple[FloatArray, FloatArray]:
-        """A toe route from ``start`` to ``goal`` [m] through the reachable grid, pulled taut, kept
-        above the clearance (and on to ``tail``): its points and their arc length s [m]."""
+    def _grid_route(self, start: FloatArray, goal: FloatArray, tail: FloatArray) -> FloatArray:
+        """Toe route points [m] from ``start`` to ``goal`` through the reachable grid, pulled taut,
+        on to ``tail``, kept above the clearance."""
         path = shortest_path(self.grid, start, goal)
         middle = [*path.waypoints[1:-1]] if path.reachable else []
-        pts = pull_string(self.grid, np.array([start, *middle, goal]))
-        if tail is not None:
-            pts = np.vstack([pts, tail])
+        pts = np.vstack([pull_string(self.grid, np.array([start, *middle, goal])), tail])
         pts[:, 2] = np.maximum(pts[:, 2], TOE_ABOVE_SOLE + self.config.clearance)
-        return pts, np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        return pts
 
     def _start_execution(self, t: float, tk: TickKinematics) -> None:
         assert self.plan is not None
+        c = self.config
         p_f, v_h = self.plan.geometry.foot_target, self.plan.geometry.hit_direction
-        self.path_points, self.path_s = self._grid_route(tk.toe, p_f, p_f + v_h * self.config.follow_through)
+        self.route = ToeRoute(self._grid_route(tk.toe, p_f, p_f + v_h * c.follow_through),
+                              c.execution_speed * c.power, c.execution_acceleration)
         self._arrival: float | None = None
         self._enter(Phase.EXECUTION, t)
 
     def _execution(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
         """Move the toe along the grid's shortest path to p_f and through the ball."""
-        assert self.path_points is not None and self.path_s is not None and self.plan is not None
+        assert self.route is not None and self.plan is not None
         c = self.config
-        s = min(_ramped_distance(elapsed, c.execution_speed * c.power, c.execution_acceleration), self.path_s[-1])
-        target = _along(self.path_points, self.path_s, s)
+        target = self.route.advance(self.dt)
         v_h = self.plan.geometry.hit_direction
         yaw = self._foot_yaw(v_h)
-        end = self.path_points[-1]
-        arrived = s >= self.path_s[-1] and np.linalg.norm(tk.toe - end) < 0.015
+        arrived = self.route.finished and np.linalg.norm(tk.toe - self.route.points[-1]) < 0.015
         if arrived and self._arrival is None:
             self._arrival = elapsed
         # The servos lag the commanded toe: dwell at the end so the real foot gets through the ball.
@@ -409,14 +412,12 @@ class KickController:
                 outward = 1.0 if self.foot == "left" else -1.0
                 aside_y = self.toe0[1] if outward * (self.toe0[1] - tk.toe[1]) > 0 else tk.toe[1]
                 aside = np.array([tk.toe[0], aside_y, max(tk.toe[2], self.toe_stance[2])])
-                points = np.array([tk.toe, aside, lifted_over_stand])
-                self._return_route = points, np.concatenate(
-                    [[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-            points, arc = self._return_route
-            s = _ramped_distance(elapsed - c.wrapup_settle_time, c.wrapup_speed, c.execution_acceleration)
+                self._return_route = ToeRoute(np.array([tk.toe, aside, lifted_over_stand]), c.wrapup_speed,
+                                              c.execution_acceleration)
+            target = self._return_route.advance(self.dt)
             if np.linalg.norm(tk.toe - lifted_over_stand) < 0.01 or elapsed > 2.0 + c.wrapup_settle_time:
                 self._next_wrapup_stage(t)
-            return Targets(toe=_along(points, arc, min(s, arc[-1])), com_xy=self.com_support,
+            return Targets(toe=target, com_xy=self.com_support,
                            polygon=self.support_polygon, toe_step=step, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
         if self.wrapup_stage == 1:  # foot down (where it is, when balance was lost)
             landing = self.toe0 if self.wrapup_landing is None else self.wrapup_landing
@@ -454,7 +455,7 @@ class KickController:
         except Exception:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
         plan = plan_for_foot(request, self.foot, self.grid, self.ball_radius, self.config.delta, self.config.planar,
-                             with_path=False)
+                             with_path=False, toe_lift=self.config.toe_lift)
         if not plan.reachable:
             return self._break_off("unreachable")
         if plan.retraction.g_hat < self.config.g_hat_min:
@@ -513,6 +514,15 @@ class KickController:
         torso = self._meas_data.oMi[1].rotation
         return measured_com(np.asarray(com), torso, reading.imu_orientation)
 
+    def _support_cop(self, reading: SensorReading) -> FloatArray | None:
+        """Centre of pressure of the support sole's FSRs in Σ_sup [m]; None unless it carries at
+        least half the robot's weight (the sole is then flat and Σ_sup is the sole's frame)."""
+        forces = reading.fsr[self._support_fsr]
+        total = float(forces.sum())
+        if total < 0.5 * self._weight:
+            return None
+        return np.asarray(forces @ self._support_fsr_xy / total)
+
     def _com_midpoint(self) -> FloatArray:
         tk = tick_kinematics(self.kin, self.u if self.u is not None else self.u_stance, self.support)
         return self._double_polygon(tk).centroid
@@ -543,19 +553,32 @@ class KickController:
             violation=solution.constraint_violation, controller_time_s=elapsed))
 
 
-def _ramped_distance(t: float, speed: float, acceleration: float) -> float:
-    """Distance [m] after t [s] from rest: constant acceleration [m/s²] up to ``speed`` [m/s], then
-    constant speed (a step in foot speed would jerk the support foot off its contact)."""
-    t = max(t, 0.0)
-    t_ramp = speed / acceleration
-    if t < t_ramp:
-        return 0.5 * acceleration * t * t
-    return 0.5 * speed * t_ramp + speed * (t - t_ramp)
+@dataclass
+class ToeRoute:
+    """A polyline [m] the toe target runs along from rest to rest: trapezoidal speed, at most
+    ``speed`` [m/s], speeding up and braking at ``acceleration`` [m/s²]. A step in foot speed
+    would jerk the support foot off its contact, at the start and at the end of a swing."""
 
+    points: FloatArray
+    speed: float
+    acceleration: float
 
-def _along(points: FloatArray, arc: FloatArray, s: float) -> FloatArray:
-    """The point at arc length s [m] on a polyline."""
-    return np.array([np.interp(s, arc, points[:, k]) for k in range(points.shape[1])])
+    def __post_init__(self) -> None:
+        self.arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.points, axis=0), axis=1))])
+        self.s = 0.0
+        self.velocity = 0.0
+
+    @property
+    def finished(self) -> bool:
+        return self.s >= self.arc[-1]
+
+    def advance(self, dt: float) -> FloatArray:
+        """Move on by one tick of ``dt`` [s]; the new target point."""
+        a = self.acceleration
+        braking = math.sqrt(2.0 * a * max(self.arc[-1] - self.s, 0.0)) + a * dt
+        self.velocity = min(self.velocity + a * dt, self.speed, braking)
+        self.s = min(self.s + self.velocity * dt, float(self.arc[-1]))
+        return np.array([np.interp(self.s, self.arc, self.points[:, k]) for k in range(self.points.shape[1])])
 
 
 def _smooth(s: float) -> float:

@@ -102,15 +102,21 @@ class KickPlan:
 
 
 def plan_for_foot(request: KickRequest, foot: str, grid: ReachableGrid, ball_radius: float,
-                  delta: float = DEFAULT_DELTA, planar: bool = True, with_path: bool = True) -> KickPlan:
+                  delta: float = DEFAULT_DELTA, planar: bool = True, with_path: bool = True,
+                  toe_lift: float = 0.0) -> KickPlan:
     """Plan a kick with ``foot``; ``request`` is in Σ_sup of the other foot.
 
     The grid holds the toe centre, so f_δ is evaluated about p_f (the toe centre's place at
-    contact), which lies on the hitting line through p_h along v_h. Without ``with_path`` the
-    path is not searched (the control loop needs it only when execution starts); p_r and p_f
-    must then lie in one connected component of the grid.
+    contact), which lies on the hitting line through p_h along v_h. ``toe_lift`` [m] raises p_f
+    above that line: the toe is a vertical cylinder, so while the lift is below its half height
+    the ball still meets its side and is pushed horizontally, and the sole clears the floor by
+    that much more. Without ``with_path`` the path is not searched (the control loop needs it
+    only when execution starts); p_r and p_f must then lie in one connected component of the grid.
     """
     geometry = kick_geometry(request, ball_radius)
+    if toe_lift:
+        geometry = KickGeometry(geometry.hitting_spot, geometry.foot_target + np.array([0.0, 0.0, toe_lift]),
+                                geometry.hit_direction)
     target = geometry.foot_target
     height = float(target[2]) if planar else None
     retraction = retraction_point(grid, target, geometry.hit_direction, delta=delta, planar_height=height)
@@ -135,13 +141,14 @@ def plan_for_foot(request: KickRequest, foot: str, grid: ReachableGrid, ball_rad
 
 
 def plan_kick(request: KickRequest, grids: Mapping[str, ReachableGrid], ball_radius: float,
-              delta: float = DEFAULT_DELTA, planar: bool = True) -> KickPlan:
+              delta: float = DEFAULT_DELTA, planar: bool = True, toe_lift: float = 0.0) -> KickPlan:
     """Plan ``request``. With ``foot="auto"`` the request is in Σ_stand and the foot whose grid
     makes it reachable with the higher ĝ(p_r) is chosen; otherwise it is in Σ_sup."""
     if request.foot != "auto":
-        return plan_for_foot(request, request.foot, grids[request.foot], ball_radius, delta, planar)
+        return plan_for_foot(request, request.foot, grids[request.foot], ball_radius, delta, planar,
+                             toe_lift=toe_lift)
     plans = []
     for foot in FEET:
         local = KickRequest(stand_to_support(request.ball_position, other_foot(foot)), request.direction, foot)
-        plans.append(plan_for_foot(local, foot, grids[foot], ball_radius, delta, planar))
+        plans.append(plan_for_foot(local, foot, grids[foot], ball_radius, delta, planar, toe_lift=toe_lift))
     return max(plans, key=lambda p: (p.reachable, p.retraction.g_hat))

@@ -21,8 +21,9 @@ A cell is reachable when, standing on the other foot (support sole fixed at the 
 * the kicking sole stays above the floor (sole height ≥ 0).
 
 Each z-layer is solved in a fixed serpentine order, warm-starting each cell from the last
-solution of that layer (and falling back to fixed seeds), so the result does not depend on how
-layers are spread over processes.
+solution of that layer (and falling back to fixed seeds), then the cells it missed that have two
+or more reachable face neighbours are retried from those neighbours' solutions, so the result
+does not depend on how layers are spread over processes.
 
 The bounds come from the kinematics: a box around the stance's kicking hip of half size = leg
 length + toe offset + the hip's own travel, cut at the floor. Cells beyond that reach are
@@ -43,8 +44,8 @@ from wbc_kick.errors import ConfigError
 from wbc_kick.ik import (
     ComTask,
     FrameOrientationTask,
-    FrameTiltTask,
     FramePositionTask,
+    FrameTiltTask,
     PostureTask,
     Task,
     solve_ik,
@@ -218,11 +219,23 @@ def _check_layers(spec: KinematicGridSpec, origin: FloatArray, shape: tuple[int,
     out = np.zeros((nx, ny, len(layers)), dtype=bool)
     for n, k in enumerate(layers):
         warm = None
+        solutions: dict[tuple[int, int], FloatArray] = {}
         for i in range(nx):
             for j in range(ny) if i % 2 == 0 else range(ny - 1, -1, -1):
                 q = checker.solve(origin + spec.resolution * np.array([i, j, k]), warm)
                 out[i, j, n] = q is not None
-                warm = q if q is not None else warm
+                if q is not None:
+                    solutions[i, j] = warm = q
+        # Near full stretch the IK's result depends on its start: a cell the serpentine missed is
+        # retried from each reachable face neighbour's solution (one pass, in a fixed order).
+        for i, j in np.argwhere(~out[:, :, n]):
+            neighbours = [solutions[c] for c in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)) if c in solutions]
+            for start in neighbours if len(neighbours) >= 2 else []:
+                q = checker.solve(origin + spec.resolution * np.array([i, j, k]), start)
+                if q is not None:
+                    out[i, j, n] = True
+                    solutions[int(i), int(j)] = q
+                    break
     return layers, out
 
 

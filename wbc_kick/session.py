@@ -176,7 +176,7 @@ class KickSession:
         if s.foot != "auto":
             return s.foot
         request = KickRequest.planar(*s.ball_xy, s.direction_deg, self.ball.radius, foot="auto")
-        return plan_kick(request, self.grids, self.ball.radius, s.config.delta).foot
+        return plan_kick(request, self.grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift).foot
 
     def _ball_in_support(self) -> FloatArray:
         x, y = self.setup.ball_xy

@@ -41,7 +41,8 @@ def _dead_band(value: FloatArray, band: FloatArray) -> FloatArray:
 
 @dataclass
 class BodyInclinationController:
-    """P-control of the torso inclination and of the QP's CoM target from the measured CoM error.
+    """P-control of the torso inclination and of the QP's CoM target from the measured CoM error,
+    plus an integral of the FSR centre-of-pressure error on the CoM target.
 
     ``update`` returns (inclination (roll, pitch) [rad], CoM-target offset (x, y) [m]).
     """
@@ -53,17 +54,26 @@ class BodyInclinationController:
     def __post_init__(self) -> None:
         self.offset = np.zeros(2)
         self.inclination = np.zeros(2)
+        self._cop_offset = np.zeros(2)
         self._previous: FloatArray | None = None
 
     def reset(self) -> None:
         self.offset[:] = 0.0
+        self._cop_offset[:] = 0.0
         self.inclination[:] = 0.0
         self._previous = None
 
-    def update(self, com: FloatArray, target_xy: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """One tick: ``com`` the measured CoM [m] (Σ_sup), ``target_xy`` the polygon centre [m]."""
+    def update(self, com: FloatArray, target_xy: FloatArray,
+               cop: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+        """One tick: ``com`` the measured CoM [m] (Σ_sup), ``target_xy`` the polygon centre [m],
+        ``cop`` the support sole's FSR centre of pressure [m] (Σ_sup) or None when not loaded."""
         if not self.config.enabled or not np.all(np.isfinite(com)):
             return self.inclination * 0.0, self.offset * 0.0
+        if cop is not None and np.all(np.isfinite(cop)):
+            # Mass and CoM errors of the model are invisible to the encoders but not to the FSRs:
+            # standing still, the CoP is the real CoM's ground point, so its slow error is integrated.
+            self._cop_offset = np.clip(self._cop_offset - self.config.cop_gain * self.dt * (cop - target_xy),
+                                       -self.config.com_limit, self.config.com_limit)
         error = com[:2] - target_xy
         height = max(float(com[2]), 0.05)
         angle_deg = np.degrees(np.arctan2(error, height))  # CoM offset seen from the sole
@@ -78,7 +88,7 @@ class BodyInclinationController:
         rate = np.zeros(2) if self._previous is None else (error - self._previous) / self.dt
         self._previous = error
         # PD on the CoM error moves the QP's CoM target against it (NaoTH's CoM PID, kI = 0).
-        self.offset = np.clip(-self.config.com_gain * correction - self.config.com_damping * rate,
+        self.offset = np.clip(-self.config.com_gain * correction - self.config.com_damping * rate + self._cop_offset,
                               -self.config.com_limit, self.config.com_limit)
         return self.inclination.copy(), self.offset.copy()
 

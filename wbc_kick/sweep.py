@@ -59,7 +59,7 @@ def reachable_setups(balls: Sequence[tuple[float, float]], directions: Sequence[
     inside, outside = [], []
     for setup in grid_setups(balls, directions, base, seeds):
         request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
-        plan = plan_kick(request, grids, radius, setup.config.delta)
+        plan = plan_kick(request, grids, radius, setup.config.delta, toe_lift=setup.config.toe_lift)
         ok = plan.reachable and plan.retraction.g_hat >= setup.config.g_hat_min
         (inside if ok else outside).append(setup)
     return inside, outside

@@ -209,6 +209,8 @@ def regularisation(n: int, weight: float) -> Objective:
 # ------------------------------------------------------------------ constraints
 
 
+#: A toe this close to the reachable cells [m] is held to them (farther: the rows are inactive).
+REACHABLE_CAPTURE = 0.05
 #: Largest inward CoM move the polygon rows demand in one tick when the CoM is outside [m].
 COM_RECOVERY_STEP = 0.002
 
@@ -245,11 +247,14 @@ def clearance_constraint(tk: TickKinematics, toe_height_min: float) -> Constrain
 
 def reachable_box_constraint(tk: TickKinematics, grid: ReachableGrid | None) -> Constraint:
     """Keep the toe inside reachable cells: within the current cell's box, widened by one cell
-    towards each reachable face neighbour. Inactive (±inf) when ``grid`` is None or the toe is
-    not in a reachable cell."""
+    towards each reachable face neighbour. A toe outside the reachable cells is held to the box
+    of the nearest one within REACHABLE_CAPTURE (it may only move back in). Inactive (±inf) when
+    ``grid`` is None or no reachable cell is that near."""
     G = tk.J_toe
     lower, upper = np.full(3, -INF), np.full(3, INF)
     index = grid.index_of(tk.toe) if grid is not None else None
+    if grid is not None and (index is None or not grid.occupancy[index]):
+        index = grid.nearest_reachable(tk.toe, REACHABLE_CAPTURE)
     if grid is not None and index is not None and grid.occupancy[index]:
         centre = grid.cell_center(index)
         half = 0.5 * grid.resolution
