@@ -10,6 +10,7 @@ import pytest
 
 from wbc_kick.cli import main
 from wbc_kick.experiments import adapt_direction, adapt_position
+from wbc_kick.model.nao_data import FOOT_FRONT_RADIUS
 from wbc_kick.session import KickSession, KickSetup, run_kick
 
 
@@ -36,6 +37,22 @@ def test_lost_ball_breaks_off_with_ball_lost():
     result = session.run()
     assert result["abort_reason"] == "ball_lost", result["abort_reason"]
     assert not result["fell"]
+
+
+def test_slowly_rolling_ball_is_followed_and_kicked():
+    session = KickSession(KickSetup(vision="camera"))
+    _until(session, "retraction", ticks=5)
+    start = (0.15, 0.10)
+    session.move_ball(start, velocity_xy=(0.15, 0.0))  # 0.15 m/s forward during retraction
+    _until(session, "execution")
+    ball = session.ball_position()
+    assert ball[0] - start[0] > 0.01  # it did roll
+    # The foot target followed the camera's estimate of the moved ball (eq 2: p_f = p_b − (r_b + r_f) v).
+    target = session.controller.plan.geometry.foot_target
+    assert abs(target[0] - (ball[0] - session.ball.radius - FOOT_FRONT_RADIUS)) < 0.01
+    result = session.run()
+    assert result["outcome"] == "kicked", result
+    assert abs(result["direction_error_deg"]) <= 10.0 and not result["fell"]
 
 
 def test_ball_rolling_out_of_reach_aborts_unreachable():

@@ -26,7 +26,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
                         stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
-                      ball=args.ball_model, vision=args.vision)
+                      ball=args.ball_model, vision=args.vision, grid_stage=args.grid)
     session = KickSession(setup, video=args.video, trajectory=args.trajectory, camera_video=args.camera_video)
     result = session.run()
     if args.plot is not None:
@@ -114,6 +114,8 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     kick.add_argument("--vision", choices=("camera", "truth"), default="camera",
                       help="where the ball estimate comes from: the robot's camera (default) or ground truth")
     kick.add_argument("--camera-video", type=Path, help="write what the robot saw, with detection and estimate")
+    kick.add_argument("--grid", choices=("physical", "kinematic"), default="physical",
+                      help="which committed reachable grids the kick plans in (default: physically verified)")
     kick.add_argument("--seed", type=int, default=0)
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     kick.add_argument("--video", type=Path, help="write an mp4/gif of the kick")

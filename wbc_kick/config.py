@@ -94,6 +94,8 @@ class KickConfig:
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
+        approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
+            (from a reachable point behind p_f), wherever the retraction ended.
         follow_through: how far past p_f the foot pushes along v_h [m].
         execution_dwell: time the target stays at the end of the path before wrap-up [s].
         execution_timeout: [s].
@@ -123,8 +125,9 @@ class KickConfig:
     execution_speed: float = 0.9
     execution_acceleration: float = 6.0
     power: float = 1.0
-    toe_lift: float = 0.01
+    toe_lift: float = 0.005
     max_foot_yaw: float = 0.1
+    approach_distance: float = 0.05
     follow_through: float = 0.06
     execution_dwell: float = 0.1
     execution_timeout: float = 0.6
@@ -154,5 +157,6 @@ class KickConfig:
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
                                "retraction_max_time", "execution_speed", "execution_acceleration", "execution_timeout",
                                "wrapup_speed"))
-        _check_positive(self, ("max_foot_yaw", "com_margin_lost", "clearance", "hold_time", "retraction_min_time",
+        _check_positive(self, ("max_foot_yaw", "approach_distance", "com_margin_lost", "clearance", "hold_time",
+                               "retraction_min_time",
                                "follow_through", "execution_dwell", "wrapup_settle_time"), allow_zero=True)

@@ -364,10 +364,10 @@ class KickController:
 
     def _grid_route(self, start: FloatArray, goal: FloatArray, tail: FloatArray) -> FloatArray:
         """Toe route points [m] from ``start`` to ``goal`` through the reachable grid, pulled taut,
-        on to ``tail``, kept above the clearance."""
+        on through the points ``tail``, kept above the clearance."""
         path = shortest_path(self.grid, start, goal)
         middle = [*path.waypoints[1:-1]] if path.reachable else []
-        pts = np.vstack([pull_string(self.grid, np.array([start, *middle, goal])), tail])
+        pts = np.vstack([pull_string(self.grid, np.array([start, *middle, goal])), np.atleast_2d(tail)])
         pts[:, 2] = np.maximum(pts[:, 2], TOE_ABOVE_SOLE + self.config.clearance)
         return pts
 
@@ -375,10 +375,24 @@ class KickController:
         assert self.plan is not None
         c = self.config
         p_f, v_h = self.plan.geometry.foot_target, self.plan.geometry.hit_direction
-        self.route = ToeRoute(self._grid_route(tk.toe, p_f, p_f + v_h * c.follow_through),
-                              c.execution_speed * c.power, c.execution_acceleration)
+        # The ball leaves along the line from the toe centre to the ball centre at contact, so the
+        # last stretch before p_f runs along v_h even when the retraction ended off that line.
+        approach = self._approach_point(tk.toe, p_f, v_h)
+        points = self._grid_route(tk.toe, approach, np.array([p_f, p_f + v_h * c.follow_through]))
+        self.route = ToeRoute(points, c.execution_speed * c.power, c.execution_acceleration)
         self._arrival: float | None = None
         self._enter(Phase.EXECUTION, t)
+
+    def _approach_point(self, toe: FloatArray, p_f: FloatArray, v_h: FloatArray) -> FloatArray:
+        """p_f − d v_h for the longest d ≤ ``approach_distance`` whose point is within a cell
+        diagonal of a reachable cell and not ahead of the toe along v_h; p_f itself if none is."""
+        c = self.config
+        near = self.grid.resolution * math.sqrt(3.0)
+        for d in np.linspace(c.approach_distance, 0.0, 6)[:-1]:
+            point = p_f - d * v_h
+            if float((point - toe) @ v_h) >= 0.0 and self.grid.nearest_reachable(point, near) is not None:
+                return point
+        return p_f
 
     def _execution(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
         """Move the toe along the grid's shortest path to p_f and through the ball."""

@@ -27,7 +27,7 @@ from wbc_kick.reachable import ReachableGrid
 from wbc_kick.stance import TOE_FRAME, other_foot, root_at_sole
 
 FloatArray = NDArray[np.float64]
-GENERATOR_VERSION = "1"
+GENERATOR_VERSION = "2"
 
 
 @dataclass(frozen=True)
@@ -36,15 +36,14 @@ class PhysicalGridSpec:
 
     Attributes:
         dwell_ticks: control ticks spent at each cell (10 ms each).
-        tolerance: largest distance reached point ↔ cell centre for a verified cell [m]. The servos
-            sag under load, so the encoder-measured toe sits about 2 cm below a commanded lifted
-            point in the one-leg stance; 3 cm keeps those cells and rejects the ones that fail.
+        tolerance: largest distance reached point ↔ cell centre for a verified cell [m]: 1.5 cell
+            edges, so a kept cell is one the controller actually puts the toe in or next to.
         mismatch: model-mismatch preset of the simulated robot ("none": the nominal robot).
         seed: seed of the simulation (noise, mismatch).
     """
 
     dwell_ticks: int = 8
-    tolerance: float = 0.03
+    tolerance: float = 0.015
     mismatch: str = "none"
     seed: int = 0
 

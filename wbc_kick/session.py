@@ -32,6 +32,7 @@ from wbc_kick.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
 from wbc_kick.model import nao_data as nd
 from wbc_kick.observer import BallObserver, GroundTruthObserver
 from wbc_kick.planning import load_grids, plan_kick
+from wbc_kick.reachable import GRID_STAGES
 from wbc_kick.recording import TrajectoryRecorder, VideoRecorder
 from wbc_kick.request import KickRequest
 from wbc_kick.sim import NoiseConfig, SensorReading, SimConfig, Simulation
@@ -64,7 +65,8 @@ class KickSetup:
         seed: seed of the sensor noise and of the model mismatch.
         ball: ball model name.
         noise: sensor noise.
-        grid_stage: which committed reachable grids to use.
+        grid_stage: which committed reachable grids to use ("physical": verified in simulation,
+            stage 2; "kinematic": stage 1).
         vision: "camera" (the robot's camera sees the ball) or "truth" (the simulator's ball).
         camera: camera settings when vision is "camera".
     """
@@ -78,7 +80,7 @@ class KickSetup:
     seed: int = 0
     ball: str = "orange"
     noise: NoiseConfig = field(default_factory=NoiseConfig)
-    grid_stage: str = "kinematic"
+    grid_stage: str = "physical"
     vision: str = "truth"
     camera: CameraConfig = field(default_factory=CameraConfig)
 
@@ -95,6 +97,8 @@ class KickSetup:
             mismatch_preset(self.mismatch)
         if self.vision not in VISIONS:
             raise UnknownNameError("vision", self.vision, VISIONS)
+        if self.grid_stage not in GRID_STAGES:
+            raise UnknownNameError("grid stage", self.grid_stage, GRID_STAGES)
 
 
 def _direction(deg: float) -> FloatArray:
