@@ -56,7 +56,8 @@ def reachable_setups(balls: Sequence[tuple[float, float]], directions: Sequence[
     base = base or KickSetup()
     grids = load_grids(base.grid_stage)
     radius = get_ball(base.ball).radius
-    inside, outside = [], []
+    inside: list[KickSetup] = []
+    outside: list[KickSetup] = []
     for setup in grid_setups(balls, directions, base, seeds):
         request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
         plan = plan_kick(request, grids, radius, setup.config.delta, toe_lift=setup.config.toe_lift)
