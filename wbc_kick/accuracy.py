@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +13,7 @@ from wbc_kick.config import KickConfig
 from wbc_kick.metrics import ACCURACY_HORIZON
 from wbc_kick.session import KickSession, KickSetup
 from wbc_kick.sim import NoiseConfig
-from wbc_kick.sweep import Row, result_row, run_sweep
+from wbc_kick.sweep import Row, random_reachable_setups, result_row, run_sweep
 
 #: The paper's figure: the lateral error stays below 5 cm during the first 2 m.
 PAPER_LATERAL_DEVIATION_M = 0.05
@@ -22,13 +21,12 @@ TRACE_POINTS = 120
 
 
 def accuracy_setups(kicks: int, seed: int = 0, base: KickSetup | None = None) -> list[KickSetup]:
-    """``kicks`` seeded set-ups: directions uniform in [−45°, 45°], balls across the region in
-    front of both feet (stand frame), foot chosen automatically, camera, noise and mismatch."""
-    rng = np.random.default_rng(seed)
+    """``kicks`` seeded set-ups across the reachable region: balls in front of both feet (stand
+    frame, x 0.14–0.22 m, y −0.10–0.10 m) and directions in [−45°, 45°] drawn uniformly and kept
+    when the reference planner reaches them; foot chosen automatically, camera, noise, mismatch."""
     base = base or KickSetup(foot="auto", vision="camera", noise=NoiseConfig.realistic(), mismatch="default",
                              config=KickConfig())
-    return [replace(base, ball_xy=(float(rng.uniform(0.15, 0.21)), float(rng.uniform(-0.08, 0.08))),
-                    direction_deg=float(rng.uniform(-45.0, 45.0)), seed=seed * 1000 + k) for k in range(kicks)]
+    return random_reachable_setups(kicks, seed, base)[0]
 
 
 def accuracy_row(setup: KickSetup) -> Row:

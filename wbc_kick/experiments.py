@@ -30,6 +30,9 @@ SETTLE_DISTANCE = 0.015
 POSITIONS = ((0.16, 0.10), (0.20, 0.10), (0.17, 0.08), (0.16, 0.10))
 #: Directions of VI.B [deg]: straight ahead, then 45° to the right (paper Fig. 9), and back.
 DIRECTIONS = (0.0, -45.0, 0.0)
+#: VI.B ball (Σ_sup of the right support foot) [m]: in front of the left foot's inner edge, where the
+#: stage-1 grid reaches both 0° and −45°.
+DIRECTION_BALL = (0.16, 0.08)
 
 
 @dataclass(frozen=True)
@@ -105,9 +108,13 @@ def adapt_position(setup: KickSetup | None = None, positions: Sequence[tuple[flo
 
 def adapt_direction(setup: KickSetup | None = None, directions: Sequence[float] = DIRECTIONS,
                     hold_s: float = 2.0) -> AdaptationTrace:
-    """VI.B: the requested direction changes through ``directions`` [deg] with the ball at rest."""
+    """VI.B: the requested direction changes through ``directions`` [deg] with the ball at rest.
+
+    The ball lies at DIRECTION_BALL and the kick plans in the stage-1 grid: the physically
+    verified grid holds no ball place from which the left foot reaches both 0° and −45°.
+    """
     setup = setup or KickSetup(config=KickConfig())
-    setup = replace(setup, direction_deg=float(directions[0]))
+    setup = replace(setup, direction_deg=float(directions[0]), ball_xy=DIRECTION_BALL, grid_stage="kinematic")
     return _run("adapt-direction", setup, directions, hold_s, lambda s, deg: s.set_direction(deg))
 
 

@@ -222,8 +222,10 @@ class KickController:
         self._tk = tk
         targets = self._phase_targets(t, tk, ball)
         self.single_support = targets.polygon is self.support_polygon
-        cop = self._support_cop(reading) if self.single_support else None
-        inclination, offset = self.stabilizer.update(com_meas, targets.com_xy, cop)
+        if self.single_support:
+            inclination, offset = self.stabilizer.update(com_meas, targets.com_xy, self._support_cop(reading))
+        else:
+            inclination, offset = self.stabilizer.relax()
         targets.com_xy = targets.com_xy + offset
         self._check_balance(t, com_meas, targets)
         problem = self.build_problem(tk, targets, BodyInclinationController.rotation(inclination))

@@ -92,6 +92,16 @@ class BodyInclinationController:
                               -self.config.com_limit, self.config.com_limit)
         return self.inclination.copy(), self.offset.copy()
 
+    def relax(self, time_constant: float = 0.2) -> tuple[FloatArray, FloatArray]:
+        """One tick on both feet: the corrections decay to zero (time constant [s]) instead of
+        acting; the loop is tuned for the one-leg stand and would rock the robot in double support."""
+        decay = math.exp(-self.dt / time_constant)
+        self.inclination *= decay
+        self.offset *= decay
+        self._cop_offset *= decay
+        self._previous = None
+        return self.inclination.copy(), self.offset.copy()
+
     @staticmethod
     def rotation(inclination: FloatArray) -> FloatArray:
         """Torso target attitude for (roll, pitch) [rad]."""

@@ -14,6 +14,8 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from wbc_kick.errors import ConfigError
 from wbc_kick.session import KickSetup, run_kick
 
@@ -49,21 +51,43 @@ def reachable_setups(balls: Sequence[tuple[float, float]], directions: Sequence[
     reach that ball in that direction without walking), reported apart from the controller's
     results. Balls are in the stand frame (``foot="auto"``) or the support frame of ``base.foot``.
     """
+    return split_reachable(grid_setups(balls, directions, base or KickSetup(), seeds))
+
+
+def split_reachable(setups: Sequence[KickSetup]) -> tuple[list[KickSetup], list[KickSetup]]:
+    """``setups`` split into those the reference planner reaches and the rest (see
+    :func:`reachable_setups`)."""
     from wbc_kick.balls import get_ball
     from wbc_kick.planning import load_grids, plan_kick
     from wbc_kick.request import KickRequest
 
-    base = base or KickSetup()
-    grids = load_grids(base.grid_stage)
-    radius = get_ball(base.ball).radius
+    grids = {stage: load_grids(stage) for stage in {s.grid_stage for s in setups}}
     inside: list[KickSetup] = []
     outside: list[KickSetup] = []
-    for setup in grid_setups(balls, directions, base, seeds):
+    for setup in setups:
+        radius = get_ball(setup.ball).radius
         request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
-        plan = plan_kick(request, grids, radius, setup.config.delta, toe_lift=setup.config.toe_lift)
+        plan = plan_kick(request, grids[setup.grid_stage], radius, setup.config.delta, toe_lift=setup.config.toe_lift)
         ok = plan.reachable and plan.retraction.g_hat >= setup.config.g_hat_min
         (inside if ok else outside).append(setup)
     return inside, outside
+
+
+def random_reachable_setups(kicks: int, seed: int, base: KickSetup,
+                            x_range: tuple[float, float] = (0.14, 0.22), y_range: tuple[float, float] = (-0.10, 0.10),
+                            directions: tuple[float, float] = (-45.0, 45.0)) -> tuple[list[KickSetup], int]:
+    """``kicks`` seeded set-ups with ball (uniform in the ranges [m], frame of ``base.foot``) and
+    direction (uniform [deg]) drawn until that many lie in the reachable region; also the number
+    of draws. Each kept set-up gets its own simulation seed."""
+    rng = np.random.default_rng(seed)
+    kept: list[KickSetup] = []
+    draws = 0
+    while len(kept) < kicks:
+        batch = [replace(base, ball_xy=(float(rng.uniform(*x_range)), float(rng.uniform(*y_range))),
+                         direction_deg=float(rng.uniform(*directions))) for _ in range(kicks)]
+        draws += len(batch)
+        kept.extend(split_reachable(batch)[0])
+    return [replace(s, seed=seed * 10_000 + k) for k, s in enumerate(kept[:kicks])], draws
 
 
 def result_row(setup: KickSetup, result: dict[str, Any]) -> Row:
