@@ -115,5 +115,5 @@ def test_stabilizer_matters_under_model_mismatch():
         stabilizer=StabilizerConfig(enabled=False))))
     assert not on["fell"]
     margin_off = -1.0 if off["com_margin_min_m"] is None else off["com_margin_min_m"]
-    # Seen: 41.0 mm on, 37.9 mm off (seeds 1, 2: +1.0 mm each); the FSR term sees the mass errors.
+    # Seen: 42.1 mm on, 38.6 mm off (seeds 1, 2: +1.8, +1.3 mm); the FSR term sees the mass errors.
     assert on["com_margin_min_m"] > margin_off + 0.002, (on["com_margin_min_m"], off["com_margin_min_m"])

@@ -80,3 +80,6 @@ def apply_mismatch(model: mujoco.MjModel, config: MismatchConfig, seed: int) -> 
         model.dof_damping[d] *= max(0.0, 1.0 + config.damping * rng.standard_normal())
     floor = model.geom("floor").id
     model.geom_friction[floor, 0] *= max(0.3, 1.0 + config.friction * rng.standard_normal())
+    # Masses and CoMs feed constants MuJoCo derives at compile time (subtree masses, the inverse
+    # weights that scale contact softness); left stale, a perturbed robot rocks and falls standing.
+    mujoco.mj_setConst(model, mujoco.MjData(model))

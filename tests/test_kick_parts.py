@@ -1,0 +1,130 @@
+"""Parts of the kick added for its stability: toe routes, the stabiliser's FSR term and its
+relaxation on both feet, the reachable-space capture, the toe lift, the reachable-region split."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wbc_kick.config import KickConfig, StabilizerConfig
+from wbc_kick.errors import ConfigError, UnknownNameError
+from wbc_kick.kick import ToeRoute
+from wbc_kick.kinematics import NaoKinematics
+from wbc_kick.planning import load_grids, plan_for_foot
+from wbc_kick.reachable import ReachableGrid
+from wbc_kick.request import KickRequest
+from wbc_kick.session import KickSetup
+from wbc_kick.stabilizer import BodyInclinationController
+from wbc_kick.stance import single_support_stance
+from wbc_kick.sweep import random_reachable_setups, split_reachable
+from wbc_kick.tasks import INF, REACHABLE_CAPTURE, reachable_box_constraint, tick_kinematics
+
+DT = 0.01
+
+
+def test_toe_route_runs_from_rest_to_rest_within_speed_and_acceleration():
+    points = np.array([[0.0, 0.0, 0.04], [0.10, 0.0, 0.04], [0.10, 0.05, 0.04]])
+    route = ToeRoute(points, speed=0.9, acceleration=6.0)
+    speeds, positions = [0.0], [points[0]]
+    for _ in range(200):
+        positions.append(route.advance(DT))
+        speeds.append(route.velocity)
+        if route.finished:
+            break
+    assert route.finished and np.allclose(positions[-1], points[-1])
+    speeds_arr = np.array(speeds)
+    assert speeds_arr.max() <= 0.9 + 1e-12
+    assert np.all(np.diff(speeds_arr) <= 6.0 * DT + 1e-12)  # speeds up no faster than a
+    assert speeds_arr[-1] <= 0.2  # arrives braked (seen 0.15 m/s), not at the 0.9 m/s cruise
+    steps = np.linalg.norm(np.diff(np.array(positions), axis=0), axis=1)
+    assert np.all(steps <= 0.9 * DT + 1e-12)
+
+
+def test_stabiliser_integrates_the_cop_error_and_relaxes_on_both_feet():
+    config = StabilizerConfig(com_gain=0.0, com_damping=0.0, gains=(0.0, 0.0), cop_gain=1.0, com_limit=0.02)
+    stabiliser = BodyInclinationController(config, dt=DT)
+    target = np.zeros(2)
+    com = np.array([0.0, 0.0, 0.25])
+    for _ in range(100):  # CoP 1 cm ahead of the target for 1 s: 1 cm/s × 1 s of correction
+        _, offset = stabiliser.update(com, target, cop=np.array([0.01, 0.0]))
+    assert offset[0] == pytest.approx(-0.01, abs=1e-9) and offset[1] == 0.0
+    for _ in range(1000):
+        _, offset = stabiliser.update(com, target, cop=np.array([0.05, 0.0]))
+    assert offset[0] == pytest.approx(-0.02)  # clamped at com_limit
+    for _ in range(200):  # 2 s on both feet: 10 time constants
+        inclination, offset = stabiliser.relax()
+    assert np.abs(offset).max() < 0.02 * math.exp(-9) and np.abs(inclination).max() < 1e-6
+
+
+def _grid_with(template: ReachableGrid, cells: list[tuple[int, int, int]]) -> ReachableGrid:
+    occupancy = np.zeros_like(template.occupancy)
+    for cell in cells:
+        occupancy[cell] = True
+    return replace(template, occupancy=occupancy)
+
+
+def test_a_toe_outside_the_grid_is_held_to_the_nearest_reachable_cell():
+    kin = NaoKinematics()
+    template = load_grids("kinematic")["left"]
+    tk = tick_kinematics(kin, kin.actuated_from_q(single_support_stance(kin, "right")), "right")
+    i, j, k = template.index_of(tk.toe)
+    ahead = 3  # the only reachable cell lies 3 cells (3 cm) ahead of the toe
+    rows = reachable_box_constraint(tk, _grid_with(template, [(i + ahead, j, k)]))
+    assert np.all(np.abs(rows.lower) < INF) and np.all(np.abs(rows.upper) < INF)
+    assert np.all(rows.lower <= 0.0) and np.all(rows.upper >= 0.0)  # staying put is always allowed
+    assert rows.upper[0] > 0.02 and abs(rows.upper[1]) < 0.01  # it may move in, not sideways away
+    empty = reachable_box_constraint(tk, _grid_with(template, []))
+    assert np.all(empty.upper >= INF)  # nothing within REACHABLE_CAPTURE: inactive
+    assert REACHABLE_CAPTURE > ahead * template.resolution
+
+
+def test_toe_lift_raises_the_foot_target_and_is_validated():
+    grid = load_grids("kinematic")["left"]
+    request = KickRequest.planar(0.16, 0.10, 0.0, 0.0325, foot="left")
+    flat = plan_for_foot(request, "left", grid, 0.0325, with_path=False)
+    lifted = plan_for_foot(request, "left", grid, 0.0325, with_path=False, toe_lift=0.005)
+    assert lifted.geometry.foot_target[2] - flat.geometry.foot_target[2] == pytest.approx(0.005)
+    assert np.allclose(lifted.geometry.hitting_spot, flat.geometry.hitting_spot)
+    for bad in (-0.001, 0.015, math.nan):
+        with pytest.raises(ConfigError, match="toe_lift"):
+            KickConfig(toe_lift=bad)
+
+
+def test_reachable_region_split_and_draws_are_deterministic():
+    base = KickSetup(foot="auto", grid_stage="kinematic")
+    inside, outside = split_reachable([KickSetup(ball_xy=(0.16, 0.05), foot="auto", grid_stage="kinematic"),
+                                       KickSetup(ball_xy=(0.16, 0.0), foot="auto", grid_stage="kinematic")])
+    assert len(inside) == 1 and inside[0].ball_xy == (0.16, 0.05)  # in front of the left foot
+    assert len(outside) == 1  # between the feet, straight: no foot reaches it
+    first, draws = random_reachable_setups(5, seed=3, base=base)
+    again, _ = random_reachable_setups(5, seed=3, base=base)
+    assert first == again and len(first) == 5 and draws >= 5
+    assert len({s.seed for s in first}) == 5
+    assert split_reachable(first)[1] == []
+
+
+def test_unknown_grid_stage_is_rejected_with_the_choices():
+    with pytest.raises(UnknownNameError, match="physical"):
+        KickSetup(grid_stage="dynamic")
+
+
+@pytest.mark.parametrize("preset", ["default", "severe"])
+def test_a_mismatched_robot_stands_still(preset: str) -> None:
+    """Perturbed masses and CoMs must be followed by MuJoCo's derived constants: with them stale
+    the robot of mismatch seed 7 rocked and fell within 3 s while merely standing (seen)."""
+    from wbc_kick.mismatch import apply_mismatch, mismatch_preset
+    from wbc_kick.sim import SimConfig, Simulation
+
+    for seed in (7, 0):
+        sim = Simulation(SimConfig(seed=seed))
+        apply_mismatch(sim.model, mismatch_preset(preset), seed=seed + 7919)
+        pitch = []
+        for _ in range(300):  # 3 s holding the stand setpoints
+            sim.step(sim.target.copy())
+            rotation, _ = sim.torso_pose()
+            pitch.append(math.degrees(math.asin(-rotation[2, 0])))
+        assert not sim.fallen()
+        assert np.ptp(pitch[150:]) < 1.0, (seed, np.ptp(pitch[150:]))  # [deg]: no growing rocking
