@@ -23,6 +23,12 @@
       <geom name="ball" type="sphere" size="0.0325" material="ball" condim="6" friction="0.6 0.005 0.0019" solref="0.004 0.5" contype="1" conaffinity="1" />
     </body>
   </worldbody>
+  <contact>
+    <pair geom1="ball" geom2="l_ankle_sole0" condim="3" friction="0.6 0.6 0.005 0.0001 0.0001" solref="0.004 0.75" />
+    <pair geom1="ball" geom2="l_ankle_sole1" condim="3" friction="0.6 0.6 0.005 0.0001 0.0001" solref="0.004 0.75" />
+    <pair geom1="ball" geom2="r_ankle_sole0" condim="3" friction="0.6 0.6 0.005 0.0001 0.0001" solref="0.004 0.75" />
+    <pair geom1="ball" geom2="r_ankle_sole1" condim="3" friction="0.6 0.6 0.005 0.0001 0.0001" solref="0.004 0.75" />
+  </contact>
   <keyframe>
     <key name="stand" qpos="0 0 0.315875746 1 0 0 0 0 0 1.45 0.15 -1.2 -0.5 0 0.3 0 0 -0.42 0.84 -0.42 0 0 0 -0.42 0.84 -0.42 0 1.45 -0.15 1.2 0.5 0 0.3 0.2 0.05 0.0325 1 0 0 0" ctrl="0 0 1.45 0.15 -1.2 -0.5 0 0.3 0 0 -0.42 0.84 -0.42 0 0 -0.42 0.84 -0.42 0 1.45 -0.15 1.2 0.5 0 0.3" />
   </keyframe>

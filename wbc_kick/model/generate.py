@@ -166,6 +166,12 @@ def _mj_inertial(body: ET.Element, inertial: nd.Inertial) -> None:
                   fullinertia=_v((ixx, iyy, izz, ixy, ixz, iyz)))
 
 
+def sole_geom_names() -> list[str]:
+    """MuJoCo names of the sole collision geoms (heel box and toe of both feet)."""
+    return [f"{link.name}_sole{k}" for link in nd.LINKS for k, shape in enumerate(link.shapes)
+            if shape.role == "sole"]
+
+
 def _mj_link_content(body: ET.Element, link: nd.Link) -> None:
     name = body.get("name", "")
     for k, shape in enumerate(link.shapes):
@@ -319,6 +325,15 @@ def scene_string(ball: Ball) -> str:
     ET.SubElement(body, "inertial", pos="0 0 0", mass=_f(ball.mass), diaginertia=_v((inertia,) * 3))
     ET.SubElement(body, "geom", name="ball", type="sphere", size=_f(ball.radius), material="ball", condim="6",
                   friction=f"0.6 0.005 {_f(ball.rolling_friction)}", solref="0.004 0.5", contype="1", conaffinity="1")
+
+    # The ball against the soles as explicit pairs, so MuJoCo does not mix the soles' floor grip
+    # (sliding 1.0, torsional 0.03 m) into it: the hard toe meets the ball in a point, with the
+    # ball's sliding friction and no torsional or rolling resistance (condim 3); the softness is
+    # the mix the two geoms gave before (time constant 4 ms, damping ratio 0.75).
+    contact = ET.SubElement(root, "contact")
+    for geom in sole_geom_names():
+        ET.SubElement(contact, "pair", geom1="ball", geom2=geom, condim="3", friction="0.6 0.6 0.005 0.0001 0.0001",
+                      solref="0.004 0.75")
 
     stand = stand_joint_positions()
     z = stand_torso_height()
