@@ -7,6 +7,8 @@ import json
 import pytest
 
 from wbc_kick.accuracy import run_accuracy, save_accuracy_figure
+from wbc_kick.accuracy_map import OUTCOME_CODE, map_grids, run_accuracy_map, save_accuracy_map
+from wbc_kick.accuracy_map import public as map_public
 from wbc_kick.cli import main
 from wbc_kick.errors import ConfigError
 from wbc_kick.session import KickSetup
@@ -34,6 +36,19 @@ def test_accuracy_runs_end_to_end(tmp_path):
     save_accuracy_figure(report, out)
     assert out.stat().st_size > 10_000
     json.dumps(report)
+
+
+def test_accuracy_map_end_to_end(tmp_path):
+    # One ball in front of the left foot, a reachable and an unreachable direction.
+    report = run_accuracy_map([(0.16, 0.05)], [0.0, 45.0], jobs=1, progress=False)
+    grids = map_grids(report)
+    assert grids["outcome"].shape == (1, 2)
+    assert grids["outcome"][0, 0] == OUTCOME_CODE["kicked"] and 0.9 <= grids["g_hat"][0, 0] <= 1.0
+    assert grids["outcome"][0, 1] == OUTCOME_CODE["aborted"] and report["rows"][1]["abort_reason"] == "unreachable"
+    assert report["summary"]["requests"] == 2 and report["summary"]["fell"] == 0
+    out = save_accuracy_map(report, tmp_path / "map.png")
+    assert out.stat().st_size > 10_000
+    json.dumps(map_public(report))
 
 
 def test_stabilizer_experiment_end_to_end():
@@ -86,7 +101,8 @@ def test_optuna_study_persists_to_sqlite_and_resumes(tmp_path):
 
 
 def test_experiment_clis_have_help(capsys):
-    for argv in (["experiment", "accuracy", "--help"], ["experiment", "stabilizer", "--help"], ["tune", "--help"]):
+    for argv in (["experiment", "accuracy", "--help"], ["experiment", "map", "--help"],
+                 ["experiment", "stabilizer", "--help"], ["tune", "--help"]):
         with pytest.raises(SystemExit) as exc:
             main(argv)
         assert exc.value.code == 0

@@ -69,6 +69,21 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_map(args: argparse.Namespace) -> int:
+    from wbc_kick.accuracy_map import public, run_accuracy_map, save_accuracy_map
+    from wbc_kick.cli import emit_json
+    from wbc_kick.session import KickSetup
+
+    report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation),
+                              jobs=args.jobs, csv_path=args.csv)
+    if args.plot is not None:
+        save_accuracy_map(report, args.plot)
+    if args.json is not None:
+        emit_json(public(report), args.json, echo=False)
+    emit_json(report["summary"], None)
+    return 0
+
+
 def _cmd_stabilizer(args: argparse.Namespace) -> int:
     from wbc_kick.cli import emit_json
     from wbc_kick.stabilizer_experiment import public, run_stabilizer_experiment, save_stabilizer_figure
@@ -154,6 +169,14 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     acc.add_argument("--plot", type=Path)
     acc.add_argument("--json", type=Path, help="the summary and every kick (with its ball trace)")
     acc.set_defaults(handler=_cmd_accuracy)
+    amap = esub.add_parser("map", help="success, direction error and ĝ over ball positions × directions")
+    amap.add_argument("--jobs", type=int, default=1, help="parallel trials (joblib processes)")
+    amap.add_argument("--csv", type=Path, help="append trial rows here as they finish; rerun to resume")
+    amap.add_argument("--vision", choices=("camera", "truth"), default="truth")
+    amap.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
+    amap.add_argument("--plot", type=Path, help="the three heatmaps (.png/.svg/.pdf)")
+    amap.add_argument("--json", type=Path, help="the summary and every request")
+    amap.set_defaults(handler=_cmd_map)
     stab = esub.add_parser("stabilizer", help="two feet → one leg with and without the stabiliser (Figs. 6, 7)")
     stab.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
     stab.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 of the mismatch")
