@@ -106,3 +106,16 @@ def test_experiment_clis_have_help(capsys):
         with pytest.raises(SystemExit) as exc:
             main(argv)
         assert exc.value.code == 0
+
+
+def test_push_bisection_and_sensitivity_sweeps_end_to_end():
+    from wbc_kick.robustness import PushTrial, largest_push, sensitivity_sweeps
+
+    row = largest_push(PushTrial(KickSetup(), direction_deg=90.0, max_impulse=1.5, iterations=1))
+    # One halving: either the whole 1.5 N·s is survived, or the answer is 0 or 0.75 N·s.
+    assert row["largest_push_ns"] in (0.0, 0.75, 1.5)
+    table = sensitivity_sweeps(kicks=1, pixel_noise=(0.5,), latency=(1,), mismatch_scale=(1.0,))
+    assert [r["parameter"] for r in table] == ["pixel_noise_px", "latency_frames", "mismatch_scale"]
+    assert all(r["kicks"] == 1 and r["fell"] == 0 for r in table)
+    with pytest.raises(ConfigError):
+        PushTrial(KickSetup(), 0.0, max_impulse=0.0)

@@ -128,3 +128,21 @@ def test_a_mismatched_robot_stands_still(preset: str) -> None:
             pitch.append(math.degrees(math.asin(-rotation[2, 0])))
         assert not sim.fallen()
         assert np.ptp(pitch[150:]) < 1.0, (seed, np.ptp(pitch[150:]))  # [deg]: no growing rocking
+
+
+def test_push_is_validated_and_moves_the_robot():
+    from wbc_kick.errors import InvalidRequestError
+    from wbc_kick.session import KickSession
+
+    session = KickSession(KickSetup())
+    for bad in ([math.nan, 0.0, 0.0], [1.0, 0.0]):
+        with pytest.raises(InvalidRequestError, match="impulse"):
+            session.push(bad)
+    with pytest.raises(InvalidRequestError, match="duration"):
+        session.push([0.1, 0.0, 0.0], duration_s=0.0)
+    before = session.sim.com().copy()
+    session.push([0.5, 0.0, 0.0], duration_s=0.05)  # 0.5 N·s forward on 5.3 kg: ~0.09 m/s
+    for _ in range(10):
+        session.step()
+    assert session.sim.com()[0] - before[0] > 0.002
+    assert not np.any(session.sim.data.xfrc_applied)  # released after 50 ms

@@ -156,6 +156,7 @@ class KickSession:
         self.initial_ball = self.ball_position()
         self._rest_ticks = 0
         self._wall = 0.0
+        self._push: tuple[float, FloatArray] | None = None
         self.recorder = TrajectoryRecorder() if trajectory is not None else None
         self.trajectory_path = trajectory
         self.video = VideoRecorder(self.sim, video) if video is not None else None
@@ -229,6 +230,16 @@ class KickSession:
         velocity = None if velocity_xy is None else np.array([*velocity_xy, 0.0], dtype=float)
         self._place_ball(point, velocity)
 
+    def push(self, impulse_ns: Sequence[float], duration_s: float = 0.05) -> None:
+        """Push the torso from now on: a constant force impulse / duration, ``impulse_ns`` [N·s]
+        in the start Σ_sup (x forward, y left, z up), for ``duration_s`` [s]."""
+        impulse = np.asarray(impulse_ns, dtype=float)
+        if impulse.shape != (3,) or not np.all(np.isfinite(impulse)):
+            raise InvalidRequestError(f"push impulse must be three finite numbers [N·s], got {impulse_ns!r}")
+        if not (math.isfinite(duration_s) and duration_s > 0.0):
+            raise InvalidRequestError(f"push duration must be a finite number > 0 s, got {duration_s!r}")
+        self._push = (self.sim.time + duration_s, self.frame0.rotation @ impulse / duration_s)
+
     def withdraw(self) -> None:
         """Withdraw the request: the kick breaks off into wrap-up."""
         self.controller.withdraw()
@@ -257,6 +268,11 @@ class KickSession:
             self.controller.head_target = self.camera.head_target()
             self._score_estimate(ball)
         command = self.controller.tick(self.reading, ball)
+        if self._push is not None:
+            until, force = self._push
+            active = self.sim.time < until - 1e-9
+            self.sim.set_torso_force(force if active else np.zeros(3))
+            self._push = self._push if active else None
         self.reading = self.sim.step(command)
         if self.controller.single_support:  # the support sole's polygon
             footprint = transform_footprint(self.support, *self.sim.sole_pose(self.support))

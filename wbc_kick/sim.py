@@ -250,6 +250,13 @@ class Simulation:
             mujoco.mj_step(self.model, self.data)
         return self.read_sensors()
 
+    def set_torso_force(self, force: FloatArray) -> None:
+        """External force [N] (world) on the torso's CoM, held until changed (pushes)."""
+        force = np.asarray(force, dtype=float)
+        if force.shape != (3,) or not np.all(np.isfinite(force)):
+            raise ConfigError(f"torso force must be three finite numbers [N], got {force!r}")
+        self.data.xfrc_applied[self._torso, :3] = force
+
     # ---------------------------------------------------------------- ground truth
 
     def com(self) -> FloatArray:

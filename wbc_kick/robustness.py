@@ -1,0 +1,112 @@
+"""Robustness experiments: the largest push survived (bisection), and sweeps of perception noise,
+camera latency and model-mismatch magnitude. Trials run in parallel with joblib."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from wbc_kick.camera import CameraConfig
+from wbc_kick.config import KickConfig, StabilizerConfig
+from wbc_kick.errors import ConfigError
+from wbc_kick.mismatch import MismatchConfig, mismatch_preset
+from wbc_kick.session import KickSession, KickSetup
+from wbc_kick.sweep import random_reachable_setups, run_sweep, summarise
+
+#: Pushes start this long after the retraction begins (single support) [s], last PUSH_DURATION.
+PUSH_DELAY = 0.3
+PUSH_DURATION = 0.05
+
+
+@dataclass(frozen=True)
+class PushTrial:
+    """One push scenario: a kick, the push direction in the ground plane [deg] (0 = forward,
+    90 = to the left), and the bisection's upper end [N·s]."""
+
+    setup: KickSetup
+    direction_deg: float
+    max_impulse: float = 4.0
+    iterations: int = 7
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.max_impulse) and self.max_impulse > 0 and self.iterations >= 1):
+            raise ConfigError(f"push bisection needs max_impulse > 0 N·s and iterations ≥ 1, got {self}")
+
+
+def survives_push(setup: KickSetup, direction_deg: float, impulse: float) -> bool:
+    """Whether the kick of ``setup`` ends without a fall when the torso is pushed with
+    ``impulse`` [N·s] towards ``direction_deg``, PUSH_DELAY after retraction starts."""
+    session = KickSession(setup)
+    while session.phase != "retraction" and not session.finished:
+        session.step()
+    start = session.time
+    while session.time - start < PUSH_DELAY and not session.finished:
+        session.step()
+    angle = math.radians(direction_deg)
+    session.push([impulse * math.cos(angle), impulse * math.sin(angle), 0.0], PUSH_DURATION)
+    return not session.run()["fell"]
+
+
+def largest_push(trial: PushTrial) -> dict[str, Any]:
+    """Bisection for the largest impulse survived [N·s] (a row of the push table)."""
+    low, high = 0.0, trial.max_impulse
+    if survives_push(trial.setup, trial.direction_deg, high):
+        low = high
+    else:
+        for _ in range(trial.iterations):
+            middle = 0.5 * (low + high)
+            low, high = (middle, high) if survives_push(trial.setup, trial.direction_deg, middle) else (low, middle)
+    return {"direction_deg": trial.direction_deg, "stabilizer": trial.setup.config.stabilizer.enabled,
+            "ball_x": trial.setup.ball_xy[0], "ball_y": trial.setup.ball_xy[1],
+            "kick_direction_deg": trial.setup.direction_deg, "largest_push_ns": round(low, 4),
+            "resolution_ns": round(high - low, 4) if low < trial.max_impulse else None}
+
+
+def push_experiment(directions: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0), jobs: int = 1, seed: int = 0,
+                    max_impulse: float = 4.0, iterations: int = 7) -> dict[str, Any]:
+    """Largest push survived for each direction, with the stabiliser on and off, on the default
+    kick (true ball, default mismatch)."""
+    from joblib import Parallel, delayed
+
+    trials = []
+    for enabled in (True, False):
+        setup = KickSetup(mismatch="default", seed=seed,
+                          config=KickConfig(stabilizer=StabilizerConfig(enabled=enabled)))
+        trials += [PushTrial(setup, d, max_impulse, iterations) for d in directions]
+    rows = Parallel(n_jobs=jobs)(delayed(largest_push)(t) for t in trials)
+    by = {flag: [r["largest_push_ns"] for r in rows if r["stabilizer"] is flag] for flag in (True, False)}
+    return {"rows": rows, "summary": {"median_largest_push_ns": {
+        "on": float(np.median(by[True])), "off": float(np.median(by[False]))},
+        "push_delay_s": PUSH_DELAY, "push_duration_s": PUSH_DURATION}}
+
+
+def _level_row(name: str, value: Any, rows: list[dict[str, Any]]) -> dict[str, Any]:
+    kicked = [r for r in rows if r["outcome"] == "kicked"]
+    errors = [abs(r["direction_error_deg"]) for r in kicked if r["direction_error_deg"] is not None]
+    return {"parameter": name, "value": value, **summarise(rows),
+            "direction_error_deg_median": round(float(np.median(errors)), 3) if errors else None}
+
+
+def sensitivity_sweeps(kicks: int = 10, jobs: int = 1, seed: int = 0,
+                       pixel_noise: tuple[float, ...] = (0.0, 0.5, 2.0, 5.0), latency: tuple[int, ...] = (0, 1, 3, 6),
+                       mismatch_scale: tuple[float, ...] = (0.0, 1.0, 2.0, 4.0)) -> list[dict[str, Any]]:
+    """Kicked / fell / direction error against the camera's pixel noise [px] and latency [frames]
+    (camera, nominal robot) and against the magnitude of the default mismatch (true ball), each
+    level on the same ``kicks`` requests drawn inside the reachable region."""
+    base, _ = random_reachable_setups(kicks, seed, KickSetup(foot="auto"))
+    default = mismatch_preset("default")
+    table = []
+    for noise in pixel_noise:
+        setups = [replace(s, vision="camera", camera=CameraConfig(pixel_noise_px=noise)) for s in base]
+        table.append(_level_row("pixel_noise_px", noise, run_sweep(setups, jobs=jobs, progress=False)))
+    for frames in latency:
+        setups = [replace(s, vision="camera", camera=CameraConfig(latency_frames=frames)) for s in base]
+        table.append(_level_row("latency_frames", frames, run_sweep(setups, jobs=jobs, progress=False)))
+    for scale in mismatch_scale:
+        scaled = MismatchConfig(**{k: min(1.0, v * scale) for k, v in asdict(default).items()})
+        setups = [replace(s, mismatch=scaled) for s in base]
+        table.append(_level_row("mismatch_scale", scale, run_sweep(setups, jobs=jobs, progress=False)))
+    return table
