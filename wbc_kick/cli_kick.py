@@ -18,15 +18,19 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     from wbc_kick.cli import emit_json
     from wbc_kick.config import KickConfig, StabilizerConfig
     from wbc_kick.errors import ConfigError
+    from wbc_kick.obstacle import Obstacle
     from wbc_kick.session import KickSession, KickSetup
 
     if len(args.ball) != 2:
         raise ConfigError(f"--ball takes X,Y [m], got {len(args.ball)} numbers")
+    if args.obstacle is not None and len(args.obstacle) != 3:
+        raise ConfigError(f"--obstacle takes X,Y,RADIUS [m], got {len(args.obstacle)} numbers")
     config = KickConfig(power=args.power, retraction_mode=args.retraction_mode,
                         stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
-                      ball=args.ball_model, vision=args.vision, grid_stage=args.grid)
+                      ball=args.ball_model, vision=args.vision, grid_stage=args.grid,
+                      obstacle=None if args.obstacle is None else Obstacle(*args.obstacle))
     session = KickSession(setup, video=args.video, trajectory=args.trajectory, camera_video=args.camera_video)
     result = session.run()
     if args.plot is not None:
@@ -129,6 +133,7 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     kick.add_argument("--vision", choices=("camera", "truth"), default="camera",
                       help="where the ball estimate comes from: the robot's camera (default) or ground truth")
     kick.add_argument("--camera-video", type=Path, help="write what the robot saw, with detection and estimate")
+    kick.add_argument("--obstacle", type=float_list, help="an opponent's leg: a cylinder X,Y,RADIUS [m] on the floor")
     kick.add_argument("--grid", choices=("physical", "kinematic"), default="physical",
                       help="which committed reachable grids the kick plans in (default: physically verified)")
     kick.add_argument("--seed", type=int, default=0)

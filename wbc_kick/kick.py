@@ -27,6 +27,7 @@ from wbc_kick.formulation import Formulation, TickSolution
 from wbc_kick.kinematics import NaoKinematics
 from wbc_kick.model import nao_data as nd
 from wbc_kick.observer import BallEstimate
+from wbc_kick.obstacle import Obstacle, mask_obstacle
 from wbc_kick.path import pull_string, shortest_path
 from wbc_kick.planning import KickPlan, plan_for_foot
 from wbc_kick.qp import TickProblem, assemble
@@ -127,10 +128,13 @@ class KickController:
     direction: FloatArray
     dt: float = 0.01
     records: list[TickRecord] = field(default_factory=list)
+    obstacle: Obstacle | None = None
 
     def __post_init__(self) -> None:
         self.support = other_foot(self.foot)
-        self.grid = self.grids[self.foot]
+        self._free_grid = self.grids[self.foot]
+        # With an obstacle the kick plans in the grid without the cells whose foot would touch it.
+        self.grid = self._free_grid if self.obstacle is None else mask_obstacle(self._free_grid, self.obstacle)
         self.phase = Phase.PREPARATION
         self.phase_start = 0.0
         self.phases: list[dict[str, Any]] = []
@@ -380,7 +384,12 @@ class KickController:
         # The ball leaves along the line from the toe centre to the ball centre at contact, so the
         # last stretch before p_f runs along v_h even when the retraction ended off that line.
         approach = self._approach_point(tk.toe, p_f, v_h)
-        points = self._grid_route(tk.toe, approach, np.array([p_f, p_f + v_h * c.follow_through]))
+        follow = c.follow_through
+        if self.obstacle is not None:  # the follow-through must not carry the foot into it either
+            near = self.grid.resolution * math.sqrt(3.0)
+            while follow > 0.0 and self.grid.nearest_reachable(p_f + v_h * follow, near) is None:
+                follow = max(follow - 0.01, 0.0)
+        points = self._grid_route(tk.toe, approach, np.array([p_f, p_f + v_h * follow]))
         self.route = ToeRoute(points, c.execution_speed * c.power, c.execution_acceleration)
         self._arrival: float | None = None
         self._enter(Phase.EXECUTION, t)
@@ -473,9 +482,15 @@ class KickController:
         plan = plan_for_foot(request, self.foot, self.grid, self.ball_radius, self.config.delta, self.config.planar,
                              with_path=False, toe_lift=self.config.toe_lift)
         if not plan.reachable:
-            return self._break_off("unreachable")
+            blocked = self.obstacle is not None and plan_for_foot(
+                request, self.foot, self._free_grid, self.ball_radius, self.config.delta, self.config.planar,
+                with_path=False, toe_lift=self.config.toe_lift).reachable
+            return self._break_off("obstacle" if blocked else "unreachable")
         if plan.retraction.g_hat < self.config.g_hat_min:
-            return self._break_off("low_precision")
+            blocked = self.obstacle is not None and plan_for_foot(
+                request, self.foot, self._free_grid, self.ball_radius, self.config.delta, self.config.planar,
+                with_path=False, toe_lift=self.config.toe_lift).retraction.g_hat >= self.config.g_hat_min
+            return self._break_off("obstacle" if blocked else "low_precision")
         self.plan = plan
         return None
 

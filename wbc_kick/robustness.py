@@ -11,7 +11,7 @@ import numpy as np
 
 from wbc_kick.camera import CameraConfig
 from wbc_kick.config import KickConfig, StabilizerConfig
-from wbc_kick.errors import ConfigError
+from wbc_kick.errors import ConfigError, InvalidRequestError
 from wbc_kick.mismatch import MismatchConfig, mismatch_preset
 from wbc_kick.session import KickSession, KickSetup
 from wbc_kick.sweep import random_reachable_setups, run_sweep, summarise
@@ -110,3 +110,45 @@ def sensitivity_sweeps(kicks: int = 10, jobs: int = 1, seed: int = 0,
         setups = [replace(s, mismatch=scaled) for s in base]
         table.append(_level_row("mismatch_scale", scale, run_sweep(setups, jobs=jobs, progress=False)))
     return table
+
+
+def obstacle_experiment(trials: int = 20, jobs: int = 1, seed: int = 0, radius: float = 0.03) -> dict[str, Any]:
+    """The default kick with an obstacle (a leg of ``radius`` [m]) at seeded places around the
+    kicking foot (Σ_sup x −0.20…0.25 m, y 0.0…0.25 m), clear of both feet and of the ball:
+    outcomes, and the least distance between the kicking foot/shank and the obstacle."""
+    from joblib import Parallel, delayed
+
+    from wbc_kick.obstacle import Obstacle
+
+    rng = np.random.default_rng(seed)
+    ball = KickSetup().ball_xy
+    setups: list[KickSetup] = []
+    while len(setups) < trials:
+        x, y = float(rng.uniform(-0.20, 0.25)), float(rng.uniform(0.0, 0.25))
+        if math.hypot(x - ball[0], y - ball[1]) < radius + 0.05:  # not on the ball or its first roll
+            continue
+        setup = KickSetup(obstacle=Obstacle(round(x, 3), round(y, 3), radius))
+        try:
+            KickSession(setup).close()  # clear of both feet, else InvalidRequestError
+        except InvalidRequestError:
+            continue
+        setups.append(setup)
+    rows = Parallel(n_jobs=jobs)(delayed(_obstacle_row)(s) for s in setups)
+    clearances = [r["obstacle_clearance_m"] for r in rows if r["obstacle_clearance_m"] is not None]
+    outcomes: dict[str, int] = {}
+    for r in rows:
+        key = r["outcome"] if r["abort_reason"] is None else f"{r['outcome']}/{r['abort_reason']}"
+        outcomes[key] = outcomes.get(key, 0) + 1
+    return {"rows": rows, "summary": {"trials": len(rows), "outcomes": outcomes,
+                                      "touched": sum(c <= 0.0 for c in clearances),
+                                      "clearance_m_min": min(clearances) if clearances else None,
+                                      "clearance_m_median": float(np.median(clearances)) if clearances else None}}
+
+
+def _obstacle_row(setup: KickSetup) -> dict[str, Any]:
+    result = KickSession(setup).run()
+    assert setup.obstacle is not None
+    return {"obstacle_x": setup.obstacle.x, "obstacle_y": setup.obstacle.y, "radius": setup.obstacle.radius,
+            "outcome": result["outcome"], "abort_reason": result["abort_reason"],
+            "direction_error_deg": result["direction_error_deg"],
+            "obstacle_clearance_m": result["obstacle_clearance_m"]}

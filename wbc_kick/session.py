@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
@@ -31,6 +32,7 @@ from wbc_kick.metrics import ball_outcome
 from wbc_kick.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
 from wbc_kick.model import nao_data as nd
 from wbc_kick.observer import BallObserver, GroundTruthObserver
+from wbc_kick.obstacle import START_CLEARANCE, Obstacle
 from wbc_kick.planning import load_grids, plan_kick
 from wbc_kick.reachable import GRID_STAGES
 from wbc_kick.recording import TrajectoryRecorder, VideoRecorder
@@ -69,6 +71,7 @@ class KickSetup:
             stage 2; "kinematic": stage 1).
         vision: "camera" (the robot's camera sees the ball) or "truth" (the simulator's ball).
         camera: camera settings when vision is "camera".
+        obstacle: an opponent's leg standing on the floor, in the frame of ``ball_xy``, or None.
     """
 
     ball_xy: tuple[float, float] = DEFAULT_BALL_XY
@@ -83,6 +86,7 @@ class KickSetup:
     grid_stage: str = "physical"
     vision: str = "truth"
     camera: CameraConfig = field(default_factory=CameraConfig)
+    obstacle: Obstacle | None = None
 
     def __post_init__(self) -> None:
         values = (*self.ball_xy, self.direction_deg)
@@ -133,6 +137,14 @@ class KickSession:
         rotation, position = self.sim.sole_pose(self.support)
         self.frame0 = pin.SE3(rotation, position)
         self._place_ball(self._ball_in_support())
+        self.obstacle = self._obstacle_in_support()
+        if self.obstacle is not None:
+            world = transform_point(self.frame0, [self.obstacle.x, self.obstacle.y, 0.0])
+            self.sim.place_obstacle(float(world[0]), float(world[1]), self.obstacle.radius)
+        self.obstacle_clearance = math.inf
+        prefix = ("l_ankle", "LTibia") if self.foot == "left" else ("r_ankle", "RTibia")
+        model = self.sim.model
+        self._kick_geoms = [g for g in range(model.ngeom) if (model.geom(g).name or "").startswith(prefix)]
         self.camera: CameraObserver | None = None
         if observer is None and s.vision == "camera":
             self.camera = CameraObserver(self.sim, self.kin, s.ball, s.camera, keep_frames=camera_video is not None)
@@ -144,7 +156,7 @@ class KickSession:
         self.controller = KickController(
             kin=self.kin, grids=self.grids, formulation=formulations.create(s.formulation), config=s.config,
             ball_radius=self.ball.radius, foot=self.foot, direction=_direction(s.direction_deg),
-            dt=self.sim.config.control_dt)
+            dt=self.sim.config.control_dt, obstacle=self.obstacle)
         self.direction_deg = s.direction_deg
         self.reading: SensorReading = self.sim.read_sensors()
         self.acquired = self._acquire_ball()
@@ -183,11 +195,38 @@ class KickSession:
         request = KickRequest.planar(*s.ball_xy, s.direction_deg, self.ball.radius, foot="auto")
         return plan_kick(request, self.grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift).foot
 
+    def _stand_shift(self) -> float:
+        """y [m] to add to a stand-frame point for Σ_sup (0 when the set-up is in Σ_sup)."""
+        if self.setup.foot != "auto":
+            return 0.0
+        return STAND_HALF_WIDTH if self.support == "right" else -STAND_HALF_WIDTH
+
     def _ball_in_support(self) -> FloatArray:
         x, y = self.setup.ball_xy
-        if self.setup.foot == "auto":  # given in the stand frame
-            y += STAND_HALF_WIDTH if self.support == "right" else -STAND_HALF_WIDTH
-        return np.array([x, y, self.ball.radius])
+        return np.array([x, y + self._stand_shift(), self.ball.radius])
+
+    def _obstacle_in_support(self) -> Obstacle | None:
+        o = self.setup.obstacle
+        if o is None:
+            return None
+        obstacle = Obstacle(o.x, o.y + self._stand_shift(), o.radius)
+        for side in ("left", "right"):  # the robot must not start standing in it
+            sole = self.frame0.actInv(pin.SE3(*self.sim.sole_pose(side)))
+            footprint = SupportPolygon.from_points(transform_footprint(side, sole.rotation, sole.translation))
+            if footprint.signed_distance(np.array([obstacle.x, obstacle.y])) > -(obstacle.radius + START_CLEARANCE):
+                raise InvalidRequestError(
+                    f"the obstacle at ({o.x:g}, {o.y:g}) m, radius {o.radius:g} m, overlaps the {side} foot or is "
+                    f"within {START_CLEARANCE * 1000:.0f} mm of it; place it clear of both feet")
+        return obstacle
+
+    def _track_obstacle_clearance(self) -> None:
+        """Least distance [m] from the kicking foot and shank to the obstacle, so far."""
+        m = self.sim.model
+        obstacle = m.geom("obstacle").id
+        fromto = np.zeros(6)
+        for g in self._kick_geoms:
+            distance = mujoco.mj_geomDistance(m, self.sim.data, g, obstacle, 0.5, fromto)
+            self.obstacle_clearance = min(self.obstacle_clearance, float(distance))
 
     def _place_ball(self, point_sup: FloatArray, velocity_sup: FloatArray | None = None) -> None:
         world = transform_point(self.frame0, point_sup)
@@ -288,6 +327,8 @@ class KickSession:
             self.recorder.record(self.sim, self.reading, command)
         if self.video is not None:
             self.video.maybe_capture()
+        if self.obstacle is not None:
+            self._track_obstacle_clearance()
         if self.sim.fallen():
             self.fell = True
         self._wall += time.perf_counter() - started
@@ -385,6 +426,7 @@ class KickSession:
             "mismatch": self.setup.mismatch if isinstance(self.setup.mismatch, str) else "custom",
             "stabilizer": self.setup.config.stabilizer.enabled,
             "vision": self.setup.vision,
+            "obstacle_clearance_m": None if self.obstacle is None else _round(self.obstacle_clearance),
             **self._vision_result(),
         }
 

@@ -250,6 +250,20 @@ class Simulation:
             mujoco.mj_step(self.model, self.data)
         return self.read_sensors()
 
+    def place_obstacle(self, x: float, y: float, radius: float, height: float = 0.3) -> None:
+        """Stand the obstacle cylinder (an opponent's leg) on the floor at world (x, y) [m] and
+        let it collide."""
+        values = (x, y, radius, height)
+        if not all(math.isfinite(v) for v in values) or radius <= 0.0 or height <= 0.0:
+            raise ConfigError(f"obstacle needs finite x, y and radius, height > 0 [m], got {values}")
+        g = self.model.geom("obstacle").id
+        self.model.geom_size[g, :2] = (radius, 0.5 * height)
+        self.model.geom_pos[g] = (x, y, 0.5 * height)
+        self.model.geom_rbound[g] = math.hypot(radius, 0.5 * height)
+        self.model.geom_aabb[g] = (0.0, 0.0, 0.0, radius, radius, 0.5 * height)
+        self.model.geom_contype[g] = self.model.geom_conaffinity[g] = 1
+        mujoco.mj_forward(self.model, self.data)
+
     def set_torso_force(self, force: FloatArray) -> None:
         """External force [N] (world) on the torso's CoM, held until changed (pushes)."""
         force = np.asarray(force, dtype=float)

@@ -17,6 +17,7 @@
   <worldbody>
     <light name="sun" pos="0 0 3" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.6 0.6 0.6" />
     <geom name="floor" type="plane" size="0 0 0.05" material="carpet" friction="0.9 0.005 0.0001" solref="0.004 1" contype="1" conaffinity="1" />
+    <geom name="obstacle" type="cylinder" size="0.03 0.15" pos="0 0 -1" contype="0" conaffinity="0" rgba="0.8 0.15 0.15 1" solref="0.004 1" />
     <camera name="side" pos="0.35 -1.1 0.45" xyaxes="1 0.3 0 -0.08 0.25 1" mode="fixed" />
     <body name="ball" pos="0.2 0.05 0.05">
       <freejoint name="ball_root" />

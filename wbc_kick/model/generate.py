@@ -318,6 +318,10 @@ def scene_string(ball: Ball) -> str:
                   diffuse="0.6 0.6 0.6")
     ET.SubElement(world, "geom", name="floor", type="plane", size="0 0 0.05", material="carpet",
                   friction=_v(FLOOR_FRICTION), solref=_v(CONTACT_SOLREF), contype="1", conaffinity="1")
+    # An opponent's leg for the obstacle experiments, parked out of the way and not colliding until
+    # Simulation.place_obstacle moves and enables it.
+    ET.SubElement(world, "geom", name="obstacle", type="cylinder", size="0.03 0.15", pos="0 0 -1", contype="0",
+                  conaffinity="0", rgba="0.8 0.15 0.15 1", solref=_v(CONTACT_SOLREF))
     ET.SubElement(world, "camera", name="side", pos="0.35 -1.1 0.45", xyaxes="1 0.3 0 -0.08 0.25 1", mode="fixed")
     body = ET.SubElement(world, "body", name="ball", pos=f"{_v(BALL_XY)} {_f(ball.radius)}")
     ET.SubElement(body, "freejoint", name="ball_root")

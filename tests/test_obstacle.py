@@ -1,0 +1,50 @@
+"""The obstacle (an opponent's leg): grid mask, avoidance, break-off with reason ``obstacle``,
+validation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wbc_kick.errors import InvalidRequestError
+from wbc_kick.obstacle import OBSTACLE_MARGIN, Obstacle, mask_obstacle
+from wbc_kick.planning import load_grids
+from wbc_kick.session import KickSetup, run_kick
+
+
+def test_mask_removes_exactly_the_cells_whose_foot_comes_near():
+    grid = load_grids("physical")["left"]
+    obstacle = Obstacle(-0.13, 0.11, 0.03)
+    masked = mask_obstacle(grid, obstacle)
+    removed = grid.occupancy & ~masked.occupancy
+    assert removed.any() and not (masked.occupancy & ~grid.occupancy).any()
+    # A removed cell's toe is close to the obstacle; a kept one near it is on the far side of the margin.
+    toes = grid.origin + grid.resolution * np.argwhere(removed)
+    assert np.min(np.hypot(toes[:, 0] - obstacle.x, toes[:, 1] - obstacle.y)) < obstacle.radius + OBSTACLE_MARGIN
+    kept = grid.origin + grid.resolution * np.argwhere(masked.occupancy)
+    far = np.hypot(kept[:, 0] - obstacle.x, kept[:, 1] - obstacle.y)
+    assert far.min() > obstacle.radius  # no kept toe inside the leg itself
+    assert masked.meta["obstacle"] == [obstacle.x, obstacle.y, obstacle.radius]
+
+
+def test_the_kick_goes_around_an_obstacle_behind_the_foot():
+    result = run_kick(KickSetup(obstacle=Obstacle(-0.13, 0.11, 0.03)))
+    assert result["outcome"] == "kicked" and not result["fell"]
+    assert result["obstacle_clearance_m"] > 0.01  # [m] (seen 33 mm)
+
+
+def test_an_obstacle_over_the_foot_target_breaks_the_kick_off():
+    result = run_kick(KickSetup(ball_xy=(0.22, 0.10), obstacle=Obstacle(0.19, 0.155, 0.02)))
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "obstacle"
+    assert result["obstacle_clearance_m"] > 0.0 and not result["fell"]
+
+
+def test_obstacle_is_validated():
+    for bad in ((math.nan, 0.1, 0.03), (0.1, 0.1, 0.0), (0.1, math.inf, 0.03), (0.1, 0.1, 0.5)):
+        with pytest.raises(InvalidRequestError, match="obstacle"):
+            Obstacle(*bad)
+    with pytest.raises(InvalidRequestError, match="overlaps the left foot"):
+        run_kick(KickSetup(obstacle=Obstacle(0.05, 0.10, 0.03)))
+    assert run_kick(KickSetup())["obstacle_clearance_m"] is None
