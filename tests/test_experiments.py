@@ -119,3 +119,13 @@ def test_push_bisection_and_sensitivity_sweeps_end_to_end():
     assert all(r["kicks"] == 1 and r["fell"] == 0 for r in table)
     with pytest.raises(ConfigError):
         PushTrial(KickSetup(), 0.0, max_impulse=0.0)
+
+
+def test_moving_ball_and_obstacle_experiments_end_to_end():
+    from wbc_kick.robustness import moving_ball_experiment, obstacle_experiment
+
+    rolling = moving_ball_experiment(trials=1, vision="truth")
+    assert rolling["summary"]["trials"] == 1 and rolling["rows"][0]["speed_mps"] <= 0.2
+    blocked = obstacle_experiment(trials=1)
+    assert blocked["summary"]["trials"] == 1 and blocked["summary"]["touched"] == 0
+    json.dumps([rolling, blocked])

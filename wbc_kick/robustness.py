@@ -152,3 +152,41 @@ def _obstacle_row(setup: KickSetup) -> dict[str, Any]:
             "outcome": result["outcome"], "abort_reason": result["abort_reason"],
             "direction_error_deg": result["direction_error_deg"],
             "obstacle_clearance_m": result["obstacle_clearance_m"]}
+
+
+def moving_ball_experiment(trials: int = 12, jobs: int = 1, seed: int = 0, max_speed: float = 0.2,
+                           vision: str = "camera") -> dict[str, Any]:
+    """The default kick with the ball set rolling 0.05 s into the retraction at a seeded velocity
+    (speed uniform up to ``max_speed`` [m/s], direction uniform): outcomes and accuracy."""
+    from joblib import Parallel, delayed
+
+    rng = np.random.default_rng(seed)
+    velocities = []
+    for _ in range(trials):
+        speed, heading = float(rng.uniform(0.0, max_speed)), float(rng.uniform(-math.pi, math.pi))
+        velocities.append((round(speed * math.cos(heading), 4), round(speed * math.sin(heading), 4)))
+    rows = Parallel(n_jobs=jobs)(delayed(_moving_ball_row)(KickSetup(vision=vision, seed=seed), v)
+                                 for v in velocities)
+    kicked = [r for r in rows if r["outcome"] == "kicked"]
+    errors = [abs(r["direction_error_deg"]) for r in kicked if r["direction_error_deg"] is not None]
+    outcomes: dict[str, int] = {}
+    for r in rows:
+        key = r["outcome"] if r["abort_reason"] is None else f"{r['outcome']}/{r['abort_reason']}"
+        outcomes[key] = outcomes.get(key, 0) + 1
+    return {"rows": rows, "summary": {"trials": len(rows), "outcomes": outcomes,
+                                      "fell": sum(bool(r["fell"]) for r in rows),
+                                      "direction_error_deg_median": float(np.median(errors)) if errors else None}}
+
+
+def _moving_ball_row(setup: KickSetup, velocity: tuple[float, float]) -> dict[str, Any]:
+    session = KickSession(setup)
+    while session.phase != "retraction" and not session.finished:
+        session.step()
+    for _ in range(5):
+        session.step()
+    start = session.ball_position()
+    session.move_ball((float(start[0]), float(start[1])), velocity_xy=velocity)
+    result = session.run()
+    return {"velocity_x": velocity[0], "velocity_y": velocity[1], "speed_mps": round(math.hypot(*velocity), 4),
+            "outcome": result["outcome"], "abort_reason": result["abort_reason"], "fell": result["fell"],
+            "direction_error_deg": result["direction_error_deg"]}
