@@ -47,4 +47,6 @@ def test_obstacle_is_validated():
             Obstacle(*bad)
     with pytest.raises(InvalidRequestError, match="overlaps the left foot"):
         run_kick(KickSetup(obstacle=Obstacle(0.05, 0.10, 0.03)))
+    with pytest.raises(InvalidRequestError, match="Obstacle or None"):
+        KickSetup(obstacle=(0.1, 0.2, 0.03))  # type: ignore[arg-type]
     assert run_kick(KickSetup())["obstacle_clearance_m"] is None

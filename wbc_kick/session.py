@@ -103,6 +103,8 @@ class KickSetup:
             raise UnknownNameError("vision", self.vision, VISIONS)
         if self.grid_stage not in GRID_STAGES:
             raise UnknownNameError("grid stage", self.grid_stage, GRID_STAGES)
+        if self.obstacle is not None and not isinstance(self.obstacle, Obstacle):
+            raise InvalidRequestError(f"obstacle must be a wbc_kick.obstacle.Obstacle or None, got {self.obstacle!r}")
 
 
 def _direction(deg: float) -> FloatArray:
