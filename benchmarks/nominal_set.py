@@ -12,16 +12,13 @@ interrupted set) and ``<out>.md`` and prints the summary. The bar: 0 falls.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import platform
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from wbc_kick.session import KickSetup
-from wbc_kick.sweep import markdown_table, random_reachable_setups, run_sweep, summarise
+from wbc_kick.sweep import json_block, markdown_table, provenance, random_reachable_setups, run_sweep, summarise
 
 
 def main() -> None:
@@ -41,13 +38,10 @@ def main() -> None:
                "direction_error_deg_p90": round(float(np.percentile(errors, 90)), 3) if errors.size else None,
                "lateral_deviation_m_median": round(float(np.median(lateral)), 4) if lateral.size else None,
                "bar_zero_falls": "met" if not any(r["fell"] for r in rows) else "MISSED"}
-    command = "python benchmarks/nominal_set.py " + " ".join(sys.argv[1:])
     text = [f"# Nominal randomized set ({len(rows)} kicks)", "",
             f"{len(rows)} kicks drawn uniformly (balls x 0.14–0.22 m, y −0.10–0.10 m in the stand frame, "
             f"directions −45°…45°) inside the reachable region ({draws} draws); true ball, nominal robot.", "",
-            f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
-            f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", "",
-            "## Summary", "", "```json", json.dumps(summary, indent=2), "```", "", "## Kicks", "",
+            *provenance("benchmarks/nominal_set.py"), "## Summary", "", *json_block(summary), "## Kicks", "",
             markdown_table(rows), ""]
     args.out.with_suffix(".md").write_text("\n".join(text))
     print(json.dumps(summary, indent=2))

@@ -10,14 +10,10 @@ kicking foot/shank and the obstacle during each kick (MuJoCo's geom distance; â‰
 from __future__ import annotations
 
 import argparse
-import datetime
-import json
-import platform
-import sys
 from pathlib import Path
 
 from wbc_kick.robustness import obstacle_experiment
-from wbc_kick.sweep import markdown_table
+from wbc_kick.sweep import write_experiment_report
 
 
 def main() -> None:
@@ -28,16 +24,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("benchmarks/experiments/obstacle"))
     args = parser.parse_args()
     report = obstacle_experiment(args.trials, jobs=args.jobs, seed=args.seed)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.with_suffix(".json").write_text(json.dumps(report, indent=2))
-    command = "python benchmarks/obstacle.py " + " ".join(sys.argv[1:])
-    text = ["# Obstacle", "", f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
-            f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", "",
-            "```json", json.dumps(report["summary"], indent=2), "```", "",
-            markdown_table(report["rows"], tuple(report["rows"][0])), ""]
-    args.out.with_suffix(".md").write_text("\n".join(text))
-    print("\n".join(text[6:]))
-
+    print(write_experiment_report(args.out, "Obstacle", report, "benchmarks/obstacle.py"))
 
 if __name__ == "__main__":
     main()

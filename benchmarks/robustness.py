@@ -13,14 +13,11 @@ that does not make the robot fall, by bisection on [0, 4] N·s (7 halvings). Swe
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import platform
-import sys
 from pathlib import Path
 
 from wbc_kick.robustness import push_experiment, sensitivity_sweeps
-from wbc_kick.sweep import markdown_table
+from wbc_kick.sweep import json_block, markdown_table, provenance
 
 
 def main() -> None:
@@ -34,12 +31,10 @@ def main() -> None:
     sweeps = sensitivity_sweeps(kicks=args.kicks, jobs=args.jobs, seed=args.seed)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.with_suffix(".json").write_text(json.dumps({"pushes": pushes, "sweeps": sweeps}, indent=2))
-    command = "python benchmarks/robustness.py " + " ".join(sys.argv[1:])
     push_columns = ("direction_deg", "stabilizer", "largest_push_ns", "resolution_ns")
     sweep_columns = ("parameter", "value", "kicks", "kicked", "aborted", "fell", "direction_error_deg_median")
-    text = ["# Robustness", "", f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
-            f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", "",
-            "## Largest push survived [N·s]", "", "```json", json.dumps(pushes["summary"], indent=2), "```", "",
+    text = ["# Robustness", "", *provenance("benchmarks/robustness.py"),
+            "## Largest push survived [N·s]", "", *json_block(pushes["summary"]),
             markdown_table(pushes["rows"], push_columns), "",
             f"## Sensitivity ({args.kicks} kicks per level, drawn inside the reachable region)", "",
             markdown_table(sweeps, sweep_columns), ""]

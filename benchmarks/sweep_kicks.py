@@ -12,14 +12,11 @@ command) and prints the summary. The bar: ≥ 90 % kicked, the rest aborted with
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import platform
-import sys
 from pathlib import Path
 
 from wbc_kick.session import KickSetup
-from wbc_kick.sweep import markdown_table, reachable_setups, run_sweep, summarise, write_csv
+from wbc_kick.sweep import json_block, markdown_table, provenance, reachable_setups, run_sweep, summarise, write_csv
 
 # Ball centres in the stand frame (midway between the soles; --foot auto picks the kicking foot):
 # in front of each foot, from its inner to its outer edge, at three distances.
@@ -42,15 +39,12 @@ def main() -> None:
     summary = {**summarise(rows), "outside_reachable_region": len(outside),
                "balls": len(BALLS), "directions": DIRECTIONS}
     write_csv(rows, args.out.with_suffix(".csv"))
-    command = "python benchmarks/sweep_kicks.py " + " ".join(sys.argv[1:])
     text = [f"# Kick sweep ({args.formulation}, foot {args.foot}, vision {args.vision})", "",
             "Ball positions in the stand frame (midway between the soles), directions in degrees.",
             f"{len(inside)} of {len(inside) + len(outside)} ball × direction requests lie in the reachable region "
             "(the reference planner reaches them with some foot); "
             + ("all are run." if args.all else "those are run, the rest are listed below."), "",
-            f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
-            f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", "",
-            "## Summary", "", "```json", json.dumps(summary, indent=2), "```", "", "## Kicks", "",
+            *provenance("benchmarks/sweep_kicks.py"), "## Summary", "", *json_block(summary), "## Kicks", "",
             markdown_table(rows), "",
             "## Outside the reachable region (no foot reaches them without walking)", "",
             ", ".join(f"({x:g}, {y:g}) {d:+g}°" for (x, y), d in ((o.ball_xy, o.direction_deg) for o in outside))

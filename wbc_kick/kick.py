@@ -479,20 +479,23 @@ class KickController:
             request = KickRequest(position, self.direction, self.foot)
         except Exception:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
-        plan = plan_for_foot(request, self.foot, self.grid, self.ball_radius, self.config.delta, self.config.planar,
-                             with_path=False, toe_lift=self.config.toe_lift)
-        if not plan.reachable:
-            blocked = self.obstacle is not None and plan_for_foot(
-                request, self.foot, self._free_grid, self.ball_radius, self.config.delta, self.config.planar,
-                with_path=False, toe_lift=self.config.toe_lift).reachable
-            return self._break_off("obstacle" if blocked else "unreachable")
-        if plan.retraction.g_hat < self.config.g_hat_min:
-            blocked = self.obstacle is not None and plan_for_foot(
-                request, self.foot, self._free_grid, self.ball_radius, self.config.delta, self.config.planar,
-                with_path=False, toe_lift=self.config.toe_lift).retraction.g_hat >= self.config.g_hat_min
+        plan = self._plan(request, self.grid)
+        g_hat_min = self.config.g_hat_min
+        if not plan.reachable or plan.retraction.g_hat < g_hat_min:
+            # With an obstacle, the reason is the obstacle when the unmasked grid would do.
+            free = self._plan(request, self._free_grid) if self.obstacle is not None else None
+            if not plan.reachable:
+                return self._break_off("obstacle" if free is not None and free.reachable else "unreachable")
+            blocked = free is not None and free.retraction.g_hat >= g_hat_min
             return self._break_off("obstacle" if blocked else "low_precision")
         self.plan = plan
         return None
+
+    def _plan(self, request: KickRequest, grid: ReachableGrid) -> KickPlan:
+        """The reference plan of ``request`` in ``grid`` (no path search: it runs every tick)."""
+        c = self.config
+        return plan_for_foot(request, self.foot, grid, self.ball_radius, c.delta, c.planar, with_path=False,
+                             toe_lift=c.toe_lift)
 
     def _check_balance(self, t: float, com_meas: FloatArray, targets: Targets) -> None:
         single_support = targets.polygon is self.support_polygon

@@ -39,15 +39,29 @@ class PushTrial:
 def survives_push(setup: KickSetup, direction_deg: float, impulse: float) -> bool:
     """Whether the kick of ``setup`` ends without a fall when the torso is pushed with
     ``impulse`` [N·s] towards ``direction_deg``, PUSH_DELAY after retraction starts."""
-    session = KickSession(setup)
-    while session.phase != "retraction" and not session.finished:
-        session.step()
-    start = session.time
-    while session.time - start < PUSH_DELAY and not session.finished:
-        session.step()
+    session = _into_retraction(KickSession(setup), PUSH_DELAY)
     angle = math.radians(direction_deg)
     session.push([impulse * math.cos(angle), impulse * math.sin(angle), 0.0], PUSH_DURATION)
     return not session.run()["fell"]
+
+
+def _into_retraction(session: KickSession, delay_s: float) -> KickSession:
+    """Step ``session`` until ``delay_s`` [s] after its retraction began (or it finished)."""
+    while session.phase != "retraction" and not session.finished:
+        session.step()
+    start = session.time
+    while session.time - start < delay_s - 1e-9 and not session.finished:
+        session.step()
+    return session
+
+
+def _outcome_counts(rows: list[dict[str, Any]]) -> dict[str, int]:
+    """How many rows ended how ("kicked", "aborted/obstacle", ...)."""
+    outcomes: dict[str, int] = {}
+    for r in rows:
+        key = r["outcome"] if r["abort_reason"] is None else f"{r['outcome']}/{r['abort_reason']}"
+        outcomes[key] = outcomes.get(key, 0) + 1
+    return outcomes
 
 
 def largest_push(trial: PushTrial) -> dict[str, Any]:
@@ -135,11 +149,7 @@ def obstacle_experiment(trials: int = 20, jobs: int = 1, seed: int = 0, radius: 
         setups.append(setup)
     rows = Parallel(n_jobs=jobs)(delayed(_obstacle_row)(s) for s in setups)
     clearances = [r["obstacle_clearance_m"] for r in rows if r["obstacle_clearance_m"] is not None]
-    outcomes: dict[str, int] = {}
-    for r in rows:
-        key = r["outcome"] if r["abort_reason"] is None else f"{r['outcome']}/{r['abort_reason']}"
-        outcomes[key] = outcomes.get(key, 0) + 1
-    return {"rows": rows, "summary": {"trials": len(rows), "outcomes": outcomes,
+    return {"rows": rows, "summary": {"trials": len(rows), "outcomes": _outcome_counts(rows),
                                       "touched": sum(c <= 0.0 for c in clearances),
                                       "clearance_m_min": min(clearances) if clearances else None,
                                       "clearance_m_median": float(np.median(clearances)) if clearances else None}}
@@ -169,21 +179,13 @@ def moving_ball_experiment(trials: int = 12, jobs: int = 1, seed: int = 0, max_s
                                  for v in velocities)
     kicked = [r for r in rows if r["outcome"] == "kicked"]
     errors = [abs(r["direction_error_deg"]) for r in kicked if r["direction_error_deg"] is not None]
-    outcomes: dict[str, int] = {}
-    for r in rows:
-        key = r["outcome"] if r["abort_reason"] is None else f"{r['outcome']}/{r['abort_reason']}"
-        outcomes[key] = outcomes.get(key, 0) + 1
-    return {"rows": rows, "summary": {"trials": len(rows), "outcomes": outcomes,
+    return {"rows": rows, "summary": {"trials": len(rows), "outcomes": _outcome_counts(rows),
                                       "fell": sum(bool(r["fell"]) for r in rows),
                                       "direction_error_deg_median": float(np.median(errors)) if errors else None}}
 
 
 def _moving_ball_row(setup: KickSetup, velocity: tuple[float, float]) -> dict[str, Any]:
-    session = KickSession(setup)
-    while session.phase != "retraction" and not session.finished:
-        session.step()
-    for _ in range(5):
-        session.step()
+    session = _into_retraction(KickSession(setup), 0.05)
     start = session.ball_position()
     session.move_ball((float(start[0]), float(start[1])), velocity_xy=velocity)
     result = session.run()

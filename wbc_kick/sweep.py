@@ -6,9 +6,12 @@ resumes where it stopped.
 from __future__ import annotations
 
 import csv
+import datetime
 import hashlib
 import itertools
 import json
+import platform
+import sys
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -210,3 +213,27 @@ def markdown_table(rows: Sequence[Row], columns: Sequence[str] = COLUMNS) -> str
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     lines += ["| " + " | ".join(fmt(r.get(c)) for c in columns) + " |" for r in rows]
     return "\n".join(lines)
+
+
+def provenance(script: str) -> list[str]:
+    """Markdown lines of a result file: the command that made it (this process's arguments), the
+    date and the machine."""
+    command = f"python {script} " + " ".join(sys.argv[1:])
+    return [f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
+            f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", ""]
+
+
+def json_block(data: Any) -> list[str]:
+    """Markdown lines of a fenced JSON block."""
+    return ["```json", json.dumps(data, indent=2), "```", ""]
+
+
+def write_experiment_report(out: Path, title: str, report: dict[str, Any], script: str) -> str:
+    """Write ``report`` (``{"summary", "rows"}``) to ``<out>.json`` and ``<out>.md`` (title,
+    provenance, summary, one table row per trial); returns the markdown body after the provenance."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps(report, indent=2))
+    rows = report["rows"]
+    body = [*json_block(report["summary"]), markdown_table(rows, tuple(rows[0]) if rows else ()), ""]
+    out.with_suffix(".md").write_text("\n".join([f"# {title}", "", *provenance(script), *body]))
+    return "\n".join(body)
