@@ -12,7 +12,7 @@ from wbc_kick.accuracy_map import public as map_public
 from wbc_kick.cli import main
 from wbc_kick.errors import ConfigError
 from wbc_kick.session import KickSetup
-from wbc_kick.stabilizer_experiment import public, run_stabilizer_experiment
+from wbc_kick.stabilizer_experiment import public, run_stabilizer_experiment, save_stabilizer_figure
 from wbc_kick.sweep import grid_setups, read_rows, run_sweep, trial_id
 
 
@@ -51,11 +51,20 @@ def test_accuracy_map_end_to_end(tmp_path):
     json.dumps(map_public(report))
 
 
-def test_stabilizer_experiment_end_to_end():
-    report = public(run_stabilizer_experiment("default", (0,)))
-    assert set(report["runs"]) == {"on", "off"}
-    assert {"com_tracking_error_rms_m", "com_margin_min_m", "time_outside_polygon_s", "fell"} <= set(
-        report["runs"]["on"][0])
+def test_stabilizer_experiment_end_to_end(tmp_path):
+    report = run_stabilizer_experiment("default", (0,), payloads=(0.0, 0.5))
+    assert [level["payload_kg"] for level in report["levels"]] == [0.0, 0.5]
+    level = report["levels"][1]
+    assert set(level["runs"]) == {"on", "off"}
+    assert {"com_tracking_error_rms_m", "com_margin_min_m", "com_margin_settled_m", "time_outside_polygon_s",
+            "fell"} <= set(level["runs"]["on"][0])
+    # The unmodelled payload pulls the CoM towards the polygon's edge; the measured-CoM feedback
+    # brings it back, so only the run without the stabiliser loses margin.
+    settled = level["median_com_margin_settled_m"]
+    assert settled["on"] - settled["off"] > 0.003
+    out = save_stabilizer_figure(report, tmp_path / "stabilizer.png")
+    assert out.stat().st_size > 10_000
+    json.dumps(public(report))
 
 
 def test_an_interrupted_sweep_resumes(tmp_path):

@@ -92,7 +92,7 @@ def _cmd_stabilizer(args: argparse.Namespace) -> int:
     from wbc_kick.cli import emit_json
     from wbc_kick.stabilizer_experiment import public, run_stabilizer_experiment, save_stabilizer_figure
 
-    report = run_stabilizer_experiment(args.mismatch, tuple(range(args.seeds)))
+    report = run_stabilizer_experiment(args.mismatch, tuple(range(args.seeds)), args.payloads)
     if args.plot is not None:
         save_stabilizer_figure(report, args.plot)
     emit_json(public(report), args.json)
@@ -113,6 +113,7 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     from wbc_kick.balls import BALLS
     from wbc_kick.mismatch import MISMATCH_PRESETS
     from wbc_kick.session import DEFAULT_BALL_XY
+    from wbc_kick.stabilizer_experiment import DEFAULT_PAYLOADS
 
     kick = sub.add_parser(
         "kick", help="one simulated kick (ball, direction, foot, formulation); JSON result",
@@ -185,6 +186,8 @@ def register(sub: Any, float_list: Any, finite_float: Any) -> None:
     stab = esub.add_parser("stabilizer", help="two feet → one leg with and without the stabiliser (Figs. 6, 7)")
     stab.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
     stab.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 of the mismatch")
+    stab.add_argument("--payloads", type=float_list, default=DEFAULT_PAYLOADS,
+                      help="unmodelled torso payloads [kg], comma-separated (each within [0, 1])")
     stab.add_argument("--plot", type=Path)
     stab.add_argument("--json", type=Path)
     stab.set_defaults(handler=_cmd_stabilizer)

@@ -106,6 +106,9 @@ class KickConfig:
         ascent_tolerance: when the ascent stalls with ĝ(toe) more than this below ĝ(p_r), the
             retraction tracks the argmax for the rest of the phase.
         hold_retraction: stay in retraction (experiments VI.A/B).
+        servo_feedforward: lead the servo targets by the servos' static sag in single support
+            (:mod:`wbc_kick.feedforward`). Off by default: the joints then hold the plan within
+            0.05° instead of 0.6°, but the direction error of the kicks did not improve (CHANGELOG).
         max_qp_failures: consecutive failed solves before breaking off.
         planar: the paper's 2-D case (foot height = ball radius).
     """
@@ -136,6 +139,7 @@ class KickConfig:
     retraction_mode: str = "ascent"
     ascent_tolerance: float = 0.01
     hold_retraction: bool = False
+    servo_feedforward: bool = False
     max_qp_failures: int = 5
     planar: bool = True
     weights: TaskWeights = field(default_factory=TaskWeights)

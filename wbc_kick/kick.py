@@ -23,6 +23,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from wbc_kick.config import KickConfig
+from wbc_kick.feedforward import ServoFeedforward
 from wbc_kick.formulation import Formulation, TickSolution
 from wbc_kick.kinematics import NaoKinematics
 from wbc_kick.model import nao_data as nd
@@ -143,6 +144,7 @@ class KickController:
         self.qp_failures = 0
         self._consecutive_failures = 0
         self.stabilizer = BodyInclinationController(self.config.stabilizer)
+        self._feedforward = ServoFeedforward(self.kin, self.support)
         self._meas_data = self.kin.model.createData()
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self.u_stance = self.kin.actuated_from_q(stance)
@@ -235,8 +237,9 @@ class KickController:
         problem = self.build_problem(tk, targets, BodyInclinationController.rotation(inclination))
         solution = self._solve(problem)
         self.u = self.u + solution.x
+        command = self._servo_command(tk, reading)
         self._record(t, tk, targets, com_meas, solution, time.perf_counter() - t_start)
-        return self.u.copy()
+        return command
 
     # ------------------------------------------------------------------ the QP
 
@@ -537,6 +540,18 @@ class KickController:
         """Toe yaw target [rad]: along v_h, clipped to ``max_foot_yaw``."""
         limit = self.config.max_foot_yaw
         return float(np.clip(math.atan2(hit_direction[1], hit_direction[0]), -limit, limit))
+
+    def _servo_command(self, tk: TickKinematics, reading: SensorReading) -> FloatArray:
+        """The servo targets: the planned joints u, or with ``servo_feedforward`` u led by the
+        servos' static sag (:mod:`wbc_kick.feedforward`, at this tick's rooted configuration)."""
+        assert self.u is not None
+        if not self.config.servo_feedforward:
+            return self.u.copy()
+        forces = reading.fsr
+        total = float(forces.sum())
+        share = float(forces[self._support_fsr].sum()) / total if total > 0.1 * self._weight else 0.0
+        offset = self._feedforward.offset(tk.q, share)
+        return np.clip(self.u + offset, self.lower, self.upper)
 
     def _actuated_from_reading(self, reading: SensorReading) -> FloatArray:
         return self.kin.actuated_from_q(self.kin.q_from_naoqi(reading.joint_positions))

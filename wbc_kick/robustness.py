@@ -4,7 +4,7 @@ camera latency and model-mismatch magnitude. Trials run in parallel with joblib.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -12,7 +12,7 @@ import numpy as np
 from wbc_kick.camera import CameraConfig
 from wbc_kick.config import KickConfig, StabilizerConfig
 from wbc_kick.errors import ConfigError, InvalidRequestError
-from wbc_kick.mismatch import MismatchConfig, mismatch_preset
+from wbc_kick.mismatch import mismatch_preset
 from wbc_kick.session import KickSession, KickSetup
 from wbc_kick.sweep import random_reachable_setups, run_sweep, summarise
 
@@ -120,8 +120,7 @@ def sensitivity_sweeps(kicks: int = 10, jobs: int = 1, seed: int = 0,
         setups = [replace(s, vision="camera", camera=CameraConfig(latency_frames=frames)) for s in base]
         table.append(_level_row("latency_frames", frames, run_sweep(setups, jobs=jobs, progress=False)))
     for scale in mismatch_scale:
-        scaled = MismatchConfig(**{k: min(1.0, v * scale) for k, v in asdict(default).items()})
-        setups = [replace(s, mismatch=scaled) for s in base]
+        setups = [replace(s, mismatch=default.scaled(scale)) for s in base]
         table.append(_level_row("mismatch_scale", scale, run_sweep(setups, jobs=jobs, progress=False)))
     return table
 

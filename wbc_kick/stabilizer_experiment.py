@@ -13,12 +13,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wbc_kick.config import KickConfig, StabilizerConfig
+from wbc_kick.errors import ConfigError
+from wbc_kick.mismatch import MismatchConfig, mismatch_preset
 from wbc_kick.session import KickSession, KickSetup
 from wbc_kick.support import SupportPolygon, transform_footprint
 
 FloatArray = NDArray[np.float64]
 #: How long the robot stands on one leg after the preparation [s].
 HOLD_TIME = 1.5
+#: The settled figures are taken over the hold's last this many seconds [s].
+SETTLED_TIME = 1.0
+#: Unmodelled torso payloads of the experiment [kg] and where they sit (torso frame, left) [m]:
+#: 0.5 kg moves the whole robot's CoM ≈ 6 mm sideways, which only a measured CoM can see.
+DEFAULT_PAYLOADS = (0.0, 0.25, 0.5, 1.0)
+PAYLOAD_OFFSET = (0.0, 0.07, 0.0)
 
 
 @dataclass(frozen=True)
@@ -37,13 +45,19 @@ class StanceTrace:
         single = self.single_support
         error = np.linalg.norm(self.com[single] - self.target[single], axis=1) if single.any() else np.zeros(1)
         margins = self.margin[single] if single.any() else np.zeros(1)
+        # The hold's last second: where each run settles once the transient of the lift is over.
+        settled = single & (self.times >= self.times[-1] - SETTLED_TIME)
+        hold_error = np.linalg.norm(self.com[settled] - self.target[settled], axis=1) if settled.any() else error
+        hold_margin = self.margin[settled] if settled.any() else margins
         return {"stabilizer": self.stabilizer, "fell": self.fell,
                 "com_tracking_error_rms_m": round(float(np.sqrt(np.mean(error ** 2))), 5),
+                "com_tracking_error_settled_m": round(float(np.median(hold_error)), 5),
                 "com_margin_min_m": round(float(margins.min()), 5),
+                "com_margin_settled_m": round(float(np.median(hold_margin)), 5),
                 "time_outside_polygon_s": round(float(np.sum(margins < 0.0) * 0.01), 3)}
 
 
-def stance_trace(stabilizer: bool, mismatch: str = "default", seed: int = 0) -> StanceTrace:
+def stance_trace(stabilizer: bool, mismatch: str | MismatchConfig = "default", seed: int = 0) -> StanceTrace:
     """Two feet → one leg → hold, no ball (the toe target is the one-leg stance's)."""
     config = KickConfig(hold_retraction=True, stabilizer=StabilizerConfig(enabled=stabilizer))
     session = KickSession(KickSetup(ball_xy=(0.6, 0.0), config=config, mismatch=mismatch, seed=seed,
@@ -58,41 +72,68 @@ def stance_trace(stabilizer: bool, mismatch: str = "default", seed: int = 0) -> 
         true_com = np.asarray(session.frame0.actInv(session.sim.com()))[:2]
         times.append(session.time)
         com.append(true_com)
-        target.append(controller.records[-1].com_model[:2])
+        target.append(controller.com_support)  # the CoM reference, before the stabiliser's correction
         margin.append(SupportPolygon.from_points(footprint).signed_distance(session.sim.com()[:2]))
         single.append(controller.single_support)
     return StanceTrace(stabilizer, np.asarray(times), np.asarray(com), np.asarray(target), np.asarray(margin),
                        np.asarray(single), session.fell)
 
 
-def run_stabilizer_experiment(mismatch: str = "default", seeds: tuple[int, ...] = (0, 1, 2)) -> dict[str, Any]:
-    """Stabiliser on and off over ``seeds``; summaries and the traces of the first seed."""
-    runs = {"on": [stance_trace(True, mismatch, s) for s in seeds], "off": [stance_trace(False, mismatch, s)
-                                                                            for s in seeds]}
-    summary = {name: [t.summary() for t in traces] for name, traces in runs.items()}
-    return {"mismatch": mismatch, "seeds": list(seeds), "runs": summary,
-            "median_margin_m": {name: float(np.median([s["com_margin_min_m"] for s in rows]))
-                                for name, rows in summary.items()},
-            "falls": {name: sum(s["fell"] for s in rows) for name, rows in summary.items()},
-            "_traces": {name: traces[0] for name, traces in runs.items()}}
+def _medians(rows: list[dict[str, Any]], key: str) -> float:
+    return float(np.median([r[key] for r in rows]))
+
+
+def run_stabilizer_experiment(mismatch: str = "default", seeds: tuple[int, ...] = (0, 1, 2),
+                              payloads: tuple[float, ...] = DEFAULT_PAYLOADS) -> dict[str, Any]:
+    """Stabiliser on and off over ``seeds`` and over an unmodelled torso payload [kg] (on top of
+    the ``mismatch`` preset, at :data:`PAYLOAD_OFFSET`); summaries and the traces of the first
+    seed at the heaviest payload."""
+    if not seeds or not payloads:
+        raise ConfigError("the stabiliser experiment needs at least one seed and one payload")
+    levels, traces = [], {}
+    for payload in payloads:
+        config = mismatch_preset(mismatch, payload=payload, payload_offset=PAYLOAD_OFFSET)
+        runs = {name: [stance_trace(name == "on", config, s) for s in seeds] for name in ("on", "off")}
+        summary = {name: [t.summary() for t in runs[name]] for name in runs}
+        levels.append({"payload_kg": payload, "runs": summary,
+                       **{f"median_{key}": {name: _medians(rows, key) for name, rows in summary.items()}
+                          for key in ("com_margin_min_m", "com_margin_settled_m", "com_tracking_error_settled_m")},
+                       "falls": {name: sum(r["fell"] for r in rows) for name, rows in summary.items()}})
+        traces = {name: runs[name][0] for name in runs}
+    return {"mismatch": mismatch, "seeds": list(seeds), "payload_offset_m": list(PAYLOAD_OFFSET),
+            "levels": levels, "_traces": traces}
 
 
 def save_stabilizer_figure(report: dict[str, Any], path: Path) -> Path:
-    """CoM error and margin over time, stabiliser on vs off (first seed)."""
+    """CoM error and margin over time, stabiliser on vs off (first seed, heaviest payload), and
+    the settled margin against the payload."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 5), layout="constrained")
-    error_ax, margin_ax = fig.subplots(2, 1, sharex=True)
+    fig = Figure(figsize=(11, 5), layout="constrained")
+    grid = fig.add_gridspec(2, 2, width_ratios=(2, 1))
+    error_ax = fig.add_subplot(grid[0, 0])
+    margin_ax = fig.add_subplot(grid[1, 0], sharex=error_ax)
+    payload_ax = fig.add_subplot(grid[:, 1])
     for name, trace in report["_traces"].items():
         error = np.linalg.norm(trace.com - trace.target, axis=1)
-        error_ax.plot(trace.times, error, label=f"stabiliser {name}")
+        error_ax.plot(trace.times, np.where(trace.single_support, error, np.nan), label=f"stabiliser {name}")
         margin_ax.plot(trace.times, np.where(trace.single_support, trace.margin, np.nan), label=f"stabiliser {name}")
     margin_ax.axhline(0.0, color="k", lw=0.6)
-    error_ax.set_ylabel("CoM tracking error [m]")
+    error_ax.set_ylabel("CoM error to its reference [m]")
     margin_ax.set_ylabel("CoM margin in the polygon [m]")
     margin_ax.set_xlabel("time [s]")
     error_ax.legend(fontsize=7)
-    fig.suptitle(f"two feet → one leg, mismatch {report['mismatch']!r}", fontsize=9)
+    payloads = [level["payload_kg"] for level in report["levels"]]
+    for name in ("on", "off"):
+        settled = [level["median_com_margin_settled_m"][name] for level in report["levels"]]
+        worst = [level["median_com_margin_min_m"][name] for level in report["levels"]]
+        line = payload_ax.plot(payloads, settled, "o-", label=f"{name}: settled")[0]
+        payload_ax.plot(payloads, worst, "x--", color=line.get_color(), label=f"{name}: smallest")
+    payload_ax.set_xlabel("unmodelled torso payload [kg]")
+    payload_ax.set_ylabel("CoM margin, median over seeds [m]")
+    payload_ax.legend(fontsize=7)
+    fig.suptitle(f"two feet → one leg, mismatch {report['mismatch']!r} + payload "
+                 f"(traces: {payloads[-1]} kg, seed {report['seeds'][0]})", fontsize=9)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)

@@ -26,11 +26,6 @@ from wbc_kick.model import nao_data as nd
 GENERATOR_VERSION = "1"
 #: Physics timestep of the scenes [s] (the harness may lower it, never raise it above 2 ms).
 PHYSICS_DT = 0.002
-#: Servo damping ratio ζ: kv = 2ζ·sqrt(kp·armature).
-SERVO_DAMPING_RATIO = 0.9
-#: Passive joint damping [N·m·s/rad] and dry friction [N·m] (gearbox losses; assumption).
-JOINT_DAMPING = 0.05
-JOINT_FRICTIONLOSS = 0.01
 #: Carpet: sliding, torsional, rolling friction of the floor.
 FLOOR_FRICTION = (0.9, 0.005, 0.0001)
 #: Contact stiffness: time constant [s] and damping ratio (stiff, ≥ 2·dt).
@@ -127,14 +122,6 @@ def urdf_string() -> str:
 # --------------------------------------------------------------------------- MJCF
 
 
-def _armature(j: nd.Joint) -> float:
-    return j.rotor_inertia * j.reduction**2
-
-
-def _servo_kv(j: nd.Joint) -> float:
-    return 2.0 * SERVO_DAMPING_RATIO * math.sqrt(j.kp * _armature(j))
-
-
 def _mj_geom(parent: ET.Element, shape: nd.Shape, cls: str, name: str | None = None) -> None:
     attrs = {"class": cls, "type": shape.kind, "size": _v(shape.size), "pos": _v(shape.pos)}
     if any(shape.rpy):
@@ -155,7 +142,7 @@ def _mj_body(parent: ET.Element, link_name: str, children: dict[str, list[nd.Joi
         child = next(lk for lk in nd.LINKS if lk.name == j.child)
         _mj_inertial(body, child.inertial)
         ET.SubElement(body, "joint", name=j.name, axis=_v(j.axis), range=f"{_f(j.lower)} {_f(j.upper)}",
-                      armature=_f(_armature(j)), actuatorfrcrange=f"{_f(-j.peak_torque)} {_f(j.peak_torque)}")
+                      armature=_f(j.armature), actuatorfrcrange=f"{_f(-j.peak_torque)} {_f(j.peak_torque)}")
         _mj_link_content(body, child)
         _mj_body(body, j.child, children)
 
@@ -202,7 +189,7 @@ def mjcf_robot_string() -> str:
     root.append(ET.Comment(_HEADER))
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     default = ET.SubElement(ET.SubElement(root, "default"), "default", {"class": "nao"})
-    ET.SubElement(default, "joint", damping=_f(JOINT_DAMPING), frictionloss=_f(JOINT_FRICTIONLOSS))
+    ET.SubElement(default, "joint", damping=_f(nd.JOINT_DAMPING), frictionloss=_f(nd.JOINT_FRICTIONLOSS))
     ET.SubElement(default, "site", group="4", rgba="1 0.2 0.2 0.5", size="0.005")
     ET.SubElement(default, "geom", solref=_v(CONTACT_SOLREF))
     vis = ET.SubElement(default, "default", {"class": "visual"})
@@ -249,7 +236,7 @@ def mjcf_robot_string() -> str:
     for j in nd.JOINTS:
         if j.name == nd.COUPLED_JOINT:
             continue
-        ET.SubElement(act, "position", name=j.name, joint=j.name, kp=_f(j.kp), kv=_f(_servo_kv(j)),
+        ET.SubElement(act, "position", name=j.name, joint=j.name, kp=_f(j.kp), kv=_f(j.kv),
                       ctrlrange=f"{_f(j.lower)} {_f(j.upper)}", forcerange=f"{_f(-j.peak_torque)} {_f(j.peak_torque)}")
 
     sen = ET.SubElement(root, "sensor")

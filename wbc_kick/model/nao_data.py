@@ -94,6 +94,16 @@ class Joint:
     kp: float  # servo stiffness [N·m/rad]
     peak_torque: float  # servo saturation in MuJoCo [N·m]
 
+    @property
+    def armature(self) -> float:
+        """Reflected rotor inertia [kg·m²]."""
+        return self.rotor_inertia * self.reduction**2
+
+    @property
+    def kv(self) -> float:
+        """Servo damping [N·m·s/rad]: kv = 2ζ·sqrt(kp·armature)."""
+        return 2.0 * SERVO_DAMPING_RATIO * math.sqrt(self.kp * self.armature)
+
 
 @dataclass(frozen=True)
 class Frame:
@@ -118,6 +128,12 @@ _RE_MAX_24 = 4.0e-7
 _RE_MAX_17 = 8.6e-8
 _A_MAX_12 = 6.0e-9
 _HAND_MOTOR = 2.0e-9
+
+#: Servo damping ratio ζ (assumption).
+SERVO_DAMPING_RATIO = 0.9
+#: Passive joint damping [N·m·s/rad] and dry friction [N·m] (gearbox losses; assumption).
+JOINT_DAMPING = 0.05
+JOINT_FRICTIONLOSS = 0.01
 
 # Servo stiffness [N·m/rad]: a leg joint deflects about 1° under the one-leg stance's load
 # (~1.5 N·m), like NAO at stiffness 1; arms and head are softer.

@@ -1,0 +1,100 @@
+"""The servo feed-forward (static torques of the one-leg stance) and the unmodelled payload."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from wbc_kick.config import KickConfig
+from wbc_kick.errors import ConfigError
+from wbc_kick.feedforward import ServoFeedforward, single_support_torques
+from wbc_kick.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
+from wbc_kick.model import nao_data as nd
+from wbc_kick.session import KickSession, KickSetup, run_kick
+from wbc_kick.sim import Simulation
+from wbc_kick.stance import root_at_sole
+
+LEG_JOINTS = [n for n in nd.ACTUATED_JOINT_NAMES if n[1:].startswith(("Hip", "Knee", "Ankle"))]
+
+
+def _one_leg_hold(config: KickConfig, until: float = 3.0) -> KickSession:
+    session = KickSession(KickSetup(ball_xy=(0.6, 0.0), config=KickConfig(
+        hold_retraction=True, servo_feedforward=config.servo_feedforward), vision="truth"))
+    session.controller.toe_target_override = session.controller.toe_stance.copy()
+    while session.time < until:
+        session.step()
+    return session
+
+
+def test_static_torques_match_the_simulated_servos():
+    """Pinocchio's one-leg static torques against MuJoCo's servo forces, standing still on the right
+    foot; joints held by a joint limit (the support hip roll) are left out. Tolerance 0.2 N·m: the
+    robot still sways a little and the sole's contact is soft."""
+    session = _one_leg_hold(KickConfig())
+    c, m, d = session.controller, session.sim.model, session.sim.data
+    q = root_at_sole(c.kin, c.kin.q_from_naoqi(session.reading.joint_positions), c.support)
+    torques = single_support_torques(c.kin, q, c.support)
+    compared = 0
+    for k, name in enumerate(nd.ACTUATED_JOINT_NAMES):
+        if name not in LEG_JOINTS or name.endswith("HipYawPitch"):
+            continue
+        joint = m.joint(name)
+        low, high = m.jnt_range[joint.id]
+        if min(abs(d.qpos[joint.qposadr[0]] - low), abs(d.qpos[joint.qposadr[0]] - high)) < 0.02:
+            continue
+        force = d.actuator_force[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)]
+        assert torques[k] == pytest.approx(force, abs=0.2), name
+        compared += 1
+    assert compared >= 8
+    # The support knee carries the body: the largest of the compared torques.
+    assert abs(torques[nd.ACTUATED_JOINT_NAMES.index("RKneePitch")]) > 0.5
+
+
+def test_the_feedforward_removes_most_of_the_servo_sag():
+    def sag(feedforward: bool) -> float:
+        session = _one_leg_hold(KickConfig(servo_feedforward=feedforward))
+        c = session.controller
+        assert c.u is not None
+        deflection = c.u - c._actuated_from_reading(session.reading)
+        legs = [nd.ACTUATED_JOINT_NAMES.index(n) for n in LEG_JOINTS if n != "RHipRoll"]  # at its limit
+        return float(np.abs(deflection[legs]).mean())
+
+    assert sag(True) < 0.2 * sag(False)
+
+
+def test_feedforward_offset_without_load_is_zero_and_is_clipped():
+    session = KickSession(KickSetup())
+    kin = session.controller.kin
+    feedforward = ServoFeedforward(kin, "right")
+    q = root_at_sole(kin, kin.q_from_actuated(session.controller.u_stance), "right")
+    np.testing.assert_array_equal(feedforward.offset(q, 0.0), 0.0)
+    full = feedforward.offset(q, 1.0)
+    np.testing.assert_allclose(feedforward.offset(q, 0.5), 0.5 * full, atol=1e-12)
+    assert np.all(np.abs(full) <= 0.12) and np.abs(full).max() > 0.005
+
+
+def test_the_default_kick_with_feedforward():
+    result = run_kick(KickSetup(config=KickConfig(servo_feedforward=True)))
+    assert result["outcome"] == "kicked" and not result["fell"]
+    assert abs(result["direction_error_deg"]) < 10.0
+
+
+def test_a_payload_adds_mass_where_it_sits():
+    sim = Simulation()
+    torso = sim.model.body("torso").id
+    mass, com = float(sim.model.body_mass[torso]), sim.model.body_ipos[torso].copy()
+    total = float(sim.model.body_mass.sum())
+    apply_mismatch(sim.model, MismatchConfig(payload=0.5, payload_offset=(0.0, 0.07, 0.0)), seed=0)
+    assert float(sim.model.body_mass.sum()) == pytest.approx(total + 0.5)
+    expected = (mass * com + 0.5 * np.array([0.0, 0.07, 0.0])) / (mass + 0.5)
+    np.testing.assert_allclose(sim.model.body_ipos[torso], expected, atol=1e-12)
+    assert np.all(sim.model.body_inertia[torso] > 0.0)
+    sim.step(sim.target.copy())  # still a valid model
+
+
+def test_payload_settings_are_validated():
+    with pytest.raises(ConfigError, match="payload_offset"):
+        MismatchConfig(payload=0.5, payload_offset=(0.0, 0.5, 0.0))
+    with pytest.raises(ConfigError, match="payload"):
+        mismatch_preset("default", payload=-1.0)
