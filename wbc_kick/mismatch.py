@@ -53,11 +53,11 @@ class MismatchConfig:
             if not (math.isfinite(value) and 0.0 <= value <= 1.0):
                 raise ConfigError(f"mismatch {f.name} must be within [0, 1], got {value!r}")
 
-
     def scaled(self, factor: float) -> MismatchConfig:
         """The random perturbations' spreads × ``factor`` (each capped at 1); the payload is kept."""
         spreads = ("mass", "com_offset", "servo_gain", "friction", "damping")
         return replace(self, **{name: min(1.0, getattr(self, name) * factor) for name in spreads})
+
 
 MISMATCH_PRESETS: dict[str, MismatchConfig] = {
     "none": MismatchConfig(),
