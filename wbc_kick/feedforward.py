@@ -53,9 +53,7 @@ class ServoFeedforward:
         self.kin = kin
         self.support = support
         self._data = kin.model.createData()
-        by_name = {j.name: j for j in nd.JOINTS}
-        joints = [by_name[n] for n in nd.ACTUATED_JOINT_NAMES]
-        self.kp = np.array([j.kp for j in joints])
+        self.kp = np.array([j.kp for j in nd.ACTUATED_JOINTS])
 
     def offset(self, q_rooted: FloatArray, support_share: float) -> FloatArray:
         """Offset [rad] (25) at the rooted configuration ``q_rooted``; ``support_share`` ∈ [0, 1] is

@@ -152,8 +152,7 @@ class KickController:
         self.toe_stance = tk.toe.copy()
         self.com_support = tk.com[:2].copy()
         self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
-        self.max_step = np.array([next(j.velocity for j in nd.JOINTS if j.name == n)
-                                  for n in nd.ACTUATED_JOINT_NAMES]) * self.dt
+        self.max_step = np.array([j.velocity for j in nd.ACTUATED_JOINTS]) * self.dt
         self.lower = self.kin.actuated_from_q(self.kin.model.lowerPositionLimit)
         self.upper = self.kin.actuated_from_q(self.kin.model.upperPositionLimit)
         w = self.config.weights

@@ -168,8 +168,7 @@ class Simulation:
         self._joint_qpos = np.array([self.model.joint(n).qposadr[0] for n in nd.JOINT_NAMES])
         self._joint_dof = np.array([self.model.joint(n).dofadr[0] for n in nd.JOINT_NAMES])
         self._actuators = np.array([self.model.actuator(n).id for n in nd.ACTUATED_JOINT_NAMES])
-        self._max_speed = np.array([next(j.velocity for j in nd.JOINTS if j.name == n)
-                                    for n in nd.ACTUATED_JOINT_NAMES])
+        self._max_speed = np.array([j.velocity for j in nd.ACTUATED_JOINTS])
         self._sensor = {name: (self.model.sensor(name).adr[0], self.model.sensor(name).dim[0])
                         for name in ("gyro", "accelerometer", "imu_orientation", *FSR_NAMES)}
         self._torso = self.model.body("torso").id

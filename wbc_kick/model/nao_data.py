@@ -316,3 +316,5 @@ STAND_POSE: dict[str, float] = {
 JOINT_NAMES: tuple[str, ...] = tuple(j.name for j in JOINTS)
 #: Actuated joints: one motor each, the coupled RHipYawPitch has none (25 DOF).
 ACTUATED_JOINT_NAMES: tuple[str, ...] = tuple(n for n in JOINT_NAMES if n != COUPLED_JOINT)
+#: The actuated joints themselves, in that order.
+ACTUATED_JOINTS: tuple[Joint, ...] = tuple(j for j in JOINTS if j.name != COUPLED_JOINT)
