@@ -1,4 +1,4 @@
-"""Benchmark of the per-tick formulations (thin wrapper of :mod:`wbc_kick.bench`).
+"""Benchmark of the per-tick formulations (thin wrapper of :mod:`wbc_kick.bench.benchmark`).
 
 Prints the Markdown report and the ratio of each formulation's tick p50 to osqp's and to
 placo's (measured in the same run, on the same recorded ticks), so figures from different
@@ -18,8 +18,8 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from wbc_kick.bench import run_benchmark, save_report, tick_ratios, to_markdown
-from wbc_kick.cli_bench import add_bench_arguments, config_from_args
+from wbc_kick.bench.benchmark import run_benchmark, save_report, tick_ratios, to_markdown
+from wbc_kick.cli.bench import add_bench_arguments, config_from_args
 from wbc_kick.errors import WbcKickError
 
 

@@ -16,9 +16,9 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.sim import Simulation
-from wbc_kick.stand import HoldPose
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.sim.stand import HoldPose
+from wbc_kick.sim.world import Simulation
 
 
 def _percentiles(samples: list[float]) -> dict[str, float]:

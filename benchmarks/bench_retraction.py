@@ -27,9 +27,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.sparse.csgraph import dijkstra
 
-from wbc_kick.path import shortest_path
-from wbc_kick.reachable import ReachableGrid
-from wbc_kick.retraction import DEFAULT_DELTA, retraction_point
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.grid_path import shortest_path
+from wbc_kick.reach.retraction import DEFAULT_DELTA, retraction_point
 
 
 def synthetic_grid(resolution: float = 0.01) -> ReachableGrid:

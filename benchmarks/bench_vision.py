@@ -19,13 +19,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # imported after MUJOCO_GL is set
 import numpy as np
 
-from wbc_kick.ball_detection import detect_ball
-from wbc_kick.camera import CameraConfig, CameraRenderer, optical_pose
-from wbc_kick.frames import support_from_world, transform_point
-from wbc_kick.kinematics import NaoKinematics
 from wbc_kick.model import nao_data as nd
-from wbc_kick.sim import SimConfig, Simulation
-from wbc_kick.vision import CameraObserver, MeasuredKinematics, locate_ball
+from wbc_kick.model.frames import support_from_world, transform_point
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.perception.camera import CameraConfig, CameraRenderer, optical_pose
+from wbc_kick.perception.camera_observer import CameraObserver, MeasuredKinematics, locate_ball
+from wbc_kick.perception.detection import detect_ball
+from wbc_kick.sim.world import SimConfig, Simulation
 
 HEAD = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from wbc_kick.robustness import moving_ball_experiment
-from wbc_kick.sweep import write_experiment_report
+from wbc_kick.experiments.robustness import moving_ball_experiment
+from wbc_kick.experiments.sweep import write_experiment_report
 
 
 def main() -> None:

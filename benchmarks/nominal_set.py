@@ -17,8 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from wbc_kick.session import KickSetup
-from wbc_kick.sweep import json_block, markdown_table, provenance, random_reachable_setups, run_sweep, summarise
+from wbc_kick.experiments.sweep import (
+    json_block,
+    markdown_table,
+    provenance,
+    random_reachable_setups,
+    run_sweep,
+    summarise,
+)
+from wbc_kick.session.kick_session import KickSetup
 
 
 def main() -> None:

@@ -10,8 +10,8 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from wbc_kick.config import KickConfig
-from wbc_kick.session import KickSetup, run_kick
+from wbc_kick.control.config import KickConfig
+from wbc_kick.session.kick_session import KickSetup, run_kick
 
 
 def main() -> None:

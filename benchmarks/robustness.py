@@ -16,8 +16,8 @@ import argparse
 import json
 from pathlib import Path
 
-from wbc_kick.robustness import push_experiment, sensitivity_sweeps
-from wbc_kick.sweep import json_block, markdown_table, provenance
+from wbc_kick.experiments.robustness import push_experiment, sensitivity_sweeps
+from wbc_kick.experiments.sweep import json_block, markdown_table, provenance
 
 
 def main() -> None:

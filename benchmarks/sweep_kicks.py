@@ -15,8 +15,16 @@ import argparse
 import json
 from pathlib import Path
 
-from wbc_kick.session import KickSetup
-from wbc_kick.sweep import json_block, markdown_table, provenance, reachable_setups, run_sweep, summarise, write_csv
+from wbc_kick.experiments.sweep import (
+    json_block,
+    markdown_table,
+    provenance,
+    reachable_setups,
+    run_sweep,
+    summarise,
+    write_csv,
+)
+from wbc_kick.session.kick_session import KickSetup
 
 # Ball centres in the stand frame (midway between the soles; --foot auto picks the kicking foot):
 # in front of each foot, from its inner to its outer edge, at three distances.

@@ -1,6 +1,6 @@
 """``casadi``: the tick as a NONLINEAR program on the exact kinematics, solved by IPOPT.
 
-Instead of the assembled QP it solves, from the tick's :class:`~wbc_kick.tasks.TickContext`,
+Instead of the assembled QP it solves, from the tick's :class:`~wbc_kick.control.tasks.TickContext`,
 
     min_Δu  Σ_k w_k (p_toe(u')_k − p*_k)²                            toe (p* clipped to a step)
           + Σ_k w_o,k e_k(R* R_kick(u')ᵀ)²  + w_t ‖e(R*_t R_torso(u')ᵀ)‖²   foot, torso attitude
@@ -11,7 +11,7 @@ Instead of the assembled QP it solves, from the tick's :class:`~wbc_kick.tasks.T
             A c_xy(u') ≤ b − margin                                      CoM in the shrunk polygon
             p_toe,z(u') ≥ toe_height_min, p_toe(u') in the grid box       clearance, reachable space
 
-with u' = u + Δu and every quantity from :mod:`wbc_kick.casadi_kinematics` (exact FK and CoM in
+with u' = u + Δu and every quantity from :mod:`wbc_kick.model.casadi_kinematics` (exact FK and CoM in
 Σ_sup). e(E) = vee((E − Eᵀ)/2) = sin θ · n is the smooth attitude error (= log₃ to first order).
 f_δ is eq 6 of the paper with ‖·‖ smoothed by ε² under the root. The solver is built once per
 support foot with every per-tick number as a parameter, and warm-started from the last tick's
@@ -27,13 +27,11 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from numpy.typing import NDArray
 
-from wbc_kick.casadi_kinematics import CasadiKinematics
-from wbc_kick.errors import ConfigError
-from wbc_kick.formulation import TickSolution, checked_solution
-from wbc_kick.qp import TickProblem
-from wbc_kick.tasks import (
+from wbc_kick.arrays import FloatArray
+from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tasks import (
     INF,
     POLYGON_ROWS,
     TickContext,
@@ -41,10 +39,11 @@ from wbc_kick.tasks import (
     joint_bounds,
     reachable_box_constraint,
     toe_weights,
-    yaw_rotation,
 )
+from wbc_kick.errors import ConfigError
+from wbc_kick.geometry import yaw_rotation
+from wbc_kick.model.casadi_kinematics import CasadiKinematics
 
-FloatArray = NDArray[np.float64]
 #: IPOPT return status → TickSolution status.
 STATUS = {
     "Solve_Succeeded": "solved",

@@ -12,9 +12,9 @@ next ``update``), so this class owns them and only ever copies into them.
 Measured on the recorded kick ticks (n = 25, 45 rows; 2-core Xeon): ``update`` + ``solve`` p50
 15 µs, a fresh ``daqp.solve`` 15 µs (the refactorisation of H dominates; the warm start cuts the
 iterations from 2.8 to 1.7 on average); the whole ``solve()`` here ≈ 40 µs, of which ~15 µs are
-the shared residual checks of :func:`~wbc_kick.formulation.checked_solution`.
+the shared residual checks of :func:`~wbc_kick.control.formulation.checked_solution`.
 
-Bounds at ±1e20 (inactive, :data:`wbc_kick.tasks.INF`) are passed as DAQP's own infinity ±1e30
+Bounds at ±1e20 (inactive, :data:`wbc_kick.control.tasks.INF`) are passed as DAQP's own infinity ±1e30
 (an ``inf`` bound gives NaN solutions in daqp 0.11).
 """
 
@@ -25,19 +25,18 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from wbc_kick.arrays import FloatArray
+from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tasks import INF
 from wbc_kick.errors import ConfigError, FormulationUnavailableError
-from wbc_kick.formulation import TickSolution, checked_solution
-from wbc_kick.qp import TickProblem
-from wbc_kick.tasks import INF
 
 try:
     import daqp
 except ImportError:  # reported by the factory, with how to install it
     daqp = None
 
-FloatArray = NDArray[np.float64]
 #: DAQP's infinity (its default for absent bounds).
 DAQP_INF = 1e30
 #: DAQP exit flags (https://darnstrom.github.io/daqp/parameters) → TickSolution status.

@@ -3,7 +3,7 @@
 During retraction the toe is driven towards the retraction point p_r = argmax_Ω f_δ that the grid
 search found (``TickContext.retraction_point``), at the tracked toe height, one bounded step per
 tick; the other tasks are the QP's (foot orientation, torso, CoM, posture, regularisation,
-built with the same :mod:`wbc_kick.tasks` builders and weights). Outside retraction the tasks are
+built with the same :mod:`wbc_kick.control.tasks` builders and weights). Outside retraction the tasks are
 exactly the QP's objective (``problem.H``, ``problem.c``). Either way, with the summed
 ½ xᵀ H x + cᵀ x the step is the damped least-squares solution
 
@@ -25,13 +25,12 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
-from wbc_kick.config import KickConfig
-from wbc_kick.errors import ConfigError
-from wbc_kick.formulation import TickSolution, checked_solution
-from wbc_kick.qp import TickProblem
-from wbc_kick.tasks import (
+from wbc_kick.arrays import FloatArray
+from wbc_kick.control.config import KickConfig
+from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tasks import (
     TickContext,
     com_objective,
     foot_orientation_objective,
@@ -40,8 +39,8 @@ from wbc_kick.tasks import (
     regularisation,
     torso_objective,
 )
+from wbc_kick.errors import ConfigError
 
-FloatArray = NDArray[np.float64]
 #: The controller's period [s] (NAO DCM), for the default per-tick toe step.
 CONTROL_DT = 0.01
 MESSAGE = "damped least squares; CoM polygon, clearance and reachable box not enforced"

@@ -13,8 +13,8 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from wbc_kick.formulation import TickSolution, checked_solution
-from wbc_kick.qp import TickProblem
+from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.qp import TickProblem
 
 _STATUS = {
     "solved": "solved",

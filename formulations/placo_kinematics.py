@@ -34,23 +34,22 @@ import numpy as np
 import placo
 from numpy.typing import NDArray
 
-from wbc_kick.errors import ConfigError
-from wbc_kick.formulation import TickSolution, checked_solution
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.model import nao_data as nd
-from wbc_kick.paths import model_file
-from wbc_kick.qp import TickProblem
-from wbc_kick.stance import SOLE_FRAME, TOE_FRAME
-from wbc_kick.tasks import (
+from wbc_kick.arrays import FloatArray
+from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tasks import (
     INF,
     TickContext,
     clipped_toe_target,
     reachable_box_constraint,
     toe_weights,
-    yaw_rotation,
 )
-
-FloatArray = NDArray[np.float64]
+from wbc_kick.errors import ConfigError
+from wbc_kick.geometry import yaw_rotation
+from wbc_kick.model import nao_data as nd
+from wbc_kick.model.files import model_file
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.stance import SOLE_FRAME, TOE_FRAME
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ The two-sided rows l ≤ A x ≤ u become what qpsolvers takes::
 
 * the identity rows of the ``joint_limits`` block become the box lb ≤ x ≤ ub;
 * every other row gives G-rows ``A_i x ≤ u_i`` and ``−A_i x ≤ −l_i`` for its finite sides
-  (a side at ±1e20 = :data:`wbc_kick.tasks.INF` is inactive and dropped);
+  (a side at ±1e20 = :data:`wbc_kick.control.tasks.INF` is inactive and dropped);
 * a row with l_i = u_i is an equality.
 
 The conversion is the build time, ``solve_problem`` the solve time. No state is kept between
@@ -21,19 +21,18 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from wbc_kick.arrays import FloatArray
+from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tasks import INF
 from wbc_kick.errors import FormulationUnavailableError
-from wbc_kick.formulation import TickSolution, checked_solution
-from wbc_kick.qp import TickProblem
-from wbc_kick.tasks import INF
 
 try:
     import qpsolvers
 except ImportError:  # reported by the factories, with how to install it
     qpsolvers = None  # type: ignore[assignment]
 
-FloatArray = NDArray[np.float64]
 #: Backend → pip requirement that installs it.
 INSTALL = {
     "proxqp": "pip install 'qpsolvers[proxqp]'",

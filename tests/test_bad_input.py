@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from wbc_kick.balls import get_ball
 from wbc_kick.errors import ConfigError, ModelError, UnknownNameError, WbcKickError
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.runner import run_closed_loop
-from wbc_kick.sim import NoiseConfig, SimConfig, Simulation
-from wbc_kick.stand import HoldPose
+from wbc_kick.model.balls import get_ball
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.sim.loop import run_closed_loop
+from wbc_kick.sim.stand import HoldPose
+from wbc_kick.sim.world import NoiseConfig, SimConfig, Simulation
 
 
 def test_missing_model_file(tmp_path):

@@ -9,14 +9,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from wbc_kick.ball_detection import MIN_CONFIDENCE, detect_ball
-from wbc_kick.camera import CameraConfig, CameraRenderer, optical_pose
 from wbc_kick.errors import UnknownNameError
-from wbc_kick.frames import support_from_world, transform_point
-from wbc_kick.head import aim, limits_for_yaw
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.sim import SimConfig, Simulation
-from wbc_kick.vision import MeasuredKinematics, locate_ball
+from wbc_kick.model.frames import support_from_world, transform_point
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.perception.camera import CameraConfig, CameraRenderer, optical_pose
+from wbc_kick.perception.camera_observer import MeasuredKinematics, locate_ball
+from wbc_kick.perception.detection import MIN_CONFIDENCE, detect_ball
+from wbc_kick.perception.head import aim, limits_for_yaw
+from wbc_kick.sim.world import SimConfig, Simulation
 
 ORANGE_RGB = (255, 115, 13)
 CARPET_RGB = (38, 120, 48)

@@ -9,7 +9,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from wbc_kick.camera import (
+from wbc_kick.errors import ConfigError, UnknownNameError, WbcKickError
+from wbc_kick.model.frames import support_from_world
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.perception.camera import (
     CAMERA_NAMES,
     LINK_FROM_OPTICAL,
     CameraConfig,
@@ -20,11 +23,8 @@ from wbc_kick.camera import (
     project_points,
     sphere_ray,
 )
-from wbc_kick.errors import ConfigError, UnknownNameError, WbcKickError
-from wbc_kick.frames import support_from_world
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.sim import Simulation
-from wbc_kick.vision import MeasuredKinematics
+from wbc_kick.perception.camera_observer import MeasuredKinematics
+from wbc_kick.sim.world import Simulation
 
 # ---------------------------------------------------------------- configuration
 

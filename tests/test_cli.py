@@ -8,11 +8,11 @@ import sys
 
 import pytest
 
-from wbc_kick.cli import main
+from wbc_kick.cli.main import main
 
 
 def _subcommands():
-    from wbc_kick.cli import build_parser
+    from wbc_kick.cli.main import build_parser
 
     parser = build_parser()
     action = next(a for a in parser._actions if a.dest == "command")

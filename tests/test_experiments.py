@@ -6,14 +6,14 @@ import json
 
 import pytest
 
-from wbc_kick.accuracy import run_accuracy, save_accuracy_figure
-from wbc_kick.accuracy_map import OUTCOME_CODE, map_grids, run_accuracy_map, save_accuracy_map
-from wbc_kick.accuracy_map import public as map_public
-from wbc_kick.cli import main
+from wbc_kick.cli.main import main
 from wbc_kick.errors import ConfigError
-from wbc_kick.session import KickSetup
-from wbc_kick.stabilizer_experiment import public, run_stabilizer_experiment, save_stabilizer_figure
-from wbc_kick.sweep import grid_setups, read_rows, run_sweep, trial_id
+from wbc_kick.experiments.accuracy import run_accuracy, save_accuracy_figure
+from wbc_kick.experiments.accuracy_map import OUTCOME_CODE, map_grids, run_accuracy_map, save_accuracy_map
+from wbc_kick.experiments.accuracy_map import public as map_public
+from wbc_kick.experiments.stabilizer import public, run_stabilizer_experiment, save_stabilizer_figure
+from wbc_kick.experiments.sweep import grid_setups, read_rows, run_sweep, trial_id
+from wbc_kick.session.kick_session import KickSetup
 
 
 def fake_row(setup: KickSetup) -> dict:
@@ -100,7 +100,7 @@ def test_bad_backend():
 
 def test_optuna_study_persists_to_sqlite_and_resumes(tmp_path):
     pytest.importorskip("optuna")
-    from wbc_kick.tuning import tune
+    from wbc_kick.experiments.tuning import tune
 
     storage = f"sqlite:///{tmp_path / 'tune.db'}"
     first = tune(trials=1, storage=storage, study="t", kicks=1, heldout=1)
@@ -118,7 +118,7 @@ def test_experiment_clis_have_help(capsys):
 
 
 def test_push_bisection_and_sensitivity_sweeps_end_to_end():
-    from wbc_kick.robustness import PushTrial, largest_push, sensitivity_sweeps
+    from wbc_kick.experiments.robustness import PushTrial, largest_push, sensitivity_sweeps
 
     row = largest_push(PushTrial(KickSetup(), direction_deg=90.0, max_impulse=1.5, iterations=1))
     # One halving: either the whole 1.5 N·s is survived, or the answer is 0 or 0.75 N·s.
@@ -131,7 +131,7 @@ def test_push_bisection_and_sensitivity_sweeps_end_to_end():
 
 
 def test_moving_ball_and_obstacle_experiments_end_to_end():
-    from wbc_kick.robustness import moving_ball_experiment, obstacle_experiment
+    from wbc_kick.experiments.robustness import moving_ball_experiment, obstacle_experiment
 
     rolling = moving_ball_experiment(trials=1, vision="truth")
     assert rolling["summary"]["trials"] == 1 and rolling["rows"][0]["speed_mps"] <= 0.2

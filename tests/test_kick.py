@@ -9,10 +9,10 @@ import sys
 
 import pytest
 
-from wbc_kick.cli import main
-from wbc_kick.config import KickConfig, StabilizerConfig
+from wbc_kick.cli.main import main
+from wbc_kick.control.config import KickConfig, StabilizerConfig
 from wbc_kick.errors import InvalidRequestError, UnknownNameError, WbcKickError
-from wbc_kick.session import KickSession, KickSetup, run_kick
+from wbc_kick.session.kick_session import KickSession, KickSetup, run_kick
 
 RESULT_KEYS = {"outcome", "abort_reason", "fell", "foot", "formulation", "seed", "phases", "g_hat",
                "retraction_point_m", "ball_initial_m", "direction_requested_deg", "direction_actual_deg",

@@ -9,18 +9,18 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from wbc_kick.config import KickConfig, StabilizerConfig
+from wbc_kick.control.config import KickConfig, StabilizerConfig
+from wbc_kick.control.controller import ToeRoute
+from wbc_kick.control.stabilizer import BodyInclinationController
+from wbc_kick.control.tasks import INF, REACHABLE_CAPTURE, reachable_box_constraint, tick_kinematics
 from wbc_kick.errors import ConfigError, UnknownNameError
-from wbc_kick.kick import ToeRoute
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.planning import load_grids, plan_for_foot
-from wbc_kick.reachable import ReachableGrid
-from wbc_kick.request import KickRequest
-from wbc_kick.session import KickSetup
-from wbc_kick.stabilizer import BodyInclinationController
-from wbc_kick.stance import single_support_stance
-from wbc_kick.sweep import random_reachable_setups, split_reachable
-from wbc_kick.tasks import INF, REACHABLE_CAPTURE, reachable_box_constraint, tick_kinematics
+from wbc_kick.experiments.sweep import random_reachable_setups, split_reachable
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.stance import single_support_stance
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.planner import load_grids, plan_for_foot
+from wbc_kick.reach.request import KickRequest
+from wbc_kick.session.kick_session import KickSetup
 
 DT = 0.01
 
@@ -115,8 +115,8 @@ def test_unknown_grid_stage_is_rejected_with_the_choices():
 def test_a_mismatched_robot_stands_still(preset: str) -> None:
     """Perturbed masses and CoMs must be followed by MuJoCo's derived constants: with them stale
     the robot of mismatch seed 7 rocked and fell within 3 s while merely standing (seen)."""
-    from wbc_kick.mismatch import apply_mismatch, mismatch_preset
-    from wbc_kick.sim import SimConfig, Simulation
+    from wbc_kick.sim.mismatch import apply_mismatch, mismatch_preset
+    from wbc_kick.sim.world import SimConfig, Simulation
 
     for seed in (7, 0):
         sim = Simulation(SimConfig(seed=seed))
@@ -132,7 +132,7 @@ def test_a_mismatched_robot_stands_still(preset: str) -> None:
 
 def test_push_is_validated_and_moves_the_robot():
     from wbc_kick.errors import InvalidRequestError
-    from wbc_kick.session import KickSession
+    from wbc_kick.session.kick_session import KickSession
 
     session = KickSession(KickSetup())
     for bad in ([math.nan, 0.0, 0.0], [1.0, 0.0]):

@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from wbc_kick.kinematics import NaoKinematics
 from wbc_kick.model import nao_data as nd
-from wbc_kick.paths import model_file
+from wbc_kick.model.files import model_file
+from wbc_kick.model.kinematics import NaoKinematics
 
 # (Pinocchio frame, MuJoCo (objtype, name)) pairs compared in the torso frame.
 POINTS = [

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from wbc_kick.model import nao_data as nd
+from wbc_kick.model.files import model_file, models_dir
 from wbc_kick.model.generate import SCENE_FILES, stale_files
-from wbc_kick.paths import model_file, models_dir
 
 
 def test_committed_files_are_not_stale():

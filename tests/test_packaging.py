@@ -11,7 +11,7 @@ import pytest
 
 import formulations
 from wbc_kick.errors import FormulationUnavailableError, UnknownNameError
-from wbc_kick.paths import MODELS_ENV, models_dir
+from wbc_kick.model.files import MODELS_ENV, models_dir
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -38,7 +38,7 @@ def test_installed_wheel_carries_and_finds_the_models(tmp_path):
     site = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)],
                    check=True)
-    probe = "from wbc_kick.paths import models_dir; from wbc_kick.kinematics import NaoKinematics; " \
+    probe = "from wbc_kick.model.files import models_dir; from wbc_kick.model.kinematics import NaoKinematics; " \
             "NaoKinematics(); print(models_dir())"
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, cwd=tmp_path,
                          env={"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin"}).stdout.strip()

@@ -13,8 +13,8 @@ from hypothesis.extra.numpy import arrays
 from scipy.sparse.csgraph import dijkstra
 
 from wbc_kick.errors import InvalidRequestError
-from wbc_kick.path import ExecutionPath, shortest_path
-from wbc_kick.reachable import ReachableGrid
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.grid_path import ExecutionPath, shortest_path
 
 RES = 0.01
 

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from wbc_kick.model import nao_data as nd
+from wbc_kick.model.files import model_file
 from wbc_kick.model.generate import SCENE_FILES
-from wbc_kick.paths import model_file
-from wbc_kick.runner import run_closed_loop
-from wbc_kick.sim import NoiseConfig, SimConfig, Simulation
-from wbc_kick.stand import HoldPose, run_stand
+from wbc_kick.sim.loop import run_closed_loop
+from wbc_kick.sim.stand import HoldPose, run_stand
+from wbc_kick.sim.world import NoiseConfig, SimConfig, Simulation
 
 
 @pytest.mark.parametrize("ball", sorted(SCENE_FILES))

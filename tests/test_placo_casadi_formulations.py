@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 import formulations
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tasks import tick_kinematics
 from wbc_kick.errors import ConfigError
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.qp import TickProblem
-from wbc_kick.session import KickSession, KickSetup, run_kick
-from wbc_kick.tasks import tick_kinematics
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.session.kick_session import KickSession, KickSetup, run_kick
 
 NAMES = ("casadi", "placo")
 #: CoM below the shrunk polygon's edge allowed after the step [m]: IPOPT's constraint tolerance on

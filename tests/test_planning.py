@@ -9,13 +9,13 @@ import sys
 import numpy as np
 import pytest
 
-from wbc_kick.balls import get_ball
-from wbc_kick.cli import main
-from wbc_kick.frames import stand_to_support, support_from_torso, transform_point
-from wbc_kick.kinematics import NaoKinematics
-from wbc_kick.planning import grid_file, load_grids, plan_kick
-from wbc_kick.request import KickRequest
-from wbc_kick.stance import single_support_stance
+from wbc_kick.cli.main import main
+from wbc_kick.model.balls import get_ball
+from wbc_kick.model.frames import stand_to_support, support_from_torso, transform_point
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.stance import single_support_stance
+from wbc_kick.reach.planner import grid_file, load_grids, plan_kick
+from wbc_kick.reach.request import KickRequest
 
 R_B = get_ball("orange").radius
 

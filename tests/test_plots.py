@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from wbc_kick.errors import ConfigError
-from wbc_kick.plots import plot_reachable_3d, plot_reachable_slice, save_reachable_figure
-from wbc_kick.reachable import ReachableGrid
-from wbc_kick.request import KickRequest, kick_geometry
-from wbc_kick.retraction import retraction_point
+from wbc_kick.plots.grid import plot_reachable_3d, plot_reachable_slice, save_reachable_figure
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.request import KickRequest, kick_geometry
+from wbc_kick.reach.retraction import retraction_point
 
 
 def disc_grid() -> ReachableGrid:

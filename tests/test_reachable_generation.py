@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from wbc_kick.errors import GridError
-from wbc_kick.planning import grid_file, load_grids
-from wbc_kick.reachable import ReachableGrid
-from wbc_kick.reachable_gen import KinematicGridSpec, check_layers, grid_layout
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.kinematic_grid import KinematicGridSpec, check_layers, grid_layout
+from wbc_kick.reach.planner import grid_file, load_grids
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +58,7 @@ def test_grid_for_another_model_is_rejected(tmp_path, grids):
 
 
 def test_missing_grid_file_names_the_command(monkeypatch, tmp_path):
-    from wbc_kick import paths
+    from wbc_kick.model import files as paths
 
     (tmp_path / "nao").mkdir()
     (tmp_path / "nao" / "nao.urdf").write_bytes(paths.model_file("nao.urdf").read_bytes())

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from wbc_kick.errors import ConfigError
-from wbc_kick.planning import load_grids
-from wbc_kick.reachable import ReachableGrid
-from wbc_kick.reachable_physical import PhysicalGridSpec, _serpentine, verify_layer
+from wbc_kick.experiments.physical_grid import PhysicalGridSpec, _serpentine, verify_layer
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.planner import load_grids
 
 
 def test_serpentine_alternates_rows():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wbc_kick.errors import InvalidRequestError, WbcKickError
-from wbc_kick.request import MIN_DIRECTION_NORM, KickGeometry, KickRequest, kick_geometry
+from wbc_kick.reach.request import MIN_DIRECTION_NORM, KickGeometry, KickRequest, kick_geometry
 
 
 def test_direction_is_normalised_and_arrays_are_read_only() -> None:

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from wbc_kick.errors import InvalidRequestError
-from wbc_kick.reachable import ReachableGrid
-from wbc_kick.retraction import (
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.retraction import (
     DEFAULT_DELTA,
     alignment,
     f_delta,

@@ -6,14 +6,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from wbc_kick.config import KickConfig
+from wbc_kick.control.config import KickConfig
+from wbc_kick.control.feedforward import ServoFeedforward, single_support_torques
 from wbc_kick.errors import ConfigError
-from wbc_kick.feedforward import ServoFeedforward, single_support_torques
-from wbc_kick.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
 from wbc_kick.model import nao_data as nd
-from wbc_kick.session import KickSession, KickSetup, run_kick
-from wbc_kick.sim import Simulation
-from wbc_kick.stance import root_at_sole
+from wbc_kick.model.stance import root_at_sole
+from wbc_kick.session.kick_session import KickSession, KickSetup, run_kick
+from wbc_kick.sim.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
+from wbc_kick.sim.world import Simulation
 
 LEG_JOINTS = [n for n in nd.ACTUATED_JOINT_NAMES if n[1:].startswith(("Hip", "Knee", "Ankle"))]
 

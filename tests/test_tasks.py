@@ -7,14 +7,14 @@ import pinocchio as pin
 import pytest
 
 from formulations.osqp_qp import OsqpFormulation
-from wbc_kick.formulation import TickSolution
-from wbc_kick.kinematics import NaoKinematics
+from wbc_kick.control.formulation import TickSolution
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tasks import POLYGON_ROWS, tick_kinematics
 from wbc_kick.model import nao_data as nd
-from wbc_kick.qp import TickProblem
-from wbc_kick.session import KickSession, KickSetup
-from wbc_kick.stance import single_support_stance
-from wbc_kick.support import SupportPolygon, sole_footprint
-from wbc_kick.tasks import POLYGON_ROWS, tick_kinematics
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.stance import single_support_stance
+from wbc_kick.model.support import SupportPolygon, sole_footprint
+from wbc_kick.session.kick_session import KickSession, KickSetup
 
 FD_STEP = 1e-6  # [rad]
 FD_TOL = 1e-6  # central differences of smooth kinematics: truncation ~h², rounding ~1e-10/h
@@ -130,7 +130,7 @@ def test_infeasible_solves_take_the_fallback_and_break_off():
 
 
 def test_same_seed_same_trajectory():
-    from wbc_kick.sim import NoiseConfig
+    from wbc_kick.sim.world import NoiseConfig
 
     def toes(seed):
         session = KickSession(KickSetup(seed=seed, noise=NoiseConfig.realistic(), mismatch="default"))

@@ -9,16 +9,16 @@ import math
 import numpy as np
 import pytest
 
-from wbc_kick.ball_filter import BallFilterConfig, BallKalmanFilter
-from wbc_kick.camera import CameraConfig
 from wbc_kick.errors import ConfigError, UnknownNameError
-from wbc_kick.frames import support_from_world, transform_direction, transform_point
-from wbc_kick.head import HEAD_PITCH_LIMITS, HeadConfig, HeadController, limits_for_yaw
-from wbc_kick.kinematics import NaoKinematics
 from wbc_kick.model import nao_data as nd
-from wbc_kick.observer import BallEstimate
-from wbc_kick.sim import NoiseConfig, SimConfig, Simulation
-from wbc_kick.vision import CameraObserver
+from wbc_kick.model.frames import support_from_world, transform_direction, transform_point
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.sensors import BallEstimate
+from wbc_kick.perception.ball_filter import BallFilterConfig, BallKalmanFilter
+from wbc_kick.perception.camera import CameraConfig
+from wbc_kick.perception.camera_observer import CameraObserver
+from wbc_kick.perception.head import HEAD_PITCH_LIMITS, HeadConfig, HeadController, limits_for_yaw
+from wbc_kick.sim.world import NoiseConfig, SimConfig, Simulation
 
 HEAD = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
 

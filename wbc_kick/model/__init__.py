@@ -1,1 +1,5 @@
-"""The NAO H25 V5 model: its numbers (one source of truth) and the generator of URDF and MJCF."""
+"""The NAO H25.
+
+Its numbers (one source of truth), the model-file generator, kinematics (Pinocchio, CasADi),
+stance, support polygon, frames and sensor types.
+"""

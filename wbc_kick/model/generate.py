@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from wbc_kick.balls import BALLS, DEFAULT_BALL, Ball
 from wbc_kick.model import nao_data as nd
+from wbc_kick.model.balls import BALLS, DEFAULT_BALL, Ball
+from wbc_kick.model.files import SCENE_FILES
 
 GENERATOR_VERSION = "1"
 #: Physics timestep of the scenes [s] (the harness may lower it, never raise it above 2 ms).
@@ -256,13 +257,6 @@ def mjcf_robot_string() -> str:
 # --------------------------------------------------------------------------- scene
 
 
-def stand_joint_positions() -> dict[str, float]:
-    """Stand posture for every joint (NAOqi names) [rad]; the coupled joint follows its master."""
-    q = {name: nd.STAND_POSE.get(name, 0.0) for name in nd.JOINT_NAMES}
-    q[nd.COUPLED_JOINT] = q[nd.COUPLING_MASTER]
-    return q
-
-
 def stand_torso_height() -> float:
     """Height of the torso origin above the floor in the stand pose [m] (soles flat, just clear)."""
     import pinocchio as pin  # local: the generator's only use of Pinocchio
@@ -270,7 +264,7 @@ def stand_torso_height() -> float:
     model = pin.buildModelFromXML(urdf_string())
     data = model.createData()
     q = pin.neutral(model)
-    for name, value in stand_joint_positions().items():
+    for name, value in nd.stand_joint_positions().items():
         q[model.joints[model.getJointId(name)].idx_q] = value
     pin.framesForwardKinematics(model, data, q)
     sole_z = data.oMf[model.getFrameId("l_sole")].translation[2]
@@ -326,7 +320,7 @@ def scene_string(ball: Ball) -> str:
         ET.SubElement(contact, "pair", geom1="ball", geom2=geom, condim="3", friction="0.6 0.6 0.005 0.0001 0.0001",
                       solref="0.004 0.75")
 
-    stand = stand_joint_positions()
+    stand = nd.stand_joint_positions()
     z = stand_torso_height()
     qpos = [0.0, 0.0, z, 1.0, 0.0, 0.0, 0.0] + [stand[n] for n in nd.JOINT_NAMES]
     qpos += [BALL_XY[0], BALL_XY[1], ball.radius, 1.0, 0.0, 0.0, 0.0]
@@ -336,7 +330,6 @@ def scene_string(ball: Ball) -> str:
     return _pretty(root)
 
 
-SCENE_FILES = {"orange": "scene.xml", "spl": "scene_spl.xml"}
 
 
 def generated_files() -> dict[str, str]:

@@ -318,3 +318,10 @@ JOINT_NAMES: tuple[str, ...] = tuple(j.name for j in JOINTS)
 ACTUATED_JOINT_NAMES: tuple[str, ...] = tuple(n for n in JOINT_NAMES if n != COUPLED_JOINT)
 #: The actuated joints themselves, in that order.
 ACTUATED_JOINTS: tuple[Joint, ...] = tuple(j for j in JOINTS if j.name != COUPLED_JOINT)
+
+
+def stand_joint_positions() -> dict[str, float]:
+    """The stand posture for every joint (NAOqi names) [rad]; the coupled joint follows its master."""
+    q = {name: STAND_POSE.get(name, 0.0) for name in JOINT_NAMES}
+    q[COUPLED_JOINT] = q[COUPLING_MASTER]
+    return q

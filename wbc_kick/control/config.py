@@ -1,0 +1,166 @@
+"""Configuration of the kick controller: frozen dataclasses with defaults, validated on construction."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from wbc_kick.errors import ConfigError
+from wbc_kick.reach.retraction import DEFAULT_DELTA
+
+
+def _check_positive(obj: object, names: tuple[str, ...], allow_zero: bool = False) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        ok = math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
+        if not ok:
+            raise ConfigError(f"{type(obj).__name__}.{name} must be a finite number {'≥' if allow_zero else '>'} 0, "
+                              f"got {value!r}")
+
+
+@dataclass(frozen=True)
+class TaskWeights:
+    """Weights of the QP's cost terms (dimensionless multipliers of squared errors in m, rad)."""
+
+    foot: float = 200.0  # kicking-foot (toe) position tracking, per m²
+    foot_execution: float = 2000.0  # the same during execution (the path must be followed fast)
+    foot_tilt: float = 20.0  # sole parallel to the ground, per rad²
+    foot_yaw: float = 1.0  # toe along the kick direction, per rad²
+    torso: float = 5.0  # torso inclination (the stabiliser's target), per rad²
+    com: float = 200.0  # CoM ground projection towards its phase target, per m²
+    com_height: float = 50.0  # CoM height kept at its stand value, per m²
+    retraction: float = 200.0  # f_δ ascent trust term (same scale as ``foot``)
+    posture_legs: float = 1e-4  # legs towards the stance posture, per rad²
+    posture_upper: float = 0.5  # arms and head towards the stance posture, per rad²
+    regularisation: float = 1e-4  # ‖Δu‖², per rad²
+
+    def __post_init__(self) -> None:
+        _check_positive(self, tuple(f.name for f in fields(self)))
+
+
+@dataclass(frozen=True)
+class StabilizerConfig:
+    """Body-inclination P-control (paper §V), gains after NaoTH's.
+
+    The measured CoM (encoders + IMU attitude) is compared with the CoM target (over the
+    support polygon); its angular offset φ seen from the sole [deg] beyond a dead band drives the
+    torso inclination: θ = clamp(k ⊙ (φ − dead band), ±limit); and a PD on the offset e [m]
+    moves the QP's CoM target: Δc = clamp(−k_com (e − dead band) − k_d ė + Δc_cop, ±com_limit), where
+    Δc_cop = −k_cop ∫ (CoP − target) dt integrates the support sole's FSR centre of pressure
+    (standing still it is the real CoM's ground point, which sees the mass errors the encoders cannot).
+    """
+
+    enabled: bool = True
+    gains: tuple[float, float] = (-0.3, -0.2)  # pitch from x offset, roll from y offset [deg/deg]
+    thresholds_deg: tuple[float, float] = (2.0, 3.0)
+    limit_deg: float = 30.0
+    com_gain: float = 0.5  # CoM-target correction per m of offset beyond the dead band [m/m]
+    com_damping: float = 0.05  # CoM-target correction per m/s of offset rate [s]
+    com_dead_band: float = 0.005  # [m]
+    com_limit: float = 0.03  # [m]
+    cop_gain: float = 1.0  # CoP-error integral gain [1/s]
+
+    def __post_init__(self) -> None:
+        _check_positive(self, ("limit_deg", "com_limit"))
+        _check_positive(self, ("com_gain", "com_damping", "com_dead_band", "cop_gain"), allow_zero=True)
+        if any(t < 0 or not math.isfinite(t) for t in self.thresholds_deg):
+            raise ConfigError(f"stabiliser thresholds must be ≥ 0 deg, got {self.thresholds_deg}")
+        if not all(math.isfinite(g) for g in self.gains):
+            raise ConfigError(f"stabiliser gains must be finite, got {self.gains}")
+
+
+@dataclass(frozen=True)
+class KickConfig:
+    """The kick controller's settings.
+
+    Attributes:
+        delta: δ of f_δ (paper: 1 − 1e-3).
+        g_hat_min: break off when ĝ(p_r) is below this (the kick would miss its direction).
+        com_margin: the CoM rows keep the CoM this far inside the support polygon [m].
+        com_margin_lost: break off when the measured CoM is this far outside the polygon [m].
+        lift_height: kicking sole lift in preparation [m].
+        clearance: lowest kicking-sole height above the floor in single support [m].
+        shift_time, lift_time, hold_time: preparation timing [s] (NaoTH: 500 ms hold).
+        retraction_speed: foot speed towards p_r [m/s].
+        retraction_min_time, retraction_max_time: [s].
+        execution_speed: foot target speed along the path at power 1 [m/s]. NaoTH reaches ≈ 1.8 on
+            the real robot; our quasi-static stabiliser keeps balance up to about 1 m/s.
+        execution_acceleration: the toe target's speed ramps up at this rate [m/s²] (execution and
+            the return in wrap-up).
+        power: 0..1, scales the execution speed (within the joint velocity limits).
+        toe_lift: the toe centre meets the ball this far above its centre [m] (below the toe's
+            half height, 15 mm, the ball still meets the toe's vertical side); the sole then
+            clears the floor by r_b − 15 mm + toe_lift.
+        max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
+            comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
+            its heel (or toe) into the support leg, outside the space the grid was verified for.
+        approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
+            (from a reachable point behind p_f), wherever the retraction ended.
+        follow_through: how far past p_f the foot pushes along v_h [m].
+        execution_dwell: time the target stays at the end of the path before wrap-up [s].
+        execution_timeout: [s].
+        wrapup_speed: [m/s].
+        wrapup_settle_time: the foot holds still this long when wrap-up begins [s].
+        retraction_mode: "ascent" (f_δ ascent inside the QP, the paper's local optimisation)
+            or "argmax" (track the grid argmax p_r).
+        ascent_tolerance: when the ascent stalls with ĝ(toe) more than this below ĝ(p_r), the
+            retraction tracks the argmax for the rest of the phase.
+        hold_retraction: stay in retraction (experiments VI.A/B).
+        servo_feedforward: lead the servo targets by the servos' static sag in single support
+            (:mod:`wbc_kick.control.feedforward`). Off by default: the joints then hold the plan within
+            0.05° instead of 0.6°, but the direction error of the kicks did not improve (CHANGELOG).
+        max_qp_failures: consecutive failed solves before breaking off.
+        planar: the paper's 2-D case (foot height = ball radius).
+    """
+
+    delta: float = DEFAULT_DELTA
+    g_hat_min: float = 0.9
+    com_margin: float = 0.015
+    com_margin_lost: float = 0.005
+    lift_height: float = 0.04
+    clearance: float = 0.006
+    shift_time: float = 0.8
+    lift_time: float = 0.4
+    hold_time: float = 0.5
+    retraction_speed: float = 0.4
+    retraction_min_time: float = 0.4
+    retraction_max_time: float = 2.5
+    execution_speed: float = 0.9
+    execution_acceleration: float = 6.0
+    power: float = 1.0
+    toe_lift: float = 0.005
+    max_foot_yaw: float = 0.1
+    approach_distance: float = 0.05
+    follow_through: float = 0.06
+    execution_dwell: float = 0.1
+    execution_timeout: float = 0.6
+    wrapup_speed: float = 0.25
+    wrapup_settle_time: float = 0.3
+    retraction_mode: str = "ascent"
+    ascent_tolerance: float = 0.01
+    hold_retraction: bool = False
+    servo_feedforward: bool = False
+    max_qp_failures: int = 5
+    planar: bool = True
+    weights: TaskWeights = field(default_factory=TaskWeights)
+    stabilizer: StabilizerConfig = field(default_factory=StabilizerConfig)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.delta) and 0.0 <= self.delta <= 1.0):
+            raise ConfigError(f"delta must be within [0, 1], got {self.delta!r}")
+        if not (math.isfinite(self.g_hat_min) and 0.0 <= self.g_hat_min <= 1.0):
+            raise ConfigError(f"g_hat_min must be within [0, 1], got {self.g_hat_min!r}")
+        if not (math.isfinite(self.power) and 0.0 < self.power <= 1.0):
+            raise ConfigError(f"power must be within (0, 1], got {self.power!r}")
+        if self.retraction_mode not in ("ascent", "argmax"):
+            raise ConfigError(f"retraction_mode must be 'ascent' or 'argmax', got {self.retraction_mode!r}")
+        if not (math.isfinite(self.toe_lift) and 0.0 <= self.toe_lift < 0.015):
+            raise ConfigError(f"toe_lift must be within [0, 0.015) m (the toe's half height), got {self.toe_lift!r}")
+        if self.max_qp_failures < 1:
+            raise ConfigError(f"max_qp_failures must be ≥ 1, got {self.max_qp_failures}")
+        _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
+                               "retraction_max_time", "execution_speed", "execution_acceleration", "execution_timeout",
+                               "wrapup_speed"))
+        _check_positive(self, ("max_foot_yaw", "approach_distance", "com_margin_lost", "clearance", "hold_time",
+                               "retraction_min_time",
+                               "follow_through", "execution_dwell", "wrapup_settle_time"), allow_zero=True)

@@ -1,0 +1,125 @@
+"""The per-tick QP: typed pieces (``Objective``, ``Constraint``) and the assembled ``TickProblem``.
+
+Variable x = Δu ∈ R^n, the change of the n = 25 actuated joint targets over one tick [rad]
+(HipYawPitch pair = one coordinate). Every task builds a small typed piece; ``assemble`` stacks
+them into
+
+    minimise ½ xᵀ H x + cᵀ x   subject to   l ≤ A x ≤ u,
+
+with named row blocks so that tests and other formulations can find "which rows mean what".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from wbc_kick.arrays import FloatArray
+
+
+@dataclass(frozen=True)
+class Objective:
+    """½ xᵀ H x + cᵀ x, a cost term; ``name`` says which task it is."""
+
+    name: str
+    H: FloatArray
+    c: FloatArray
+
+    @classmethod
+    def least_squares(cls, name: str, J: FloatArray, r: FloatArray, weight: float) -> Objective:
+        """w ‖J x − r‖² (constant dropped): H = 2w JᵀJ, c = −2w Jᵀ r."""
+        return cls(name, 2.0 * weight * J.T @ J, -2.0 * weight * J.T @ r)
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """Rows l ≤ G x ≤ u (use ±inf for one-sided rows); ``name`` says what they keep."""
+
+    name: str
+    G: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+
+    def __post_init__(self) -> None:
+        if self.G.ndim != 2 or self.lower.shape != (self.G.shape[0],) or self.upper.shape != self.lower.shape:
+            raise ValueError(f"constraint {self.name}: G {self.G.shape}, bounds {self.lower.shape}/{self.upper.shape}")
+
+    @property
+    def rows(self) -> int:
+        return int(self.G.shape[0])
+
+
+@dataclass(frozen=True)
+class TickProblem:
+    """One tick's QP: ½ xᵀ H x + cᵀ x s.t. l ≤ A x ≤ u, with named row blocks.
+
+    Attributes:
+        H, c: cost (n×n symmetric PSD, n).
+        A, lower, upper: stacked constraints (m×n, m, m).
+        row_blocks: constraint name → slice of rows of A.
+        objectives: cost term names (in the order summed).
+        x_scale: a natural bound of |x| per coordinate [rad] (velocity limit × dt), for checks.
+        context: what the problem was built from (a :class:`wbc_kick.control.tasks.TickContext`), for
+            formulations that solve their own, e.g. nonlinear, version of the same tick.
+    """
+
+    H: FloatArray
+    c: FloatArray
+    A: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    row_blocks: dict[str, slice]
+    objectives: tuple[str, ...]
+    x_scale: FloatArray = field(default_factory=lambda: np.zeros(0))
+    context: Any = None
+
+    @property
+    def n(self) -> int:
+        return int(self.H.shape[0])
+
+    @property
+    def m(self) -> int:
+        return int(self.A.shape[0])
+
+    def rows(self, name: str) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(G, lower, upper) of a named constraint block."""
+        block = self.row_blocks[name]
+        return self.A[block], self.lower[block], self.upper[block]
+
+    def violation(self, x: FloatArray) -> float:
+        """Largest constraint violation of x (≥ 0) [units of each row]."""
+        ax = self.A @ x
+        return float(max(0.0, np.max(self.lower - ax, initial=0.0), np.max(ax - self.upper, initial=0.0)))
+
+    def block_violation(self, x: FloatArray, name: str) -> float:
+        """Largest violation of one named block."""
+        G, lo, hi = self.rows(name)
+        gx = G @ x
+        return float(max(0.0, np.max(lo - gx, initial=0.0), np.max(gx - hi, initial=0.0)))
+
+    def cost(self, x: FloatArray) -> float:
+        return float(0.5 * x @ self.H @ x + self.c @ x)
+
+
+def assemble(objectives: Sequence[Objective], constraints: Sequence[Constraint], n: int,
+             x_scale: FloatArray | None = None, context: Any = None) -> TickProblem:
+    """Sum the objectives and stack the constraints (in order) into a :class:`TickProblem`."""
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    for obj in objectives:
+        H += obj.H
+        c += obj.c
+    H = 0.5 * (H + H.T)
+    blocks: dict[str, slice] = {}
+    start = 0
+    for con in constraints:
+        blocks[con.name] = slice(start, start + con.rows)
+        start += con.rows
+    A = np.vstack([con.G for con in constraints]) if constraints else np.zeros((0, n))
+    lower = np.concatenate([con.lower for con in constraints]) if constraints else np.zeros(0)
+    upper = np.concatenate([con.upper for con in constraints]) if constraints else np.zeros(0)
+    return TickProblem(H, c, A, lower, upper, blocks, tuple(o.name for o in objectives),
+                       x_scale if x_scale is not None else np.zeros(n), context)

@@ -1,0 +1,239 @@
+"""Many seeded kicks in parallel: joblib processes (or a Dask cluster through joblib's Dask
+backend), one result row each, appended to a CSV as trials finish so an interrupted sweep
+resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime
+import hashlib
+import itertools
+import json
+import platform
+import sys
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from wbc_kick.errors import ConfigError
+from wbc_kick.session.kick_session import KickSetup, run_kick
+
+#: Columns of a sweep row (the rest of the result dictionary is dropped).
+COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "formulation", "seed", "outcome", "abort_reason",
+           "fell", "g_hat", "direction_error_deg", "lateral_deviation_max_m", "ball_distance_m", "ball_speed_mps",
+           "com_margin_min_m", "qp_failures", "tick_us_p50", "tick_us_p99")
+BACKENDS = ("loky", "threading", "dask")
+
+Row = dict[str, Any]
+
+
+def trial_id(setup: KickSetup) -> str:
+    """A stable id of a set-up (hash of all its fields): the key a resumed sweep skips by."""
+    text = json.dumps(asdict(setup), sort_keys=True, default=str)
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+
+def grid_setups(balls: Sequence[tuple[float, float]], directions: Sequence[float], base: KickSetup | None = None,
+                seeds: Iterable[int] = (0,)) -> list[KickSetup]:
+    """The cross product balls × directions × seeds on top of ``base``."""
+    base = base or KickSetup()
+    return [replace(base, ball_xy=ball, direction_deg=direction, seed=seed)
+            for ball, direction, seed in itertools.product(balls, directions, seeds)]
+
+
+def reachable_setups(balls: Sequence[tuple[float, float]], directions: Sequence[float], base: KickSetup | None = None,
+                     seeds: Iterable[int] = (0,)) -> tuple[list[KickSetup], list[KickSetup]]:
+    """Split balls × directions × seeds into the requests the reference planner can reach (some
+    foot's grid holds the foot target and a retraction point with ĝ ≥ ``g_hat_min``) and the rest.
+
+    "Across the reachable region" means the first list; the second is geometry (no foot can
+    reach that ball in that direction without walking), reported apart from the controller's
+    results. Balls are in the stand frame (``foot="auto"``) or the support frame of ``base.foot``.
+    """
+    return split_reachable(grid_setups(balls, directions, base or KickSetup(), seeds))
+
+
+def split_reachable(setups: Sequence[KickSetup]) -> tuple[list[KickSetup], list[KickSetup]]:
+    """``setups`` split into those the reference planner reaches and the rest (see
+    :func:`reachable_setups`)."""
+    from wbc_kick.model.balls import get_ball
+    from wbc_kick.reach.planner import load_grids, plan_kick
+    from wbc_kick.reach.request import KickRequest
+
+    grids = {stage: load_grids(stage) for stage in {s.grid_stage for s in setups}}
+    inside: list[KickSetup] = []
+    outside: list[KickSetup] = []
+    for setup in setups:
+        radius = get_ball(setup.ball).radius
+        request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
+        plan = plan_kick(request, grids[setup.grid_stage], radius, setup.config.delta, toe_lift=setup.config.toe_lift)
+        ok = plan.reachable and plan.retraction.g_hat >= setup.config.g_hat_min
+        (inside if ok else outside).append(setup)
+    return inside, outside
+
+
+def random_reachable_setups(kicks: int, seed: int, base: KickSetup,
+                            x_range: tuple[float, float] = (0.14, 0.22), y_range: tuple[float, float] = (-0.10, 0.10),
+                            directions: tuple[float, float] = (-45.0, 45.0)) -> tuple[list[KickSetup], int]:
+    """``kicks`` seeded set-ups with ball (uniform in the ranges [m], frame of ``base.foot``) and
+    direction (uniform [deg]) drawn until that many lie in the reachable region; also the number
+    of draws. Each kept set-up gets its own simulation seed."""
+    rng = np.random.default_rng(seed)
+    kept: list[KickSetup] = []
+    draws = 0
+    while len(kept) < kicks:
+        batch = [replace(base, ball_xy=(float(rng.uniform(*x_range)), float(rng.uniform(*y_range))),
+                         direction_deg=float(rng.uniform(*directions))) for _ in range(kicks)]
+        draws += len(batch)
+        kept.extend(split_reachable(batch)[0])
+    return [replace(s, seed=seed * 10_000 + k) for k, s in enumerate(kept[:kicks])], draws
+
+
+def result_row(setup: KickSetup, result: dict[str, Any]) -> Row:
+    """The CSV row of one kick's result dictionary."""
+    row = {"trial": trial_id(setup), "ball_x": setup.ball_xy[0], "ball_y": setup.ball_xy[1],
+           "direction_deg": setup.direction_deg, "tick_us_p50": result["tick_us"]["p50"],
+           "tick_us_p99": result["tick_us"]["p99"]}
+    row.update({k: result.get(k) for k in COLUMNS if k not in row})
+    return row
+
+
+def kick_row(setup: KickSetup) -> Row:
+    """Run one kick; its CSV row."""
+    return result_row(setup, run_kick(setup))
+
+
+def read_rows(path: Path) -> list[Row]:
+    """Rows of a sweep CSV (values as text, the booleans and numbers parsed back)."""
+    def parse(value: str) -> Any:
+        if value in ("True", "False"):
+            return value == "True"
+        if value in ("", "None"):
+            return None
+        try:
+            return float(value)
+        except ValueError:
+            return value
+
+    with path.open(newline="") as fh:
+        return [{k: (v if k in ("trial", "outcome", "abort_reason", "foot", "formulation") and v not in ("", "None")
+                     else parse(v)) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True, csv_path: Path | None = None,
+              backend: str = "loky", scheduler: str | None = None,
+              row: Callable[[KickSetup], Row] = kick_row) -> list[Row]:
+    """Run every set-up; rows in the order of ``setups``.
+
+    With ``csv_path`` the rows already in that file are kept (matched by :func:`trial_id`) and the
+    others are appended one by one as they finish. ``backend`` "dask" sends the trials to the
+    Dask cluster at ``scheduler`` (e.g. "tcp://127.0.0.1:8786") through joblib's Dask backend.
+    """
+    from joblib import Parallel, delayed, parallel_config
+    from tqdm.auto import tqdm
+
+    if backend not in BACKENDS:
+        raise ConfigError(f"unknown backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
+    done: dict[str, Row] = {}
+    if csv_path is not None and csv_path.is_file():
+        done = {str(r["trial"]): r for r in read_rows(csv_path)}
+    ids = [trial_id(s) for s in setups]
+    todo = [(i, s) for i, s in zip(ids, setups, strict=True) if i not in done]
+    client = None
+    if backend == "dask":
+        from dask.distributed import Client
+
+        if scheduler is None:
+            raise ConfigError("the dask backend needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)")
+        client = Client(scheduler)
+    writer = _CsvAppender(csv_path) if csv_path is not None else None
+    try:
+        with parallel_config(backend=backend, n_jobs=jobs):
+            results = Parallel(return_as="generator_unordered")(delayed(row)(s) for _, s in todo)
+            for result in tqdm(results, total=len(todo), desc="trials", disable=not progress):
+                done[str(result["trial"])] = result
+                if writer is not None:
+                    writer.append(result)
+    finally:
+        if writer is not None:
+            writer.close()
+        if client is not None:
+            client.close()
+    return [done[i] for i in ids]
+
+
+class _CsvAppender:
+    """Appends rows to a CSV (header once), flushed after every row."""
+
+    def __init__(self, path: Path) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        new = not path.is_file() or path.stat().st_size == 0
+        self._fh = path.open("a", newline="")
+        self._writer = csv.DictWriter(self._fh, fieldnames=COLUMNS, extrasaction="ignore")
+        if new:
+            self._writer.writeheader()
+
+    def append(self, row: Row) -> None:
+        self._writer.writerow(row)
+        self._fh.flush()
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def summarise(rows: Sequence[Row]) -> dict[str, Any]:
+    """Counts of outcomes, falls and abort reasons."""
+    n = len(rows)
+    kicked = sum(r["outcome"] == "kicked" for r in rows)
+    reasons: dict[str, int] = {}
+    for r in rows:
+        if r["outcome"] == "aborted":
+            reasons[str(r["abort_reason"])] = reasons.get(str(r["abort_reason"]), 0) + 1
+    return {"kicks": n, "kicked": kicked, "kicked_fraction": kicked / n if n else 0.0,
+            "aborted": sum(r["outcome"] == "aborted" for r in rows), "fell": sum(bool(r["fell"]) for r in rows),
+            "abort_reasons": reasons}
+
+
+def write_csv(rows: Sequence[Row], path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def markdown_table(rows: Sequence[Row], columns: Sequence[str] = COLUMNS) -> str:
+    def fmt(v: Any) -> str:
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(fmt(r.get(c)) for c in columns) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def provenance(script: str) -> list[str]:
+    """Markdown lines of a result file: the command that made it (this process's arguments), the
+    date and the machine."""
+    command = f"python {script} " + " ".join(sys.argv[1:])
+    return [f"Command: `{command.strip()}`  ", f"Date: {datetime.date.today()}  ",
+            f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}", ""]
+
+
+def json_block(data: Any) -> list[str]:
+    """Markdown lines of a fenced JSON block."""
+    return ["```json", json.dumps(data, indent=2), "```", ""]
+
+
+def write_experiment_report(out: Path, title: str, report: dict[str, Any], script: str) -> str:
+    """Write ``report`` (``{"summary", "rows"}``) to ``<out>.json`` and ``<out>.md`` (title,
+    provenance, summary, one table row per trial); returns the markdown body after the provenance."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps(report, indent=2))
+    rows = report["rows"]
+    body = [*json_block(report["summary"]), markdown_table(rows, tuple(rows[0]) if rows else ()), ""]
+    out.with_suffix(".md").write_text("\n".join([f"# {title}", "", *provenance(script), *body]))
+    return "\n".join(body)

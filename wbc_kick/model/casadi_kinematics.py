@@ -1,0 +1,150 @@
+"""The NAO's kinematic tree as CasADi SX expressions of the 25 actuated coordinates u.
+
+The PyPI ``pin`` wheel has no ``pinocchio.casadi``, so the tree is rebuilt symbolically from the
+loaded Pinocchio model itself (``model.parents``, ``model.jointPlacements``, each revolute joint's
+axis, ``model.inertias`` and the frames' placements), which keeps it the same model as
+:class:`~wbc_kick.model.kinematics.NaoKinematics` by construction. With the base at identity every
+joint placement in the torso frame is
+
+    ᵗM_i(u) = ᵗM_parent(i)(u) · M_i⁰ · Rot(a_i, θ_i),   θ_i = (S u)_i,
+
+where S is the HipYawPitch coupling of :class:`NaoKinematics` (both hip joints read the one
+actuated coordinate). Rooting at the support sole s (paper's Σ_sup, support sole = identity)
+maps any placement X to ˢX = (ᵗM_s)⁻¹ ᵗX; the CoM is c = Σ m_i (p_i + R_i c_i) / Σ m_i.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.stance import SOLE_FRAME, TOE_FRAME, check_foot, other_foot
+
+#: Axis of each axis-aligned revolute joint model of Pinocchio.
+_ALIGNED_AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
+
+
+@dataclass(frozen=True)
+class RootedKinematics:
+    """Task quantities in Σ_sup as SX expressions of u [m, rad].
+
+    Attributes:
+        toe: kicking toe position (3×1) [m].
+        kick_sole: kicking sole position (3×1) [m].
+        kick_rotation: kicking sole rotation (3×3).
+        torso_rotation: torso rotation (3×3).
+        com: whole-body centre of mass (3×1) [m].
+    """
+
+    toe: ca.SX
+    kick_sole: ca.SX
+    kick_rotation: ca.SX
+    torso_rotation: ca.SX
+    com: ca.SX
+
+
+def _axis_rotation(axis: np.ndarray, angle: ca.SX) -> ca.SX:
+    """Rot(a, θ) = I + sin θ [a]ₓ + (1 − cos θ) [a]ₓ² for a unit axis a (Rodrigues)."""
+    K = ca.DM(pin.skew(axis))
+    return ca.DM.eye(3) + ca.sin(angle) * K + (1.0 - ca.cos(angle)) * (K @ K)
+
+
+def _joint_axis(joint: pin.JointModel) -> np.ndarray:
+    """Unit rotation axis of a revolute joint model (in its own frame)."""
+    name = joint.shortname()
+    if name in _ALIGNED_AXES:
+        return np.array(_ALIGNED_AXES[name])
+    if name == "JointModelRevoluteUnaligned":
+        axis = np.asarray(joint.extract().axis, dtype=float)
+        return axis / np.linalg.norm(axis)
+    raise ValueError(f"joint model {name} is not a revolute joint; the NAO tree has only revolute joints")
+
+
+class CasadiKinematics:
+    """Symbolic forward kinematics and CoM of the NAO, rooted at a support sole.
+
+    Args:
+        kin: the Pinocchio model to transcribe (default: a new :class:`NaoKinematics`).
+    """
+
+    def __init__(self, kin: NaoKinematics | None = None) -> None:
+        self.kin = kin if kin is not None else NaoKinematics()
+        model = self.kin.model
+        #: Actuated coordinate read by each Pinocchio joint id ≥ 2 (the hip pair reads one).
+        self._coordinate: dict[int, int] = {}
+        for joint_id in range(2, model.njoints):
+            v = model.joints[joint_id].idx_v
+            self._coordinate[joint_id] = int(np.flatnonzero(self.kin.selection[v])[0])
+        self._axes = {j: _joint_axis(model.joints[j]) for j in range(2, model.njoints)}
+        self.n = self.kin.selection.shape[1]
+        self._functions: dict[str, ca.Function] = {}
+
+    # ---------------------------------------------------------------- expressions
+
+    def placements(self, u: ca.SX) -> list[tuple[ca.SX, ca.SX]]:
+        """(R, p) of every Pinocchio joint in the torso frame (index = joint id; 0 and 1 identity)."""
+        model = self.kin.model
+        eye, zero = ca.SX.eye(3), ca.SX.zeros(3, 1)
+        out: list[tuple[ca.SX, ca.SX]] = [(eye, zero), (eye, zero)]
+        for joint_id in range(2, model.njoints):
+            R_parent, p_parent = out[model.parents[joint_id]]
+            M0 = model.jointPlacements[joint_id]
+            R_fixed = R_parent @ ca.DM(M0.rotation)
+            p = p_parent + R_parent @ ca.DM(M0.translation)
+            R = R_fixed @ _axis_rotation(self._axes[joint_id], u[self._coordinate[joint_id]])
+            out.append((R, p))
+        return out
+
+    def frame(self, joints: list[tuple[ca.SX, ca.SX]], name: str) -> tuple[ca.SX, ca.SX]:
+        """(R, p) of a Pinocchio frame in the torso frame, given :meth:`placements`."""
+        frame = self.kin.model.frames[self.kin.frame_id(name)]
+        R_joint, p_joint = joints[frame.parentJoint]
+        return R_joint @ ca.DM(frame.placement.rotation), p_joint + R_joint @ ca.DM(frame.placement.translation)
+
+    def com_in_torso(self, joints: list[tuple[ca.SX, ca.SX]]) -> ca.SX:
+        """Whole-body CoM in the torso frame [m] (universe inertia excluded, as Pinocchio does)."""
+        model = self.kin.model
+        weighted = ca.SX.zeros(3, 1)
+        mass = 0.0
+        for joint_id in range(1, model.njoints):
+            inertia = model.inertias[joint_id]
+            R, p = joints[joint_id]
+            weighted += inertia.mass * (p + R @ ca.DM(inertia.lever))
+            mass += inertia.mass
+        return weighted / mass
+
+    def rooted(self, u: ca.SX, support: str) -> RootedKinematics:
+        """Task quantities of u rooted at the ``support`` sole (Σ_sup)."""
+        check_foot(support)
+        kick = other_foot(support)
+        joints = self.placements(u)
+        R_s, p_s = self.frame(joints, SOLE_FRAME[support])
+        R_k, p_k = self.frame(joints, SOLE_FRAME[kick])
+        _, p_toe = self.frame(joints, TOE_FRAME[kick])
+        R_inv = R_s.T
+        return RootedKinematics(
+            toe=R_inv @ (p_toe - p_s), kick_sole=R_inv @ (p_k - p_s), kick_rotation=R_inv @ R_k,
+            torso_rotation=R_inv, com=R_inv @ (self.com_in_torso(joints) - p_s))
+
+    # ---------------------------------------------------------------- numeric functions
+
+    def function(self, support: str) -> ca.Function:
+        """``f(u) -> (toe, kick_sole, kick_rotation, torso_rotation, com)`` rooted at ``support`` (cached)."""
+        if support not in self._functions:
+            u = ca.SX.sym("u", self.n)
+            r = self.rooted(u, support)
+            self._functions[support] = ca.Function(
+                f"nao_rooted_{support}", [u], [r.toe, r.kick_sole, r.kick_rotation, r.torso_rotation, r.com],
+                ["u"], ["toe", "kick_sole", "kick_rotation", "torso_rotation", "com"])
+        return self._functions[support]
+
+    def evaluate(self, u: np.ndarray, support: str) -> dict[str, np.ndarray]:
+        """Numeric values of :meth:`function` at u, as numpy arrays (vectors flattened)."""
+        values = self.function(support)(np.asarray(u, dtype=float))
+        names = ("toe", "kick_sole", "kick_rotation", "torso_rotation", "com")
+        return {n: (np.asarray(v).ravel() if v.shape[1] == 1 else np.asarray(v)) for n, v in zip(names, values,
+                                                                                                   strict=True)}

@@ -1,0 +1,224 @@
+"""NAO's head cameras: configuration, pinhole intrinsics, offscreen rendering and ray geometry.
+
+The MuJoCo cameras ``CameraTop`` and ``CameraBottom`` sit on the ``Head`` body at the pose of the
+URDF frames ``CameraTop_frame``/``CameraBottom_frame`` (facts §6.1; x forward along the optical
+axis, y left, z up). MuJoCo cameras look along their −z with +y up; the image maths here uses the
+OpenCV optical frame instead (x right, y down, z forward), which is the link frame rotated by
+:data:`LINK_FROM_OPTICAL`. Pixel coordinates are OpenCV's: (u, v) = (column, row) of a pixel's
+centre, row 0 at the top, so the principal point of a W×H image is ((W − 1)/2, (H − 1)/2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import TracebackType
+
+import cv2
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from wbc_kick.arrays import FloatArray, ImageArray
+from wbc_kick.errors import ConfigError, UnknownNameError
+from wbc_kick.sim.world import Simulation
+
+#: The two head cameras (MuJoCo camera names; the URDF frames add ``_frame``).
+CAMERA_NAMES: tuple[str, ...] = ("CameraTop", "CameraBottom")
+#: Valid :attr:`CameraConfig.camera` values ("auto": bottom for near balls, top for far ones).
+CAMERA_CHOICES: tuple[str, ...] = (*CAMERA_NAMES, "auto")
+#: Columns: the optical frame's x (image right), y (image down), z (viewing direction) in the
+#: camera link frame (x forward, y left, z up).
+LINK_FROM_OPTICAL: FloatArray = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+def other_camera(camera: str) -> str:
+    """The head camera that is not ``camera``."""
+    if camera not in CAMERA_NAMES:
+        raise UnknownNameError("camera", camera, CAMERA_NAMES)
+    return CAMERA_NAMES[1] if camera == CAMERA_NAMES[0] else CAMERA_NAMES[0]
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """The simulated camera.
+
+    Attributes:
+        camera: "CameraTop", "CameraBottom" or "auto" (the head controller picks one per frame).
+        width, height: image size [px].
+        rate_hz: frame rate [Hz] (NAO: 30).
+        latency_frames: a frame's detection reaches the observer this many frame periods after capture.
+        pixel_noise_px: standard deviation of the Gaussian noise on the detected centre and radius [px].
+        dropout_probability: chance that a frame is lost, in [0, 1].
+        seed: seed of the pixel noise and of the dropouts.
+    """
+
+    camera: str = "auto"
+    width: int = 320
+    height: int = 240
+    rate_hz: float = 30.0
+    latency_frames: int = 1
+    pixel_noise_px: float = 0.5
+    dropout_probability: float = 0.02
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.camera not in CAMERA_CHOICES:
+            raise UnknownNameError("camera", self.camera, CAMERA_CHOICES)
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value > 0):
+                raise ConfigError(f"camera {name} must be a whole number of pixels > 0, got {value!r}")
+        if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):
+            raise ConfigError(f"camera rate_hz must be a finite frame rate > 0 Hz, got {self.rate_hz!r}")
+        if not (isinstance(self.latency_frames, int) and self.latency_frames >= 0):
+            raise ConfigError(f"latency_frames must be a whole number ≥ 0, got {self.latency_frames!r}")
+        if not (math.isfinite(self.pixel_noise_px) and self.pixel_noise_px >= 0.0):
+            raise ConfigError(f"pixel_noise_px must be finite and ≥ 0 px, got {self.pixel_noise_px!r}")
+        if not (math.isfinite(self.dropout_probability) and 0.0 <= self.dropout_probability <= 1.0):
+            raise ConfigError(f"dropout_probability must be in [0, 1], got {self.dropout_probability!r}")
+
+    @property
+    def period_s(self) -> float:
+        """Time between frames [s]."""
+        return 1.0 / self.rate_hz
+
+    @property
+    def latency_s(self) -> float:
+        """Delay from capture to the detection's arrival [s]."""
+        return self.latency_frames / self.rate_hz
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics [px] of an undistorted W×H image (square pixels)."""
+
+    focal: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+
+    @classmethod
+    def from_fovy(cls, fovy_rad: float, width: int, height: int) -> CameraIntrinsics:
+        """MuJoCo's projection: f = (H/2) / tan(fovy/2), principal point at the image centre."""
+        return cls((height / 2.0) / math.tan(fovy_rad / 2.0), (width - 1) / 2.0, (height - 1) / 2.0,
+                   width, height)
+
+    @property
+    def matrix(self) -> FloatArray:
+        """The 3×3 camera matrix K."""
+        return np.array([[self.focal, 0.0, self.cx], [0.0, self.focal, self.cy], [0.0, 0.0, 1.0]])
+
+    def rays(self, pixels: FloatArray) -> FloatArray:
+        """Unit viewing directions in the optical frame of pixels (N×2 → N×3): K⁻¹ (u, v, 1)."""
+        pts = np.asarray(pixels, dtype=np.float64).reshape(-1, 1, 2)
+        normalised = cv2.undistortPoints(pts, self.matrix, None).reshape(-1, 2)
+        rays = np.hstack([normalised, np.ones((len(normalised), 1))])
+        return np.asarray(rays / np.linalg.norm(rays, axis=1, keepdims=True))
+
+
+def optical_pose(camera_link: pin.SE3) -> pin.SE3:
+    """Pose of the optical frame from the pose of the camera link frame (same origin)."""
+    return pin.SE3(camera_link.rotation @ LINK_FROM_OPTICAL, camera_link.translation)
+
+
+def project_points(points: FloatArray, optical: pin.SE3, intrinsics: CameraIntrinsics) -> FloatArray:
+    """Pixels (N×2) of points (N×3) given in the frame of ``optical`` (the optical frame's pose there).
+
+    Points behind the camera are returned as NaN rows (no pixel).
+    """
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    camera_from_frame = optical.inverse()
+    in_camera = pts @ camera_from_frame.rotation.T + camera_from_frame.translation
+    rvec, _ = cv2.Rodrigues(camera_from_frame.rotation)
+    pixels, _ = cv2.projectPoints(pts, rvec, camera_from_frame.translation, intrinsics.matrix, None)
+    pixels = pixels.reshape(-1, 2)
+    pixels[in_camera[:, 2] <= 1e-6] = np.nan
+    return np.asarray(pixels)
+
+
+def sphere_ray(intrinsics: CameraIntrinsics, u: float, v: float, radius_px: float) -> tuple[FloatArray, float]:
+    """Direction (optical frame, unit) to the centre of a sphere whose image is centred at (u, v)
+    with radius ``radius_px`` [px], and the sphere's angular radius α [rad].
+
+    Off the optical axis a sphere images as an ellipse stretched away from the principal point, and
+    its centre is not the image of the sphere's centre. The sphere's tangent cone is symmetric
+    about the ray to the centre, so that ray bisects the rays to the two image points at ±radius
+    along the radial direction; α is half their angle, and the range is r_b / sin α (≈ f·r_b/radius).
+    """
+    offset = np.array([u - intrinsics.cx, v - intrinsics.cy])
+    norm = float(np.linalg.norm(offset))
+    radial = offset / norm if norm > 1e-9 else np.array([1.0, 0.0])
+    centre = np.array([u, v])
+    edges = intrinsics.rays(np.vstack([centre - radius_px * radial, centre + radius_px * radial]))
+    axis = edges[0] + edges[1]
+    alpha = 0.5 * math.acos(float(np.clip(edges[0] @ edges[1], -1.0, 1.0)))
+    return np.asarray(axis / np.linalg.norm(axis)), alpha
+
+
+def intersect_height(origin: FloatArray, direction: FloatArray, height: float) -> FloatArray | None:
+    """Where the ray origin + s·direction (s > 0) meets the plane z = ``height`` [m]; None if it does not."""
+    if not direction[2] < -1e-9:  # parallel, pointing up or NaN: with the camera above the plane, no hit
+        return None
+    s = (height - origin[2]) / direction[2]
+    return np.asarray(origin + s * direction) if s > 0.0 else None
+
+
+class CameraRenderer:
+    """Offscreen renderer of NAO's head cameras (one ``mujoco.Renderer`` reused for both).
+
+    The scene is posed on a private ``MjData`` from the simulation's current ``qpos`` (forward
+    kinematics only), so an image matches the encoders of the same instant and the simulation's
+    own data is never written.
+
+    Args:
+        sim: the simulation whose scene is rendered.
+        config: image size (the scene's offscreen buffer must be at least as large).
+    """
+
+    def __init__(self, sim: Simulation, config: CameraConfig) -> None:
+        self.sim = sim
+        self.config = config
+        model = sim.model
+        names = [model.camera(i).name for i in range(model.ncam)]
+        missing = [c for c in CAMERA_NAMES if c not in names]
+        if missing:
+            raise ConfigError(f"the scene has no camera {missing}; it has {names}")
+        buffer = (model.vis.global_.offwidth, model.vis.global_.offheight)
+        if config.width > buffer[0] or config.height > buffer[1]:
+            raise ConfigError(f"camera image {config.width}×{config.height} exceeds the scene's offscreen buffer "
+                              f"{buffer[0]}×{buffer[1]} (visual/global offwidth, offheight)")
+        self._data = mujoco.MjData(model)
+        self._renderer = mujoco.Renderer(model, height=config.height, width=config.width)
+        self._intrinsics = {c: CameraIntrinsics.from_fovy(math.radians(float(model.camera(c).fovy[0])),
+                                                          config.width, config.height) for c in CAMERA_NAMES}
+
+    def intrinsics(self, camera: str) -> CameraIntrinsics:
+        """Intrinsics of ``camera`` at the configured resolution."""
+        try:
+            return self._intrinsics[camera]
+        except KeyError:
+            raise UnknownNameError("camera", camera, CAMERA_NAMES) from None
+
+    def render(self, camera: str) -> ImageArray:
+        """The RGB image (H×W×3, uint8) that ``camera`` sees now."""
+        if camera not in CAMERA_NAMES:
+            raise UnknownNameError("camera", camera, CAMERA_NAMES)
+        model, data = self.sim.model, self._data
+        data.qpos[:] = self.sim.data.qpos
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)
+        self._renderer.update_scene(data, camera=camera)
+        return np.asarray(self._renderer.render())
+
+    def close(self) -> None:
+        """Free the OpenGL context."""
+        self._renderer.close()
+
+    def __enter__(self) -> CameraRenderer:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()

@@ -1,0 +1,492 @@
+"""The reachable-space grid of the kicking foot (paper §III, Fig. 3) and its ``.npz`` file format.
+
+A grid is a boolean occupancy array over a regular box of cells in the support-foot frame Σ_sup
+(origin at the support sole, x forward, y left, z up). Cell (i, j, k) has its centre at
+``origin + resolution · (i, j, k)`` [m] and covers the cube of side ``resolution`` around it.
+
+Derived arrays (reachable points, lookup tables, the 26-neighbour graph) are computed once per grid
+on first use (``functools.cached_property``) and are read-only, so the control-loop functions of
+:mod:`wbc_kick.reach.retraction` and :mod:`wbc_kick.reach.grid_path` do no per-call set-up.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import tempfile
+import zipfile
+import zlib
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
+from numpy.typing import ArrayLike, NDArray
+
+from wbc_kick.arrays import as_vector3
+from wbc_kick.errors import GridError, InvalidRequestError
+
+GRID_FORMAT = "wbc_kick.reachable_grid"
+GRID_FORMAT_VERSION = 1
+#: "kinematic": joint limits + self-collision (paper §III step 1); "physical": points actually reached (step 2).
+GRID_STAGES = ("kinematic", "physical")
+#: The kicking foot whose reachable space the grid holds.
+GRID_FEET = ("left", "right")
+_METADATA_KEYS = (
+    "format",
+    "format_version",
+    "stage",
+    "foot",
+    "resolution",
+    "origin",
+    "shape",
+    "model_hash",
+    "generator_version",
+    "meta",
+)
+# The 13 neighbour offsets whose first non-zero component is positive: with their negatives they are
+# the 26-neighbourhood, so each undirected edge is generated exactly once.
+_HALF_OFFSETS = tuple(
+    offset
+    for offset in itertools.product((-1, 0, 1), repeat=3)
+    if any(offset) and next(c for c in offset if c != 0) > 0
+)
+
+Index3 = tuple[int, int, int]
+
+
+def _read_only(array: NDArray[Any]) -> NDArray[Any]:
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True)
+class GridSlice:
+    """The reachable cells of one z-layer k, ready for the one-matmul argmax of :mod:`wbc_kick.reach.retraction`.
+
+    Attributes:
+        features: (5, m) rows [x, y, z, x²+y²+z², 1] of the cell centres [m, m², -], C-contiguous.
+        ids: (m,) positions of these cells in :attr:`ReachableGrid.reachable_points`, ascending (C order).
+    """
+
+    features: NDArray[np.float64]
+    ids: NDArray[np.int64]
+
+
+@dataclass(frozen=True, eq=False)
+class ReachableGrid:
+    """Reachable space of the kicking foot's kick point, as a 3-D occupancy grid in Σ_sup.
+
+    Attributes:
+        occupancy: (nx, ny, nz) bool, True where the cell is reachable.
+        origin: (3,) centre of cell (0, 0, 0) [m] in Σ_sup of the support foot.
+        resolution: cell edge length [m], finite and > 0.
+        stage: one of :data:`GRID_STAGES`.
+        foot: the kicking foot, one of :data:`GRID_FEET`.
+        model_hash: hash of the robot model the grid was generated for.
+        generator_version: version of the generator that wrote it.
+        reached: optional (nx, ny, nz, 3) physically reached point per cell [m], NaN where none.
+        meta: JSON-serialisable extra information (e.g. which foot point the grid holds); deep-copied.
+
+    Arrays are copied and stored read-only. Equality is identity.
+    """
+
+    occupancy: NDArray[np.bool_]
+    origin: NDArray[np.float64]
+    resolution: float
+    stage: str
+    foot: str
+    model_hash: str
+    generator_version: str
+    reached: NDArray[np.float64] | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        occupancy = np.array(self.occupancy)
+        if occupancy.dtype != np.bool_:
+            raise GridError(f"occupancy must be a bool array, got dtype {occupancy.dtype}")
+        if occupancy.ndim != 3 or min(occupancy.shape) < 1:
+            raise GridError(f"occupancy must have shape (nx, ny, nz) with every n >= 1, got shape {occupancy.shape}")
+        try:
+            origin = np.array(self.origin, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise GridError(f"origin must be a 3-vector of numbers [m], got {self.origin!r}") from exc
+        if origin.shape != (3,) or not np.all(np.isfinite(origin)):
+            raise GridError(f"origin must be a finite 3-vector [m], got {origin.tolist()}")
+        if not isinstance(self.resolution, (int, float, np.floating, np.integer)) or not (
+            math.isfinite(self.resolution) and self.resolution > 0.0
+        ):
+            raise GridError(f"resolution must be a finite number > 0 m, got {self.resolution!r}")
+        if self.stage not in GRID_STAGES:
+            raise GridError(f"unknown grid stage {self.stage!r}; valid stages: {', '.join(GRID_STAGES)}")
+        if self.foot not in GRID_FEET:
+            raise GridError(f"unknown grid foot {self.foot!r}; valid feet: {', '.join(GRID_FEET)}")
+        for name in ("model_hash", "generator_version"):
+            if not isinstance(getattr(self, name), str):
+                raise GridError(f"{name} must be a str, got {getattr(self, name)!r}")
+        reached = None
+        if self.reached is not None:
+            try:
+                reached = np.array(self.reached, dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise GridError("reached must be a float array of shape (nx, ny, nz, 3)") from exc
+            if reached.shape != (*occupancy.shape, 3):
+                raise GridError(f"reached must have shape {(*occupancy.shape, 3)}, got shape {reached.shape}")
+            if np.any(np.isinf(reached)):
+                raise GridError("reached must be finite or NaN (NaN = not reached), found inf")
+            reached = _read_only(reached)
+        try:
+            meta = json.loads(json.dumps(self.meta, allow_nan=False))
+        except (TypeError, ValueError) as exc:
+            raise GridError(f"meta must be a JSON-serialisable dict, got {self.meta!r}: {exc}") from exc
+        if not isinstance(meta, dict):
+            raise GridError(f"meta must be a dict, got {type(self.meta).__name__}")
+        object.__setattr__(self, "occupancy", _read_only(occupancy))
+        object.__setattr__(self, "origin", _read_only(origin))
+        object.__setattr__(self, "resolution", float(self.resolution))
+        object.__setattr__(self, "reached", reached)
+        object.__setattr__(self, "meta", meta)
+
+    # ---------------------------------------------------------------- derived arrays (cached)
+
+    @cached_property
+    def shape(self) -> Index3:
+        """(nx, ny, nz), the number of cells along x, y, z."""
+        nx, ny, nz = self.occupancy.shape
+        return int(nx), int(ny), int(nz)
+
+    @cached_property
+    def bounds(self) -> NDArray[np.float64]:
+        """(3, 2) [m]: min and max cell-centre coordinate along x, y, z (of all cells, reachable or not)."""
+        last = self.origin + self.resolution * (np.array(self.shape, dtype=np.float64) - 1.0)
+        return _read_only(np.stack([self.origin, last], axis=1))
+
+    @cached_property
+    def reachable_indices(self) -> NDArray[np.int64]:
+        """(N, 3) integer indices of the reachable cells, in C order (k fastest)."""
+        return _read_only(np.argwhere(self.occupancy).astype(np.int64))
+
+    @cached_property
+    def reachable_points(self) -> NDArray[np.float64]:
+        """(N, 3) centres of the reachable cells [m], same order as :attr:`reachable_indices`."""
+        return _read_only(self.origin + self.resolution * self.reachable_indices.astype(np.float64))
+
+    @cached_property
+    def reachable_count(self) -> int:
+        """N, the number of reachable cells."""
+        return int(self.reachable_indices.shape[0])
+
+    @cached_property
+    def flat_index(self) -> NDArray[np.int64]:
+        """(nx, ny, nz) lookup: position of cell (i, j, k) in :attr:`reachable_points`, −1 if unreachable."""
+        lookup = np.full(self.shape, -1, dtype=np.int64)
+        lookup[self.occupancy] = np.arange(self.reachable_count, dtype=np.int64)
+        return _read_only(lookup)
+
+    @cached_property
+    def quadratic_features(self) -> NDArray[np.float64]:
+        """(5, N) rows [x, y, z, ‖p‖², 1] of :attr:`reachable_points` [m, m², -], C-contiguous.
+
+        With them ‖p − q‖² and any affine function of p are one (2, 5) @ (5, N) product
+        (see :func:`wbc_kick.reach.retraction.retraction_point`).
+        """
+        points = self.reachable_points
+        features = np.empty((5, self.reachable_count), dtype=np.float64)
+        features[:3] = points.T
+        features[3] = np.einsum("ij,ij->i", points, points)
+        features[4] = 1.0
+        return _read_only(features)
+
+    @cached_property
+    def z_slices(self) -> tuple[GridSlice, ...]:
+        """One :class:`GridSlice` per z-layer k = 0 … nz−1 (empty where a layer has no reachable cell)."""
+        layer_of = self.reachable_indices[:, 2]
+        # A stable sort keeps C order inside each layer, so argmax ties still break by first C index.
+        order = np.argsort(layer_of, kind="stable")
+        bounds = np.searchsorted(layer_of[order], np.arange(self.shape[2] + 1))
+        slices = []
+        for k in range(self.shape[2]):  # one iteration per layer, not per cell
+            ids = _read_only(order[bounds[k] : bounds[k + 1]].astype(np.int64))
+            features = _read_only(np.ascontiguousarray(self.quadratic_features[:, ids]))
+            slices.append(GridSlice(features=features, ids=ids))
+        return tuple(slices)
+
+    @cached_property
+    def graph(self) -> scipy.sparse.csr_matrix:
+        """(N, N) symmetric CSR adjacency of the reachable cells, 26-neighbourhood.
+
+        Edge weights are the Euclidean centre distances res, res·√2, res·√3 [m]. Both directions are
+        stored, so use ``scipy.sparse.csgraph`` routines with ``directed=True`` (no re-symmetrisation).
+        """
+        occupancy, lookup = self.occupancy, self.flat_index
+        sources, targets, weights = [], [], []
+        for offset in _HALF_OFFSETS:  # 13 shifted views of the whole grid, vectorised over cells
+            source_view = tuple(slice(max(0, -o), n - max(0, o)) for o, n in zip(offset, self.shape, strict=True))
+            target_view = tuple(slice(max(0, o), n - max(0, -o)) for o, n in zip(offset, self.shape, strict=True))
+            both = occupancy[source_view] & occupancy[target_view]
+            a = lookup[source_view][both]
+            b = lookup[target_view][both]
+            sources += [a, b]
+            targets += [b, a]
+            weights.append(np.full(2 * a.size, self.resolution * math.sqrt(sum(o * o for o in offset))))
+        count = self.reachable_count
+        matrix = scipy.sparse.csr_matrix(
+            (np.concatenate(weights), (np.concatenate(sources), np.concatenate(targets))),
+            shape=(count, count),
+        )
+        matrix.sort_indices()
+        return matrix
+
+    @cached_property
+    def component_labels(self) -> NDArray[np.int32]:
+        """(N,) connected-component label of each reachable cell in :attr:`graph` (equal label = a path exists)."""
+        _, labels = scipy.sparse.csgraph.connected_components(self.graph, directed=False)
+        return _read_only(labels.astype(np.int32))
+
+    # ---------------------------------------------------------------- point queries
+
+    def rounded_index(self, x: float, y: float, z: float) -> tuple[int, int, int]:
+        """Index (i, j, k) of the cell centre nearest (x, y, z) [m], NOT clipped to the box (may be out of range).
+
+        Rounds half up, so a point on a cell face belongs to the cell above it.
+        """
+        res = self.resolution
+        ox, oy, oz = self.origin.tolist()
+        return (math.floor((x - ox) / res + 0.5), math.floor((y - oy) / res + 0.5), math.floor((z - oz) / res + 0.5))
+
+    def index_of(self, point: ArrayLike) -> Index3 | None:
+        """Index of the cell containing ``point`` [m] (its nearest cell centre), None outside the box of cells."""
+        i, j, k = self.rounded_index(*as_vector3(point))
+        nx, ny, nz = self.shape
+        if 0 <= i < nx and 0 <= j < ny and 0 <= k < nz:
+            return i, j, k
+        return None
+
+    def contains(self, point: ArrayLike) -> bool:
+        """True iff ``point`` [m] lies inside a reachable cell."""
+        index = self.index_of(point)
+        return index is not None and bool(self.occupancy[index])
+
+    def cell_center(self, index: tuple[int, int, int] | NDArray[np.integer[Any]]) -> NDArray[np.float64]:
+        """Centre [m] of cell ``index`` = origin + resolution · (i, j, k)."""
+        values = np.asarray(index)
+        if values.shape != (3,) or values.dtype.kind not in "iu":
+            raise InvalidRequestError(f"cell index must be 3 integers, got {index!r}")
+        if np.any(values < 0) or np.any(values >= np.array(self.shape)):
+            raise InvalidRequestError(f"cell index {tuple(values.tolist())} is outside the grid of shape {self.shape}")
+        return self.origin + self.resolution * values.astype(np.float64)
+
+    def nearest_reachable(self, point: ArrayLike, max_distance: float | None = None) -> Index3 | None:
+        """Index of the reachable cell whose centre is nearest ``point`` [m], within ``max_distance`` [m].
+
+        Only the sub-box of cells that can lie within ``max_distance`` is searched (vectorised); ties
+        go to the first index in C order. None if no reachable centre is within ``max_distance``
+        (None = unlimited).
+        """
+        p = np.array(as_vector3(point))
+        if max_distance is not None and not (math.isfinite(max_distance) and max_distance >= 0.0):
+            raise InvalidRequestError(f"max_distance must be a finite number >= 0 m or None, got {max_distance!r}")
+        shape = np.array(self.shape)
+        if max_distance is None:
+            low, high = np.zeros(3, dtype=np.int64), shape
+        else:
+            scaled = (p - self.origin) / self.resolution
+            low = np.clip(np.floor(scaled - max_distance / self.resolution), 0, shape).astype(np.int64)
+            high = np.clip(np.ceil(scaled + max_distance / self.resolution) + 1, 0, shape).astype(np.int64)
+        window = tuple(slice(int(a), int(b)) for a, b in zip(low, high, strict=True))
+        local = np.argwhere(self.occupancy[window])
+        if local.shape[0] == 0:
+            return None
+        cells = local + low
+        squared = np.sum((self.origin + self.resolution * cells - p) ** 2, axis=1)
+        best = int(np.argmin(squared))
+        if max_distance is not None and squared[best] > max_distance * max_distance:
+            return None
+        i, j, k = cells[best].tolist()
+        return int(i), int(j), int(k)
+
+    # ---------------------------------------------------------------- symmetry
+
+    def mirrored(self) -> ReachableGrid:
+        """The other foot's grid by the robot's left/right symmetry: y → −y in Σ_sup.
+
+        Cell j maps to ny−1−j, so the new origin_y = −(origin_y + (ny−1)·res); reached y is negated.
+        """
+        ny = self.shape[1]
+        origin = self.origin.copy()
+        origin[1] = -(self.origin[1] + (ny - 1) * self.resolution)
+        reached = None
+        if self.reached is not None:
+            reached = self.reached[:, ::-1, :, :].copy()
+            reached[..., 1] *= -1.0
+        return ReachableGrid(
+            occupancy=self.occupancy[:, ::-1, :].copy(),
+            origin=origin,
+            resolution=self.resolution,
+            stage=self.stage,
+            foot="right" if self.foot == "left" else "left",
+            model_hash=self.model_hash,
+            generator_version=self.generator_version,
+            reached=reached,
+            meta=self.meta,
+        )
+
+    # ---------------------------------------------------------------- file format
+
+    def metadata(self) -> dict[str, Any]:
+        """The JSON metadata block written by :meth:`save`."""
+        return {
+            "format": GRID_FORMAT,
+            "format_version": GRID_FORMAT_VERSION,
+            "stage": self.stage,
+            "foot": self.foot,
+            "resolution": self.resolution,
+            "origin": self.origin.tolist(),
+            "shape": list(self.shape),
+            "model_hash": self.model_hash,
+            "generator_version": self.generator_version,
+            "meta": self.meta,
+        }
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the grid to ``path`` (``.npz``) atomically: a temp file in the same folder, then os.replace."""
+        target = Path(path)
+        arrays: dict[str, NDArray[Any]] = {
+            "occupancy": self.occupancy,
+            "metadata": np.array(json.dumps(self.metadata(), allow_nan=False)),
+        }
+        if self.reached is not None:
+            arrays["reached"] = self.reached
+        target.parent.mkdir(parents=True, exist_ok=True)
+        handle, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        try:
+            with os.fdopen(handle, "wb") as stream:
+                np.savez_compressed(stream, **arrays)  # type: ignore[arg-type]
+                stream.flush()
+                os.fsync(stream.fileno())
+            os.chmod(temp_name, 0o644)  # mkstemp makes 0600; a grid is an ordinary data file
+            os.replace(temp_name, target)
+        except BaseException:
+            Path(temp_name).unlink(missing_ok=True)
+            raise
+        return target
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str], expected_model_hash: str | None = None) -> ReachableGrid:
+        """Read a grid written by :meth:`save`; GridError for any missing, corrupt or foreign file.
+
+        Args:
+            path: the ``.npz`` file.
+            expected_model_hash: if given, the hash of the current robot model; a grid made for
+                another model is refused.
+        """
+        source = Path(path)
+        if not source.is_file():
+            raise GridError(f"grid file not found: {source}")
+        try:
+            loaded = np.load(source, allow_pickle=False)
+            if not isinstance(loaded, np.lib.npyio.NpzFile):
+                raise GridError(f"{source} is not a reachable-grid .npz archive (it holds a single array)")
+            with loaded as archive:
+                missing = [key for key in ("occupancy", "metadata") if key not in archive.files]
+                if missing:
+                    raise GridError(f"{source} is missing required array(s) {missing}; found {sorted(archive.files)}")
+                occupancy = archive["occupancy"]
+                metadata_array = archive["metadata"]
+                reached = archive["reached"] if "reached" in archive.files else None
+        except GridError:
+            raise
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as exc:
+            raise GridError(
+                f"{source} is not a readable reachable-grid .npz file (corrupt or truncated): {exc}"
+            ) from exc
+        metadata = _parse_metadata(metadata_array, source)
+        shape = tuple(metadata["shape"])
+        if occupancy.shape != shape:
+            raise GridError(f"{source}: occupancy has shape {occupancy.shape} but the metadata says {shape}")
+        if reached is not None and reached.shape != (*shape, 3):
+            raise GridError(f"{source}: reached has shape {reached.shape}, expected {(*shape, 3)}")
+        if expected_model_hash is not None and metadata["model_hash"] != expected_model_hash:
+            raise GridError(
+                f"grid was made for model {metadata['model_hash']}, current model is {expected_model_hash}; "
+                "regenerate with `wbc-kick reachable generate`"
+            )
+        try:
+            return cls(
+                occupancy=occupancy,
+                origin=np.array(metadata["origin"], dtype=np.float64),
+                resolution=metadata["resolution"],
+                stage=metadata["stage"],
+                foot=metadata["foot"],
+                model_hash=metadata["model_hash"],
+                generator_version=metadata["generator_version"],
+                reached=reached,
+                meta=metadata["meta"],
+            )
+        except (GridError, TypeError, ValueError) as exc:
+            raise GridError(f"{source}: invalid grid contents: {exc}") from exc
+
+    # ---------------------------------------------------------------- reporting
+
+    def info_dict(self) -> dict[str, Any]:
+        """JSON-serialisable summary (for ``wbc-kick reachable info``)."""
+        if self.reachable_count:
+            points = self.reachable_points
+            reachable_bounds: list[list[float]] | None = np.stack(
+                [points.min(axis=0), points.max(axis=0)], axis=1
+            ).tolist()
+        else:
+            reachable_bounds = None
+        return {
+            "format": GRID_FORMAT,
+            "format_version": GRID_FORMAT_VERSION,
+            "stage": self.stage,
+            "foot": self.foot,
+            "resolution_m": self.resolution,
+            "shape": list(self.shape),
+            "total_cells": int(self.occupancy.size),
+            "reachable_cells": self.reachable_count,
+            "origin_m": self.origin.tolist(),
+            "bounds_m": self.bounds.tolist(),
+            "reachable_bounds_m": reachable_bounds,
+            "model_hash": self.model_hash,
+            "generator_version": self.generator_version,
+            "has_reached": self.reached is not None,
+            "meta": self.meta,
+        }
+
+
+def _parse_metadata(metadata_array: NDArray[Any], source: Path) -> dict[str, Any]:
+    """Decode and check the JSON metadata block of a grid file; GridError naming the bad field."""
+    if metadata_array.ndim != 0 or metadata_array.dtype.kind != "U":
+        raise GridError(f"{source}: metadata must be a JSON string, got dtype {metadata_array.dtype}")
+    try:
+        metadata = json.loads(str(metadata_array[()]))
+    except json.JSONDecodeError as exc:
+        raise GridError(f"{source}: metadata is not valid JSON: {exc}") from exc
+    if not isinstance(metadata, dict):
+        raise GridError(f"{source}: metadata must be a JSON object, got {type(metadata).__name__}")
+    missing = [key for key in _METADATA_KEYS if key not in metadata]
+    if missing:
+        raise GridError(f"{source}: metadata is missing key(s) {missing}")
+    if metadata["format"] != GRID_FORMAT:
+        raise GridError(f"{source}: format is {metadata['format']!r}, expected {GRID_FORMAT!r}")
+    if metadata["format_version"] != GRID_FORMAT_VERSION:
+        raise GridError(
+            f"{source}: unsupported grid format_version {metadata['format_version']!r}; "
+            f"this wbc_kick reads version {GRID_FORMAT_VERSION}"
+        )
+    shape = metadata["shape"]
+    if not (isinstance(shape, list) and len(shape) == 3 and all(isinstance(n, int) and n >= 1 for n in shape)):
+        raise GridError(f"{source}: metadata shape must be 3 positive integers, got {shape!r}")
+    numbers = [metadata["resolution"], *metadata["origin"]] if isinstance(metadata["origin"], list) else None
+    if numbers is None or len(numbers) != 4:
+        raise GridError(f"{source}: metadata origin must be a list of 3 numbers, got {metadata['origin']!r}")
+    if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in numbers):
+        raise GridError(f"{source}: resolution and origin must be finite numbers, got {numbers!r}")
+    return metadata

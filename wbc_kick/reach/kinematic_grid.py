@@ -1,0 +1,286 @@
+"""Stage 1 of the reachable space (paper §III, first step): a kinematic grid of kick points.
+
+A cell of the grid is a position of the kicking foot's *kick point* (the centre of the round toe
+at mid height of the foot, frame ``l_toe``/``r_toe``) in Σ_sup. The grid holds this point
+because the paper's foot target p_f (eq 2) is exactly where this point must go.
+
+A cell is reachable when, standing on the other foot (support sole fixed at the origin of Σ_sup):
+
+* damped least-squares IK of both legs (the coupled HipYawPitch as one coordinate, HipRoll,
+  HipPitch, KneePitch, AnklePitch, AnkleRoll on each side) puts the kick point within
+  ``position_tolerance`` (1 mm) of the cell centre, with the kicking sole parallel to the ground
+  (tilt ≤ ``tilt_tolerance``), its yaw drawn weakly towards the support sole's and at most
+  ``yaw_limit``, and the CoM above the support sole's centroid, so the posture is statically
+  balanced. The paper ignores the foot's rotation; we keep the sole flat, which is what a kick
+  along the ground needs, and nearly unyawed, which is how the controller holds it (the toe is
+  round: the kick direction comes from the contact point). A free yaw lets the IK swing the heel
+  into the support foot and leaves spurious holes beside it;
+* every joint is inside its limits (the IK clamps them);
+* the kicking foot and shank keep ``collision_margin`` from the support leg's foot, shank and
+  thigh (coal distances between the model's collision primitives, through Pinocchio);
+* the kicking sole stays above the floor (sole height ≥ 0).
+
+Each z-layer is solved in a fixed serpentine order, warm-starting each cell from the last
+solution of that layer (and falling back to fixed seeds), then the cells it missed that have two
+or more reachable face neighbours are retried from those neighbours' solutions, so the result
+does not depend on how layers are spread over processes.
+
+The bounds come from the kinematics: a box around the stance's kicking hip of half size = leg
+length + toe offset + the hip's own travel, cut at the floor. Cells beyond that reach are
+rejected before the IK.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from wbc_kick.arrays import FloatArray
+from wbc_kick.errors import ConfigError
+from wbc_kick.model import nao_data as nd
+from wbc_kick.model.files import model_file
+from wbc_kick.model.ik import (
+    ComTask,
+    FrameOrientationTask,
+    FramePositionTask,
+    FrameTiltTask,
+    PostureTask,
+    Task,
+    solve_ik,
+)
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.stance import (
+    SOLE_FRAME,
+    TOE_FRAME,
+    check_foot,
+    other_foot,
+    root_at_sole,
+    single_support_stance,
+    support_centroid,
+)
+from wbc_kick.reach.grid import ReachableGrid
+
+GENERATOR_VERSION = "2"
+#: Thigh + tibia [m] (§1.2): the hip-to-ankle distance with a straight knee.
+LEG_LENGTH = 0.100 + 0.1029
+#: How far the kicking hip may travel from its stance place when the support leg bends [m].
+HIP_TRAVEL = 0.06
+_LEG_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
+
+
+@dataclass(frozen=True)
+class KinematicGridSpec:
+    """Settings of the stage-1 grid.
+
+    Attributes:
+        foot: the kicking foot ("left" or "right"); the other one supports.
+        resolution: cell edge [m].
+        position_tolerance: IK convergence on the kick point [m].
+        tilt_tolerance: sole tilt allowed [rad].
+        collision_margin: least distance kicking foot/shank ↔ support leg [m].
+        yaw_limit: largest kicking-sole yaw relative to the support sole [rad].
+        lowest_sole_height: lowest layer's sole height above the floor [m].
+    """
+
+    foot: str = "left"
+    resolution: float = 0.01
+    position_tolerance: float = 1e-3
+    tilt_tolerance: float = math.radians(1.0)
+    collision_margin: float = 0.005
+    yaw_limit: float = 0.15
+    lowest_sole_height: float = 0.005
+
+    def __post_init__(self) -> None:
+        check_foot(self.foot)
+        for name in ("resolution", "position_tolerance", "tilt_tolerance", "collision_margin", "yaw_limit"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ConfigError(f"{name} must be a finite number > 0, got {value!r}")
+        if not (0.002 <= self.resolution <= 0.05):
+            raise ConfigError(f"resolution must be within [0.002, 0.05] m, got {self.resolution}")
+        if not (math.isfinite(self.lowest_sole_height) and self.lowest_sole_height >= 0):
+            raise ConfigError(f"lowest_sole_height must be ≥ 0 m, got {self.lowest_sole_height!r}")
+
+
+class _CellChecker:
+    """IK + collision check of single cells; one per worker process."""
+
+    def __init__(self, spec: KinematicGridSpec) -> None:
+        self.spec = spec
+        self.kin = NaoKinematics()
+        self.support = other_foot(spec.foot)
+        self.stance = single_support_stance(self.kin, self.support)
+        prefix = "L" if spec.foot == "left" else "R"
+        self.active = np.zeros(31, dtype=bool)
+        self.active[:6] = True  # the base moves so that the support sole can stay put
+        for name in ("LHipYawPitch", *(side + joint for side in "LR" for joint in _LEG_JOINTS)):
+            self.active[6 + nd.ACTUATED_JOINT_NAMES.index(name)] = True
+        centroid = support_centroid(self.support)
+        self.fixed_tasks: list[Task] = [
+            FramePositionTask(SOLE_FRAME[self.support], np.zeros(3), weight=1e4),
+            FrameOrientationTask(SOLE_FRAME[self.support], np.eye(3), weight=1e4),
+            ComTask(np.array([centroid[0], centroid[1], 0.0]), weight=1.0),
+            FrameTiltTask(SOLE_FRAME[spec.foot], np.array([0.0, 0.0, 1.0]), weight=1.0),
+            PostureTask(self.stance),
+            FrameOrientationTask(SOLE_FRAME[spec.foot], np.eye(3), weight=1e-2),  # yaw preference
+        ]
+        self.tolerances = (1e-4, 1e-3, 2e-3, spec.tilt_tolerance, math.inf, math.inf, spec.position_tolerance)
+        self.geometry = pin.buildGeomFromUrdf(self.kin.model, str(model_file("nao.urdf")), pin.GeometryType.COLLISION)
+        kick_links = {f"{prefix}Tibia", "l_ankle" if spec.foot == "left" else "r_ankle"}
+        sp = "R" if prefix == "L" else "L"
+        support_links = {f"{sp}Tibia", f"{sp}Thigh", "r_ankle" if spec.foot == "left" else "l_ankle"}
+        objects = self.geometry.geometryObjects
+        link_of = [self.kin.model.frames[o.parentFrame].name for o in objects]
+        for i, a in enumerate(link_of):
+            for j, b in enumerate(link_of):
+                if a in kick_links and b in support_links:
+                    self.geometry.addCollisionPair(pin.CollisionPair(i, j))
+        self.geometry_data = pin.GeometryData(self.geometry)
+        self.kin.forward(self.stance)
+        self.hip = self.kin.frame_placement(f"{prefix}Hip").translation.copy()
+        # Kick point relative to the ankle with the sole flat: the reach test subtracts it.
+        toe = self.kin.frame_placement(TOE_FRAME[spec.foot]).translation
+        self.toe_offset = toe - self.kin.frame_placement(f"{'l' if prefix == 'L' else 'r'}_ankle").translation
+        self.seeds = self._seeds()
+
+    def _seeds(self) -> list[FloatArray]:
+        """Deterministic IK start postures of the kicking leg: the stance, knee more/less bent."""
+        prefix = "L" if self.spec.foot == "left" else "R"
+        seeds = [self.stance]
+        for hip, knee, ankle in ((-1.0, 1.6, -0.6), (0.2, 0.6, -0.6)):
+            q = self.stance.copy()
+            for name, value in ((f"{prefix}HipPitch", hip), (f"{prefix}KneePitch", knee),
+                                (f"{prefix}AnklePitch", ankle)):
+                q[self.kin.q_index[nd.JOINT_NAMES.index(name)]] = value
+            seeds.append(q)
+        return seeds
+
+    def bounds(self) -> tuple[FloatArray, tuple[int, int, int]]:
+        """Origin (centre of cell 0) [m] and shape of the grid box.
+
+        The horizontal half size is a whole number of cells and the box is centred on the
+        rounded hip place, so the left and right boxes are exact mirror images.
+        """
+        res = self.spec.resolution
+        cells = math.ceil((LEG_LENGTH + np.abs(self.toe_offset[:2]).max() + HIP_TRAVEL) / res)
+        centre = np.round((self.hip + self.toe_offset) / res)
+        lo = np.array([(centre[0] - cells) * res, (centre[1] - cells) * res, self.toe_offset_z_floor()])
+        top = self.hip[2] + self.toe_offset[2] + 0.02
+        shape = (2 * cells + 1, 2 * cells + 1, math.floor((top - lo[2]) / res) + 1)
+        return lo, shape
+
+    def toe_offset_z_floor(self) -> float:
+        """Kick-point height of the lowest layer: sole at ``lowest_sole_height``."""
+        return nd.FOOT_HEIGHT - (-nd.TOE_LEFT[2]) + self.spec.lowest_sole_height
+
+    def solve(self, point: FloatArray, warm: FloatArray | None = None) -> FloatArray | None:
+        """A reachable configuration with the kick point at ``point`` [m] in Σ_sup, or None.
+
+        Tries ``warm`` first (if given), then the fixed seeds.
+        """
+        if np.linalg.norm(point - self.toe_offset - self.hip) > LEG_LENGTH + HIP_TRAVEL:
+            return None
+        tasks: list[Task] = [*self.fixed_tasks, FramePositionTask(TOE_FRAME[self.spec.foot], point)]
+        seeds = self.seeds if warm is None else [warm, *self.seeds]
+        for seed in seeds:
+            result = solve_ik(self.kin, seed, tasks, self.active, self.tolerances, max_iterations=20)
+            if result.converged:
+                q = root_at_sole(self.kin, result.q, self.support)
+                if self._clear(q):
+                    return q
+        return None
+
+    def reachable(self, point: FloatArray) -> bool:
+        """Whether the kick point can be at ``point`` [m] in Σ_sup, from the fixed seeds."""
+        return self.solve(point) is not None
+
+    def _clear(self, q: FloatArray) -> bool:
+        self.kin.forward(q)
+        sole = self.kin.frame_placement(SOLE_FRAME[self.spec.foot])
+        if sole.translation[2] < -1e-6:
+            return False
+        if abs(math.atan2(sole.rotation[1, 0], sole.rotation[0, 0])) > self.spec.yaw_limit:
+            return False
+        pin.updateGeometryPlacements(self.kin.model, self.kin.data, self.geometry, self.geometry_data)
+        pin.computeDistances(self.geometry, self.geometry_data)
+        distances = [r.min_distance for r in self.geometry_data.distanceResults]
+        return min(distances, default=math.inf) >= self.spec.collision_margin
+
+
+def _check_layers(spec: KinematicGridSpec, origin: FloatArray, shape: tuple[int, int, int],
+                  layers: list[int]) -> tuple[list[int], NDArray[np.bool_]]:
+    checker = _CellChecker(spec)
+    nx, ny, _ = shape
+    out = np.zeros((nx, ny, len(layers)), dtype=bool)
+    for n, k in enumerate(layers):
+        warm = None
+        solutions: dict[tuple[int, int], FloatArray] = {}
+        for i in range(nx):
+            for j in range(ny) if i % 2 == 0 else range(ny - 1, -1, -1):
+                q = checker.solve(origin + spec.resolution * np.array([i, j, k]), warm)
+                out[i, j, n] = q is not None
+                if q is not None:
+                    solutions[i, j] = warm = q
+        # Near full stretch the IK's result depends on its start: a cell the serpentine missed is
+        # retried from each reachable face neighbour's solution (one pass, in a fixed order).
+        for i, j in np.argwhere(~out[:, :, n]):
+            neighbours = [solutions[c] for c in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)) if c in solutions]
+            for start in neighbours if len(neighbours) >= 2 else []:
+                q = checker.solve(origin + spec.resolution * np.array([i, j, k]), start)
+                if q is not None:
+                    out[i, j, n] = True
+                    solutions[int(i), int(j)] = q
+                    break
+    return layers, out
+
+
+def grid_layout(spec: KinematicGridSpec) -> tuple[FloatArray, tuple[int, int, int]]:
+    """Origin [m] and shape of the grid that :func:`generate_kinematic_grid` fills."""
+    return _CellChecker(spec).bounds()
+
+
+def check_cells(spec: KinematicGridSpec, points: FloatArray) -> NDArray[np.bool_]:
+    """Reachability of arbitrary points [m] (N, 3) in Σ_sup from the fixed seeds (no warm start)."""
+    checker = _CellChecker(spec)
+    return np.array([checker.reachable(p) for p in np.atleast_2d(points)], dtype=bool)
+
+
+def check_layers(spec: KinematicGridSpec, layers: list[int]) -> NDArray[np.bool_]:
+    """Recompute whole z-layers exactly as :func:`generate_kinematic_grid` does, (nx, ny, len(layers))."""
+    origin, shape = grid_layout(spec)
+    return _check_layers(spec, origin, shape, layers)[1]
+
+
+def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -1,
+                            progress: bool = True) -> ReachableGrid:
+    """Build the stage-1 grid in parallel (joblib processes, one task per z-layer), deterministically."""
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    spec = spec or KinematicGridSpec()
+    origin, shape = grid_layout(spec)
+    layers = [[k] for k in range(shape[2])]
+    occupancy = np.zeros(shape, dtype=bool)
+    tasks = (delayed(_check_layers)(spec, origin, shape, chunk) for chunk in layers)
+    results: Iterator[tuple[list[int], NDArray[np.bool_]]] = Parallel(
+        n_jobs=jobs, return_as="generator_unordered")(tasks)
+    for ks, block in tqdm(results, total=len(layers), desc=f"kinematic grid ({spec.foot})", disable=not progress):
+        occupancy[:, :, ks] = block
+    checker_meta = {
+        "foot_point": f"{TOE_FRAME[spec.foot]}: centre of the round toe at mid foot height",
+        "support_foot": other_foot(spec.foot),
+        "sole": "parallel to the ground, yaw towards 0 and within yaw_limit; CoM over the support sole's centroid",
+        "yaw_limit_rad": spec.yaw_limit,
+        "position_tolerance_m": spec.position_tolerance,
+        "tilt_tolerance_rad": spec.tilt_tolerance,
+        "collision_margin_m": spec.collision_margin,
+        "lowest_sole_height_m": spec.lowest_sole_height,
+    }
+    return ReachableGrid(occupancy=occupancy, origin=origin, resolution=spec.resolution, stage="kinematic",
+                         foot=spec.foot, model_hash=NaoKinematics().model_hash,
+                         generator_version=GENERATOR_VERSION, meta=checker_meta)

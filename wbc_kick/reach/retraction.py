@@ -1,0 +1,244 @@
+"""Retraction point of the kicking foot: the paper's reference solver (§IV.A, eqs 4–7).
+
+With p_h the point the foot must hit and v_h the unit hit direction::
+
+    g(p)   = (p_h − p)ᵀ v_h / ‖p_h − p‖                 (4)  cosine between "p → p_h" and v_h
+    ĝ(p)   = (1 + g(p)) / 2 ∈ [0, 1]                    (5)
+    f_δ(p) = (1 − δ) ‖p − p_h‖ + δ ĝ(p),  δ ∈ [0, 1]    (6)
+    p_r    = argmax_{p ∈ Ω} f_δ(p)                      (7)  Ω = reachable cell centres
+
+g(p) = 1 iff p_h − p = λ v_h with λ > 0 (the foot is straight behind the target). The paper uses
+δ = 1 − 10⁻³. Pass as p_h the point the grid holds the foot at contact: the NAO grid holds the centre
+of the round foot front, so callers pass p_f (eq 2); both lie on the same line along v_h.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wbc_kick.arrays import as_vector3
+from wbc_kick.errors import InvalidRequestError
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.request import MIN_DIRECTION_NORM
+
+#: The paper's weight of alignment against distance (§IV.A).
+DEFAULT_DELTA = 1.0 - 1e-3
+#: Below this distance [m] a point counts as coinciding with p_h, where g is undefined.
+COINCIDENT_DISTANCE = 1e-12
+
+Vec3 = tuple[float, float, float]
+
+
+def _unit3(direction: ArrayLike, name: str = "v_h") -> Vec3:
+    """``direction`` normalised to a unit vector; InvalidRequestError if non-finite or (almost) zero."""
+    x, y, z = as_vector3(direction, name)
+    norm = math.sqrt(x * x + y * y + z * z)
+    if norm < MIN_DIRECTION_NORM:
+        raise InvalidRequestError(f"{name} must be a non-zero vector, got {[x, y, z]} (norm {norm:.3g})")
+    return x / norm, y / norm, z / norm
+
+
+def _check_delta(delta: float) -> float:
+    if not isinstance(delta, (int, float, np.floating, np.integer)) or not (0.0 <= delta <= 1.0):
+        raise InvalidRequestError(f"delta must be a number in [0, 1], got {delta!r}")
+    return float(delta)
+
+
+def _points(points: ArrayLike) -> NDArray[np.float64]:
+    array = np.asarray(points, dtype=np.float64)
+    if array.ndim == 0 or array.shape[-1] != 3:
+        raise InvalidRequestError(f"points must have shape (3,) or (N, 3), got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise InvalidRequestError("points must be finite (no NaN or inf)")
+    return array
+
+
+def alignment(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.float64]:
+    """g(p) of eq 4 for points of shape (..., 3) [m]; returns shape (...) in [−1, 1].
+
+    At p = p_h (distance < :data:`COINCIDENT_DISTANCE`) g is 0/0; we define g = −1, the worst
+    value, because the foot cannot take a swing from the very spot it must hit, so the hitting spot
+    itself must never be chosen as retraction point. ``v_h`` is normalised first.
+    """
+    array = _points(points)
+    target = np.array(as_vector3(p_h, "p_h"))
+    direction = np.array(_unit3(v_h))
+    offset = target - array
+    distance = np.sqrt(np.einsum("...i,...i->...", offset, offset))
+    cosine = np.full(distance.shape, -1.0)
+    np.divide(offset @ direction, distance, out=cosine, where=distance >= COINCIDENT_DISTANCE)
+    return np.clip(cosine, -1.0, 1.0)
+
+
+def g_hat(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.float64]:
+    """ĝ(p) = (1 + g(p)) / 2 of eq 5, in [0, 1] (clipped against rounding); shape (...)."""
+    return np.clip(0.5 * (1.0 + alignment(points, p_h, v_h)), 0.0, 1.0)
+
+
+def f_delta(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
+    """f_δ(p) = (1 − δ)‖p − p_h‖ + δ ĝ(p) of eq 6 (mixed units: metres weighted against [-]); (..., 3) → (...)."""
+    weight = _check_delta(delta)
+    array = _points(points)
+    distance = np.linalg.norm(array - np.array(as_vector3(p_h, "p_h")), axis=-1)
+    return (1.0 - weight) * distance + weight * g_hat(array, p_h, v_h)
+
+
+def f_delta_gradient(p: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
+    """∇_p f_δ(p), shape (3,) (the linear term of a QP that pulls the foot towards p_r).
+
+    With d = p_h − p, n = ‖d‖, u = d / n::
+
+        ∂‖p − p_h‖/∂p = −u
+        ∂g/∂p         = −(v_h − (v_h·u) u) / n
+        ∂ĝ/∂p         = ∂g/∂p / 2
+        ∇f_δ          = −(1 − δ) u + δ ∂ĝ/∂p
+
+    At p = p_h (n < :data:`COINCIDENT_DISTANCE`) f_δ is not differentiable; zeros are returned
+    (0 is a subgradient of the norm there, and g is held constant at −1).
+    """
+    weight = _check_delta(delta)
+    point = np.array(as_vector3(p, "p"))
+    offset = np.array(as_vector3(p_h, "p_h")) - point
+    direction = np.array(_unit3(v_h))
+    distance = float(np.linalg.norm(offset))
+    if distance < COINCIDENT_DISTANCE:
+        return np.zeros(3)
+    unit = offset / distance
+    d_alignment = -(direction - float(direction @ unit) * unit) / distance
+    gradient: NDArray[np.float64] = -(1.0 - weight) * unit + weight * 0.5 * d_alignment
+    return gradient
+
+
+@dataclass(frozen=True, eq=False)
+class RetractionResult:
+    """Outcome of :func:`retraction_point`.
+
+    Attributes:
+        point: p_r, the chosen cell centre [m] (NaN when unreachable).
+        index: its cell index (i, j, k); (−1, −1, −1) when unreachable.
+        f_delta: f_δ(p_r); −inf when unreachable (the max over an empty set).
+        g_hat: ĝ(p_r) ∈ [0, 1], the paper's kick-precision prediction; 0 (worst) when unreachable.
+        reachable: False when no candidate cell exists.
+        reason: why it is unreachable, None otherwise.
+    """
+
+    point: NDArray[np.float64]
+    index: tuple[int, int, int]
+    f_delta: float
+    g_hat: float
+    reachable: bool
+    reason: str | None = None
+
+
+def _f_and_g_hat(point: Vec3, target: Vec3, direction: Vec3, delta: float) -> tuple[float, float]:
+    """Exact f_δ and ĝ of one point with scalar math (for the reported values and the p ≈ p_h cell)."""
+    dx, dy, dz = target[0] - point[0], target[1] - point[1], target[2] - point[2]
+    distance = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if distance < COINCIDENT_DISTANCE:
+        cosine = -1.0
+    else:
+        cosine = min(1.0, max(-1.0, (dx * direction[0] + dy * direction[1] + dz * direction[2]) / distance))
+    alignment_hat = min(1.0, max(0.0, 0.5 * (1.0 + cosine)))
+    return (1.0 - delta) * distance + delta * alignment_hat, alignment_hat
+
+
+def _unreachable(reason: str) -> RetractionResult:
+    point = np.full(3, np.nan)
+    point.flags.writeable = False
+    return RetractionResult(point, (-1, -1, -1), -math.inf, 0.0, False, reason)
+
+
+def retraction_point(
+    grid: ReachableGrid,
+    p_h: ArrayLike,
+    v_h: ArrayLike,
+    delta: float = DEFAULT_DELTA,
+    planar_height: float | None = None,
+) -> RetractionResult:
+    """p_r = argmax f_δ over the reachable cell centres of ``grid`` (eq 7); exact, no search heuristic.
+
+    Args:
+        grid: the kicking foot's reachable grid, in the same frame as p_h.
+        p_h: the point to hit [m] (for the NAO grid: the foot target p_f, see module doc).
+        v_h: hit direction (normalised here).
+        delta: δ ∈ [0, 1].
+        planar_height: if given [m], only the z-layer whose cell centres are nearest this height
+            (clipped to the grid) is searched — the paper's 2-D case with foot height = ball radius.
+
+    Ties go to the first cell in C order. Never raises for an empty grid or layer (it runs in the
+    control loop): the result then has ``reachable=False`` and a reason.
+
+    Implementation: f_δ − δ/2 = ((1−δ) n² + (δ/2)(p_h − p)·v_h) / n with n² = ‖p‖² − 2 p·p_h + ‖p_h‖²,
+    so both the numerator and n² are affine in the cached rows [x, y, z, ‖p‖², 1] and come out of one
+    (2, 5) @ (5, N) product; then one sqrt, one divide and one argmax (about 10 numpy passes fewer than
+    evaluating eq 6 directly). The expansion loses precision only for n → 0, i.e. for the cell
+    containing p_h, which is scored exactly with scalar math instead.
+    """
+    weight = _check_delta(delta)
+    target = as_vector3(p_h, "p_h")
+    direction = _unit3(v_h)
+    if planar_height is not None and not (
+        isinstance(planar_height, (int, float, np.floating, np.integer)) and math.isfinite(planar_height)
+    ):
+        raise InvalidRequestError(f"planar_height must be a finite number [m] or None, got {planar_height!r}")
+
+    nx, ny, nz = grid.shape
+    layer: int | None = None
+    if planar_height is None:
+        features = grid.quadratic_features
+        ids: NDArray[np.int64] | None = None
+    else:
+        layer = min(nz - 1, max(0, grid.rounded_index(0.0, 0.0, float(planar_height))[2]))
+        layer_slice = grid.z_slices[layer]
+        features, ids = layer_slice.features, layer_slice.ids
+    if features.shape[1] == 0:
+        if layer is None:
+            return _unreachable("the reachable grid has no reachable cell")
+        height = float(grid.origin[2] + layer * grid.resolution)
+        return _unreachable(f"no reachable cell in the z-layer {layer} (z = {height:.4f} m) nearest {planar_height} m")
+
+    hx, hy, hz = target
+    vx, vy, vz = direction
+    a, b = 1.0 - weight, 0.5 * weight
+    hh = hx * hx + hy * hy + hz * hz
+    hv = hx * vx + hy * vy + hz * vz
+    coefficients = np.array(
+        [
+            [-2.0 * hx, -2.0 * hy, -2.0 * hz, 1.0, hh],
+            [-2.0 * a * hx - b * vx, -2.0 * a * hy - b * vy, -2.0 * a * hz - b * vz, a, a * hh + b * hv],
+        ]
+    )
+    rows = coefficients @ features
+
+    # n² is exact enough everywhere except at the cell containing p_h: every other centre is at least
+    # res/2 away, far above the expansion's rounding error. That one cell (if it is a candidate) is set
+    # to its exact score with n² := 1, so the sqrt never sees a rounded-negative n² and no clamp is needed.
+    ci, cj, ck = grid.rounded_index(hx, hy, hz)
+    nearest = (min(nx - 1, max(0, ci)), min(ny - 1, max(0, cj)), min(nz - 1, max(0, ck)))
+    nearest_id = int(grid.flat_index[nearest])
+    if nearest_id >= 0 and (layer is None or nearest[2] == layer):
+        position = nearest_id if ids is None else int(np.searchsorted(ids, nearest_id))
+        exact, _ = _f_and_g_hat(_cell_center(grid, nearest), target, direction, weight)
+        rows[0, position] = 1.0
+        rows[1, position] = exact - b
+    distance = np.sqrt(rows[0], out=rows[0])
+    score = np.divide(rows[1], distance, out=rows[1])
+
+    best = int(np.argmax(score))
+    best_id = best if ids is None else int(ids[best])
+    point = grid.reachable_points[best_id]
+    index_array: Any = grid.reachable_indices[best_id]
+    i, j, k = index_array.tolist()
+    value, precision = _f_and_g_hat(tuple(point.tolist()), target, direction, weight)  # type: ignore[arg-type]
+    return RetractionResult(point=point, index=(i, j, k), f_delta=value, g_hat=precision, reachable=True)
+
+
+def _cell_center(grid: ReachableGrid, index: tuple[int, int, int]) -> Vec3:
+    ox, oy, oz = grid.origin.tolist()
+    res = grid.resolution
+    return ox + res * index[0], oy + res * index[1], oz + res * index[2]
