@@ -18,7 +18,8 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from wbc_kick.bench.benchmark import run_benchmark, save_report, tick_ratios, to_markdown
+from wbc_kick.bench.benchmark import run_benchmark
+from wbc_kick.bench.report import save_report, tick_ratios, to_markdown
 from wbc_kick.cli.bench import add_bench_arguments, config_from_args
 from wbc_kick.errors import WbcKickError
 

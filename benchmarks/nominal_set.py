@@ -1,6 +1,6 @@
 """The nominal randomized set: many seeded kicks inside the reachable region, nominal robot.
 
-    python benchmarks/nominal_set.py [--kicks 200] [--jobs 2] [--seed 0] [--out benchmarks/experiments/nominal]
+    python benchmarks/nominal_set.py [--kicks 200] [--jobs 2] [--seed 0] [--out benchmarks/results/nominal]
 
 Ball positions (stand frame, in front of both feet) and directions (−45°…45°) are drawn
 uniformly; a draw is kept when the reference planner reaches it with some foot (the reachable
@@ -25,7 +25,7 @@ from wbc_kick.experiments.sweep import (
     run_sweep,
     summarise,
 )
-from wbc_kick.session.kick_session import KickSetup
+from wbc_kick.session.setup import KickSetup
 
 
 def main() -> None:
@@ -33,7 +33,7 @@ def main() -> None:
     parser.add_argument("--kicks", type=int, default=200)
     parser.add_argument("--jobs", type=int, default=-1)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", type=Path, default=Path("benchmarks/experiments/nominal"))
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results/nominal"))
     args = parser.parse_args()
     setups, draws = random_reachable_setups(args.kicks, args.seed, KickSetup(foot="auto"))
     rows = run_sweep(setups, jobs=args.jobs, csv_path=args.out.with_suffix(".csv"))

@@ -11,7 +11,8 @@ import argparse
 from dataclasses import replace
 
 from wbc_kick.control.config import KickConfig
-from wbc_kick.session.kick_session import KickSetup, run_kick
+from wbc_kick.session.kick_session import run_kick
+from wbc_kick.session.setup import KickSetup
 
 
 def main() -> None:

@@ -1,7 +1,7 @@
 """Robustness: the largest push survived (bisection, stabiliser on and off) and sweeps of camera
 pixel noise, camera latency and model-mismatch magnitude.
 
-    python benchmarks/robustness.py [--jobs 2] [--kicks 10] [--out benchmarks/experiments/robustness]
+    python benchmarks/robustness.py [--jobs 2] [--kicks 10] [--out benchmarks/results/robustness]
 
 Pushes: the default kick under the default mismatch, pushed on the torso 0.3 s into the
 retraction for 50 ms, towards 0° (forward), 90° (left), 180°, 270°; the largest impulse [N·s]
@@ -25,7 +25,7 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=-1)
     parser.add_argument("--kicks", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", type=Path, default=Path("benchmarks/experiments/robustness"))
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results/robustness"))
     args = parser.parse_args()
     pushes = push_experiment(jobs=args.jobs, seed=args.seed)
     sweeps = sensitivity_sweeps(kicks=args.kicks, jobs=args.jobs, seed=args.seed)

@@ -1,6 +1,6 @@
 """Sweep of kicks over ball positions × directions (ground-truth ball or the robot's camera).
 
-    python benchmarks/sweep_kicks.py [--jobs 2] [--vision truth|camera] [--out benchmarks/sweep_truth]
+    python benchmarks/sweep_kicks.py [--jobs 2] [--vision truth|camera] [--out benchmarks/results/sweep_truth]
 
 The requests are ball positions × directions, kept where the reference planner can reach
 them (some foot's grid holds the foot target and a retraction point with ĝ ≥ g_hat_min): that is
@@ -24,7 +24,7 @@ from wbc_kick.experiments.sweep import (
     summarise,
     write_csv,
 )
-from wbc_kick.session.kick_session import KickSetup
+from wbc_kick.session.setup import KickSetup
 
 # Ball centres in the stand frame (midway between the soles; --foot auto picks the kicking foot):
 # in front of each foot, from its inner to its outer edge, at three distances.
@@ -35,7 +35,7 @@ DIRECTIONS = [-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--jobs", type=int, default=-1)
-    parser.add_argument("--out", type=Path, default=Path("benchmarks/sweep_truth"))
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results/sweep_truth"))
     parser.add_argument("--formulation", default="osqp")
     parser.add_argument("--foot", default="auto", choices=("left", "right", "auto"))
     parser.add_argument("--vision", default="truth", choices=("truth", "camera"))

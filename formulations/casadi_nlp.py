@@ -1,6 +1,6 @@
 """``casadi``: the tick as a NONLINEAR program on the exact kinematics, solved by IPOPT.
 
-Instead of the assembled QP it solves, from the tick's :class:`~wbc_kick.control.tasks.TickContext`,
+Instead of the assembled QP it solves, from the tick's :class:`~wbc_kick.control.tick.TickContext`,
 
     min_Δu  Σ_k w_k (p_toe(u')_k − p*_k)²                            toe (p* clipped to a step)
           + Σ_k w_o,k e_k(R* R_kick(u')ᵀ)²  + w_t ‖e(R*_t R_torso(u')ᵀ)‖²   foot, torso attitude
@@ -30,16 +30,9 @@ import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.limits import INF, POLYGON_ROWS, joint_bounds, reachable_box_constraint
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.control.tasks import (
-    INF,
-    POLYGON_ROWS,
-    TickContext,
-    clipped_toe_target,
-    joint_bounds,
-    reachable_box_constraint,
-    toe_weights,
-)
+from wbc_kick.control.tick import TickContext, clipped_toe_target, toe_weights
 from wbc_kick.errors import ConfigError
 from wbc_kick.geometry import yaw_rotation
 from wbc_kick.model.casadi_kinematics import CasadiKinematics

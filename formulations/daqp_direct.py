@@ -14,7 +14,7 @@ Measured on the recorded kick ticks (n = 25, 45 rows; 2-core Xeon): ``update`` +
 iterations from 2.8 to 1.7 on average); the whole ``solve()`` here ≈ 40 µs, of which ~15 µs are
 the shared residual checks of :func:`~wbc_kick.control.formulation.checked_solution`.
 
-Bounds at ±1e20 (inactive, :data:`wbc_kick.control.tasks.INF`) are passed as DAQP's own infinity ±1e30
+Bounds at ±1e20 (inactive, :data:`wbc_kick.control.limits.INF`) are passed as DAQP's own infinity ±1e30
 (an ``inf`` bound gives NaN solutions in daqp 0.11).
 """
 
@@ -28,8 +28,8 @@ import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.limits import INF
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.control.tasks import INF
 from wbc_kick.errors import ConfigError, FormulationUnavailableError
 
 try:

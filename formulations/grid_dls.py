@@ -3,8 +3,8 @@
 During retraction the toe is driven towards the retraction point p_r = argmax_Ω f_δ that the grid
 search found (``TickContext.retraction_point``), at the tracked toe height, one bounded step per
 tick; the other tasks are the QP's (foot orientation, torso, CoM, posture, regularisation,
-built with the same :mod:`wbc_kick.control.tasks` builders and weights). Outside retraction the tasks are
-exactly the QP's objective (``problem.H``, ``problem.c``). Either way, with the summed
+built with the same :mod:`wbc_kick.control.tasks` builders and weights). Outside retraction the
+tasks are exactly the QP's objective (``problem.H``, ``problem.c``). Either way, with the summed
 ½ xᵀ H x + cᵀ x the step is the damped least-squares solution
 
     x = −(H + λ I)⁻¹ c,
@@ -31,7 +31,6 @@ from wbc_kick.control.config import KickConfig
 from wbc_kick.control.formulation import TickSolution, checked_solution
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.tasks import (
-    TickContext,
     com_objective,
     foot_orientation_objective,
     foot_position_objective,
@@ -39,6 +38,7 @@ from wbc_kick.control.tasks import (
     regularisation,
     torso_objective,
 )
+from wbc_kick.control.tick import TickContext
 from wbc_kick.errors import ConfigError
 
 #: The controller's period [s] (NAO DCM), for the default per-tick toe step.

@@ -36,14 +36,9 @@ from numpy.typing import NDArray
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.limits import INF, reachable_box_constraint
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.control.tasks import (
-    INF,
-    TickContext,
-    clipped_toe_target,
-    reachable_box_constraint,
-    toe_weights,
-)
+from wbc_kick.control.tick import TickContext, clipped_toe_target, toe_weights
 from wbc_kick.errors import ConfigError
 from wbc_kick.geometry import yaw_rotation
 from wbc_kick.model import nao_data as nd

@@ -6,7 +6,7 @@ The two-sided rows l ≤ A x ≤ u become what qpsolvers takes::
 
 * the identity rows of the ``joint_limits`` block become the box lb ≤ x ≤ ub;
 * every other row gives G-rows ``A_i x ≤ u_i`` and ``−A_i x ≤ −l_i`` for its finite sides
-  (a side at ±1e20 = :data:`wbc_kick.control.tasks.INF` is inactive and dropped);
+  (a side at ±1e20 = :data:`wbc_kick.control.limits.INF` is inactive and dropped);
 * a row with l_i = u_i is an equality.
 
 The conversion is the build time, ``solve_problem`` the solve time. No state is kept between
@@ -24,8 +24,8 @@ import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.limits import INF
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.control.tasks import INF
 from wbc_kick.errors import FormulationUnavailableError
 
 try:

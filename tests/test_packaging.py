@@ -54,3 +54,13 @@ def test_formulation_registry_reports_missing_dependencies(monkeypatch):
     monkeypatch.setitem(formulations.REGISTRY, "ghost", "formulations.does_not_exist:Ghost")
     with pytest.raises(FormulationUnavailableError, match="'ghost' is unavailable"):
         formulations.get("ghost")
+
+
+def test_the_public_api_is_exported_lazily():
+    """``import wbc_kick`` loads no simulator or vision; every public name then resolves."""
+    code = ("import sys, wbc_kick; heavy = [m for m in ('mujoco', 'cv2', 'pinocchio') if m in sys.modules]; "
+            "assert not heavy, heavy; "
+            "missing = [n for n in wbc_kick.__all__ if getattr(wbc_kick, n, None) is None]; "
+            "assert not missing, missing; print('ok')")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr

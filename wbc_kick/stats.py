@@ -21,3 +21,22 @@ def percentiles(samples: Iterable[float], scale: float = 1.0, digits: int | None
     if digits is not None:
         out = {name: round(v, digits) for name, v in out.items()}
     return out  # type: ignore[return-value]
+
+
+def finite_median(values: Iterable[float]) -> float | None:
+    """Median of the finite ``values``; None when there are none."""
+    array = np.asarray(list(values), dtype=float)
+    array = array[np.isfinite(array)]
+    return float(np.median(array)) if array.size else None
+
+
+def finite_max(values: Iterable[float]) -> float | None:
+    """Largest finite value; None when there are none."""
+    array = np.asarray(list(values), dtype=float)
+    array = array[np.isfinite(array)]
+    return float(np.max(array)) if array.size else None
+
+
+def percentiles_us(samples_s: Iterable[float]) -> dict[str, float | None]:
+    """:func:`percentiles` of times in seconds, reported in microseconds."""
+    return percentiles(samples_s, scale=1e6)

@@ -15,7 +15,7 @@ _non_negative_int = int_at_least(0)
 def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     """The benchmark's options (shared by ``wbc-kick bench`` and benchmarks/bench_formulations.py)."""
     import formulations
-    from wbc_kick.bench.benchmark import SCENARIO_SETS, BenchConfig
+    from wbc_kick.bench.setup import SCENARIO_SETS, BenchConfig
 
     defaults = BenchConfig()
     parser.add_argument("--formulations", type=name_list, default=(),
@@ -37,8 +37,8 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> Any:
-    """The :class:`~wbc_kick.bench.benchmark.BenchConfig` of parsed options (validated there)."""
-    from wbc_kick.bench.benchmark import BenchConfig
+    """The :class:`~wbc_kick.bench.setup.BenchConfig` of parsed options (validated there)."""
+    from wbc_kick.bench.setup import BenchConfig
 
     return BenchConfig(formulations=tuple(args.formulations), scenarios=args.scenarios, ticks=args.ticks,
                        kicks=args.kicks, scaling=not args.no_scaling, argmax_queries=args.argmax_queries,
@@ -46,7 +46,8 @@ def config_from_args(args: argparse.Namespace) -> Any:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from wbc_kick.bench.benchmark import run_benchmark, save_report, to_markdown
+    from wbc_kick.bench.benchmark import run_benchmark
+    from wbc_kick.bench.report import save_report, to_markdown
 
     report = run_benchmark(config_from_args(args))
     save_report(report, args.json, args.markdown, args.plot)

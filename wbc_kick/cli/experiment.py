@@ -11,7 +11,7 @@ from wbc_kick.cli.args import emit_json, finite_float, float_list
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from wbc_kick.experiments.adaptation import adapt_direction, adapt_position, save_adaptation_figure
-    from wbc_kick.session.kick_session import KickSetup
+    from wbc_kick.session.setup import KickSetup
 
     setup = KickSetup(formulation=args.formulation, vision=args.vision, seed=args.seed, ball=args.ball_model)
     run = adapt_position if args.experiment == "adapt-position" else adapt_direction
@@ -24,7 +24,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 def _cmd_accuracy(args: argparse.Namespace) -> int:
     from wbc_kick.experiments.accuracy import run_accuracy, save_accuracy_figure
-    from wbc_kick.session.kick_session import KickSetup
+    from wbc_kick.session.setup import KickSetup
     from wbc_kick.sim.world import NoiseConfig
 
     base = KickSetup(foot="auto", vision=args.vision, noise=NoiseConfig.realistic(), mismatch=args.mismatch,
@@ -41,7 +41,7 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
 
 def _cmd_map(args: argparse.Namespace) -> int:
     from wbc_kick.experiments.accuracy_map import public, run_accuracy_map, save_accuracy_map
-    from wbc_kick.session.kick_session import KickSetup
+    from wbc_kick.session.setup import KickSetup
 
     report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation),
                               jobs=args.jobs, csv_path=args.csv)

@@ -13,7 +13,8 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     from wbc_kick.control.config import KickConfig, StabilizerConfig
     from wbc_kick.errors import ConfigError
     from wbc_kick.reach.obstacle import Obstacle
-    from wbc_kick.session.kick_session import KickSession, KickSetup
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
 
     if len(args.ball) != 2:
         raise ConfigError(f"--ball takes X,Y [m], got {len(args.ball)} numbers")
@@ -39,7 +40,7 @@ def register(sub: Any) -> None:
     """Add ``kick`` to the ``wbc-kick`` parser."""
     import formulations
     from wbc_kick.model.balls import BALLS
-    from wbc_kick.session.kick_session import DEFAULT_BALL_XY
+    from wbc_kick.session.setup import DEFAULT_BALL_XY
     from wbc_kick.sim.mismatch import MISMATCH_PRESETS
 
     kick = sub.add_parser(

@@ -62,7 +62,7 @@ class TickProblem:
         row_blocks: constraint name → slice of rows of A.
         objectives: cost term names (in the order summed).
         x_scale: a natural bound of |x| per coordinate [rad] (velocity limit × dt), for checks.
-        context: what the problem was built from (a :class:`wbc_kick.control.tasks.TickContext`), for
+        context: what the problem was built from (a :class:`wbc_kick.control.tick.TickContext`), for
             formulations that solve their own, e.g. nonlinear, version of the same tick.
     """
 

@@ -12,8 +12,9 @@ import numpy as np
 from wbc_kick.control.config import KickConfig
 from wbc_kick.experiments.sweep import Row, random_reachable_setups, result_row, run_sweep
 from wbc_kick.geometry import direction_vector
-from wbc_kick.session.kick_session import KickSession, KickSetup
+from wbc_kick.session.kick_session import KickSession
 from wbc_kick.session.metrics import ACCURACY_HORIZON
+from wbc_kick.session.setup import KickSetup
 from wbc_kick.sim.world import NoiseConfig
 
 #: The paper's figure: the lateral error stays below 5 cm during the first 2 m.

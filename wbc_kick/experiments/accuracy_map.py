@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.experiments.sweep import Row, grid_setups, run_sweep
-from wbc_kick.session.kick_session import KickSetup
+from wbc_kick.session.setup import KickSetup
 
 #: Default map: balls in the stand frame, in front of both feet [m]; directions [deg].
 MAP_BALLS = tuple((x, y) for x in (0.15, 0.19) for y in np.round(np.arange(-0.10, 0.101, 0.025), 3).tolist())

@@ -21,7 +21,8 @@ from wbc_kick.arrays import FloatArray
 from wbc_kick.control.config import KickConfig
 from wbc_kick.errors import ConfigError
 from wbc_kick.model.stance import TOE_FRAME
-from wbc_kick.session.kick_session import KickSession, KickSetup
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 
 #: The toe has adapted once it stays within this distance of its settled place [m].
 SETTLE_DISTANCE = 0.015

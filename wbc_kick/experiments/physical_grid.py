@@ -23,9 +23,12 @@ from numpy.typing import NDArray
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.config import KickConfig
+from wbc_kick.control.sources import HeldToeTarget
 from wbc_kick.errors import ConfigError
 from wbc_kick.model.stance import TOE_FRAME, other_foot, root_at_sole
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 
 GENERATOR_VERSION = "2"
 
@@ -65,21 +68,20 @@ def _serpentine(cells: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.vstack(out) if out else cells
 
 
-def _new_session(foot: str, spec: PhysicalGridSpec):  # type: ignore[no-untyped-def]
-    from wbc_kick.session.kick_session import KickSession, KickSetup
-
+def _new_session(foot: str, spec: PhysicalGridSpec) -> tuple[KickSession, HeldToeTarget]:
+    """A session standing on the support foot, in retraction, its toe held where the target says
+    (the foot is placed cell by cell; no ball is planned for)."""
     config = KickConfig(hold_retraction=True, retraction_mode="argmax")
     setup = KickSetup(ball_xy=(0.6, 0.0), foot=foot, config=config, mismatch=spec.mismatch, seed=spec.seed,
                       grid_stage="kinematic")
-    session = KickSession(setup)
-    # An override from the start: the foot is placed cell by cell, no ball is planned for.
-    session.controller.toe_target_override = session.controller.toe_stance.copy()
+    target = HeldToeTarget()
+    session = KickSession(setup, toe_source=target)
     while session.phase != "retraction" and not session.finished:
         session.step()
-    return session
+    return session, target
 
 
-def _measured_toe(session) -> FloatArray:  # type: ignore[no-untyped-def]
+def _measured_toe(session: KickSession) -> FloatArray:
     c = session.controller
     q = root_at_sole(c.kin, c.kin.q_from_naoqi(session.reading.joint_positions), c.support)
     return np.asarray(c.kin.frame_position(q, TOE_FRAME[c.foot]))
@@ -93,12 +95,12 @@ def verify_layer(grid: ReachableGrid, layer: int, spec: PhysicalGridSpec) -> tup
     cells = np.argwhere(grid.occupancy[:, :, layer])
     if not len(cells):
         return layer, ok, reached
-    session = _new_session(grid.foot, spec)
+    session, target = _new_session(grid.foot, spec)
     for i, j in _serpentine(cells):
         if session.fell or not session.controller.active:
-            session = _new_session(grid.foot, spec)
+            session, target = _new_session(grid.foot, spec)
         centre = grid.cell_center((int(i), int(j), layer))
-        session.controller.toe_target_override = centre
+        target.move_to(centre)
         balanced = True
         for _ in range(spec.dwell_ticks):
             session.step()

@@ -14,7 +14,8 @@ from wbc_kick.errors import ConfigError, InvalidRequestError
 from wbc_kick.experiments.sweep import random_reachable_setups, run_sweep, summarise
 from wbc_kick.geometry import direction_vector
 from wbc_kick.perception.camera import CameraConfig
-from wbc_kick.session.kick_session import KickSession, KickSetup
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 from wbc_kick.sim.mismatch import mismatch_preset
 
 #: Pushes start this long after the retraction begins (single support) [s], last PUSH_DURATION.

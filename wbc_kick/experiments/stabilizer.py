@@ -14,9 +14,11 @@ from numpy.typing import NDArray
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.config import KickConfig, StabilizerConfig
+from wbc_kick.control.sources import HeldToeTarget
 from wbc_kick.errors import ConfigError
 from wbc_kick.model.support import SupportPolygon, transform_footprint
-from wbc_kick.session.kick_session import KickSession, KickSetup
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 from wbc_kick.sim.mismatch import MismatchConfig, mismatch_preset
 
 #: How long the robot stands on one leg after the preparation [s].
@@ -61,9 +63,8 @@ def stance_trace(stabilizer: bool, mismatch: str | MismatchConfig = "default", s
     """Two feet → one leg → hold, no ball (the toe target is the one-leg stance's)."""
     config = KickConfig(hold_retraction=True, stabilizer=StabilizerConfig(enabled=stabilizer))
     session = KickSession(KickSetup(ball_xy=(0.6, 0.0), config=config, mismatch=mismatch, seed=seed,
-                                    vision="truth"))
+                                    vision="truth"), toe_source=HeldToeTarget())
     controller = session.controller
-    controller.toe_target_override = controller.toe_stance.copy()
     end = controller.config.shift_time + controller.config.lift_time + controller.config.hold_time + HOLD_TIME
     times, com, target, margin, single = [], [], [], [], []
     while session.time < end and not session.fell and controller.active:

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.errors import ConfigError
-from wbc_kick.session.kick_session import KickSetup, run_kick
+from wbc_kick.session.kick_session import run_kick
+from wbc_kick.session.setup import KickSetup
 
 #: Columns of a sweep row (the rest of the result dictionary is dropped).
 COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "formulation", "seed", "outcome", "abort_reason",

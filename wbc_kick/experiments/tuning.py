@@ -20,7 +20,7 @@ import numpy as np
 from wbc_kick.control.config import KickConfig, StabilizerConfig
 from wbc_kick.experiments.accuracy import accuracy_setups
 from wbc_kick.experiments.sweep import Row, kick_row
-from wbc_kick.session.kick_session import KickSetup
+from wbc_kick.session.setup import KickSetup
 
 FALL_PENALTY = 1.0
 ACCURACY_SCALE = 0.10  # [m]

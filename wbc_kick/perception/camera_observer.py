@@ -33,7 +33,7 @@ from wbc_kick.errors import ConfigError
 from wbc_kick.geometry import yaw_rotation
 from wbc_kick.model.balls import get_ball
 from wbc_kick.model.kinematics import NaoKinematics
-from wbc_kick.model.sensors import BallEstimate
+from wbc_kick.model.sensors import BallEstimate, SensorReading
 from wbc_kick.model.stance import check_foot, root_at_sole
 from wbc_kick.perception.ball_filter import BallFilterConfig, BallKalmanFilter
 from wbc_kick.perception.camera import (
@@ -50,7 +50,7 @@ from wbc_kick.perception.camera import (
 )
 from wbc_kick.perception.detection import Detection, detect_ball
 from wbc_kick.perception.head import HeadConfig, HeadController
-from wbc_kick.sim.world import SensorReading, Simulation
+from wbc_kick.sim.world import Simulation
 
 #: Pixel error of rendering + circle fit, added to the configured pixel noise [px].
 DETECTION_NOISE_PX = 0.3

@@ -1,4 +1,4 @@
-"""The reachable-space grid of the kicking foot (paper §III, Fig. 3) and its ``.npz`` file format.
+"""The reachable-space grid of the kicking foot (paper §III, Fig. 3); its file: :mod:`wbc_kick.reach.grid_file`.
 
 A grid is a boolean occupancy array over a regular box of cells in the support-foot frame Σ_sup
 (origin at the support sole, x forward, y left, z up). Cell (i, j, k) has its centre at
@@ -15,9 +15,6 @@ import itertools
 import json
 import math
 import os
-import tempfile
-import zipfile
-import zlib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -30,25 +27,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from wbc_kick.arrays import as_vector3
 from wbc_kick.errors import GridError, InvalidRequestError
+from wbc_kick.reach.grid_file import GRID_FORMAT, GRID_FORMAT_VERSION, parse_metadata, read_archive, write_archive
 
-GRID_FORMAT = "wbc_kick.reachable_grid"
-GRID_FORMAT_VERSION = 1
 #: "kinematic": joint limits + self-collision (paper §III step 1); "physical": points actually reached (step 2).
 GRID_STAGES = ("kinematic", "physical")
 #: The kicking foot whose reachable space the grid holds.
 GRID_FEET = ("left", "right")
-_METADATA_KEYS = (
-    "format",
-    "format_version",
-    "stage",
-    "foot",
-    "resolution",
-    "origin",
-    "shape",
-    "model_hash",
-    "generator_version",
-    "meta",
-)
 # The 13 neighbour offsets whose first non-zero component is positive: with their negatives they are
 # the 26-neighbourhood, so each undirected edge is generated exactly once.
 _HALF_OFFSETS = tuple(
@@ -355,26 +339,13 @@ class ReachableGrid:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the grid to ``path`` (``.npz``) atomically: a temp file in the same folder, then os.replace."""
-        target = Path(path)
         arrays: dict[str, NDArray[Any]] = {
             "occupancy": self.occupancy,
             "metadata": np.array(json.dumps(self.metadata(), allow_nan=False)),
         }
         if self.reached is not None:
             arrays["reached"] = self.reached
-        target.parent.mkdir(parents=True, exist_ok=True)
-        handle, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-        try:
-            with os.fdopen(handle, "wb") as stream:
-                np.savez_compressed(stream, **arrays)  # type: ignore[arg-type]
-                stream.flush()
-                os.fsync(stream.fileno())
-            os.chmod(temp_name, 0o644)  # mkstemp makes 0600; a grid is an ordinary data file
-            os.replace(temp_name, target)
-        except BaseException:
-            Path(temp_name).unlink(missing_ok=True)
-            raise
-        return target
+        return write_archive(path, arrays)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str], expected_model_hash: str | None = None) -> ReachableGrid:
@@ -386,26 +357,9 @@ class ReachableGrid:
                 another model is refused.
         """
         source = Path(path)
-        if not source.is_file():
-            raise GridError(f"grid file not found: {source}")
-        try:
-            loaded = np.load(source, allow_pickle=False)
-            if not isinstance(loaded, np.lib.npyio.NpzFile):
-                raise GridError(f"{source} is not a reachable-grid .npz archive (it holds a single array)")
-            with loaded as archive:
-                missing = [key for key in ("occupancy", "metadata") if key not in archive.files]
-                if missing:
-                    raise GridError(f"{source} is missing required array(s) {missing}; found {sorted(archive.files)}")
-                occupancy = archive["occupancy"]
-                metadata_array = archive["metadata"]
-                reached = archive["reached"] if "reached" in archive.files else None
-        except GridError:
-            raise
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as exc:
-            raise GridError(
-                f"{source} is not a readable reachable-grid .npz file (corrupt or truncated): {exc}"
-            ) from exc
-        metadata = _parse_metadata(metadata_array, source)
+        archive = read_archive(source, required=("occupancy", "metadata"), optional=("reached",))
+        occupancy, metadata_array, reached = archive["occupancy"], archive["metadata"], archive.get("reached")
+        metadata = parse_metadata(metadata_array, source)
         shape = tuple(metadata["shape"])
         if occupancy.shape != shape:
             raise GridError(f"{source}: occupancy has shape {occupancy.shape} but the metadata says {shape}")
@@ -459,34 +413,3 @@ class ReachableGrid:
             "has_reached": self.reached is not None,
             "meta": self.meta,
         }
-
-
-def _parse_metadata(metadata_array: NDArray[Any], source: Path) -> dict[str, Any]:
-    """Decode and check the JSON metadata block of a grid file; GridError naming the bad field."""
-    if metadata_array.ndim != 0 or metadata_array.dtype.kind != "U":
-        raise GridError(f"{source}: metadata must be a JSON string, got dtype {metadata_array.dtype}")
-    try:
-        metadata = json.loads(str(metadata_array[()]))
-    except json.JSONDecodeError as exc:
-        raise GridError(f"{source}: metadata is not valid JSON: {exc}") from exc
-    if not isinstance(metadata, dict):
-        raise GridError(f"{source}: metadata must be a JSON object, got {type(metadata).__name__}")
-    missing = [key for key in _METADATA_KEYS if key not in metadata]
-    if missing:
-        raise GridError(f"{source}: metadata is missing key(s) {missing}")
-    if metadata["format"] != GRID_FORMAT:
-        raise GridError(f"{source}: format is {metadata['format']!r}, expected {GRID_FORMAT!r}")
-    if metadata["format_version"] != GRID_FORMAT_VERSION:
-        raise GridError(
-            f"{source}: unsupported grid format_version {metadata['format_version']!r}; "
-            f"this wbc_kick reads version {GRID_FORMAT_VERSION}"
-        )
-    shape = metadata["shape"]
-    if not (isinstance(shape, list) and len(shape) == 3 and all(isinstance(n, int) and n >= 1 for n in shape)):
-        raise GridError(f"{source}: metadata shape must be 3 positive integers, got {shape!r}")
-    numbers = [metadata["resolution"], *metadata["origin"]] if isinstance(metadata["origin"], list) else None
-    if numbers is None or len(numbers) != 4:
-        raise GridError(f"{source}: metadata origin must be a list of 3 numbers, got {metadata['origin']!r}")
-    if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in numbers):
-        raise GridError(f"{source}: resolution and origin must be finite numbers, got {numbers!r}")
-    return metadata

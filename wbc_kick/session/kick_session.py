@@ -9,9 +9,7 @@ are stable (they are the CLI's JSON).
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -22,93 +20,30 @@ from numpy.typing import ArrayLike
 
 import formulations
 from wbc_kick.arrays import FloatArray
-from wbc_kick.control.config import KickConfig
-from wbc_kick.control.controller import KickController, Phase
-from wbc_kick.errors import InvalidRequestError, UnknownNameError
+from wbc_kick.control.controller import KickController
+from wbc_kick.control.sources import ToeTargetSource
+from wbc_kick.errors import InvalidRequestError
 from wbc_kick.geometry import direction_vector
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.balls import get_ball
 from wbc_kick.model.frames import STAND_HALF_WIDTH, support_from_world, transform_point
 from wbc_kick.model.kinematics import NaoKinematics
-from wbc_kick.model.sensors import BallObserver
+from wbc_kick.model.sensors import BallObserver, SensorReading
 from wbc_kick.model.stance import other_foot
 from wbc_kick.model.support import SupportPolygon, transform_footprint
-from wbc_kick.perception.camera import CameraConfig
 from wbc_kick.perception.camera_observer import CameraObserver
 from wbc_kick.perception.ground_truth import GroundTruthObserver
-from wbc_kick.reach.grid import GRID_STAGES
 from wbc_kick.reach.obstacle import START_CLEARANCE, Obstacle
 from wbc_kick.reach.planner import load_grids, plan_kick
 from wbc_kick.reach.request import KickRequest
-from wbc_kick.session.metrics import ball_outcome
-from wbc_kick.sim.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
+from wbc_kick.session.result import kick_result
+from wbc_kick.session.setup import ACQUISITION_TIME, BALL_TRACK_TIME, MAX_KICK_TIME, KickSetup
+from wbc_kick.sim.loop import ClosedLoop
+from wbc_kick.sim.mismatch import apply_mismatch, mismatch_preset
 from wbc_kick.sim.recording import TrajectoryRecorder, VideoRecorder
-from wbc_kick.sim.world import NoiseConfig, SensorReading, SimConfig, Simulation
-from wbc_kick.stats import percentiles
+from wbc_kick.sim.world import SimConfig, Simulation
 
-#: Default ball: in front of the left foot, in Σ_sup of the right (support) foot [m].
-DEFAULT_BALL_XY = (0.16, 0.10)
-VISIONS = ("camera", "truth")
-#: Longest time the camera may take to find the ball before the kick starts [s].
-ACQUISITION_TIME = 1.0
-#: After the kick the ball is tracked until it rests, at most this long after contact [s].
-BALL_TRACK_TIME = 4.0
-MAX_KICK_TIME = 12.0
-
-
-@dataclass(frozen=True)
-class KickSetup:
-    """One kick's set-up.
-
-    Attributes:
-        ball_xy: ball centre x, y [m] in Σ_sup of the support foot (with foot "auto": in the stand
-            frame midway between the soles).
-        direction_deg: requested direction [deg], 0 = straight ahead, positive to the left.
-        foot: kicking foot: "left", "right" or "auto".
-        formulation: registered formulation name.
-        mismatch: model-mismatch preset name, or a MismatchConfig.
-        seed: seed of the sensor noise and of the model mismatch.
-        ball: ball model name.
-        noise: sensor noise.
-        grid_stage: which committed reachable grids to use ("physical": verified in simulation,
-            stage 2; "kinematic": stage 1).
-        vision: "camera" (the robot's camera sees the ball) or "truth" (the simulator's ball).
-        camera: camera settings when vision is "camera".
-        obstacle: an opponent's leg standing on the floor, in the frame of ``ball_xy``, or None.
-    """
-
-    ball_xy: tuple[float, float] = DEFAULT_BALL_XY
-    direction_deg: float = 0.0
-    foot: str = "left"
-    formulation: str = formulations.DEFAULT
-    config: KickConfig = field(default_factory=KickConfig)
-    mismatch: str | MismatchConfig = "none"
-    seed: int = 0
-    ball: str = "orange"
-    noise: NoiseConfig = field(default_factory=NoiseConfig)
-    grid_stage: str = "physical"
-    vision: str = "truth"
-    camera: CameraConfig = field(default_factory=CameraConfig)
-    obstacle: Obstacle | None = None
-
-    def __post_init__(self) -> None:
-        values = (*self.ball_xy, self.direction_deg)
-        if len(self.ball_xy) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
-            raise InvalidRequestError(f"ball_xy must be two finite numbers and direction_deg finite, "
-                                      f"got ball_xy={self.ball_xy!r}, direction_deg={self.direction_deg!r}")
-        if self.foot not in ("left", "right", "auto"):
-            raise InvalidRequestError(f"foot must be 'left', 'right' or 'auto', got {self.foot!r}")
-        get_ball(self.ball)
-        formulations.get(self.formulation)
-        if isinstance(self.mismatch, str):
-            mismatch_preset(self.mismatch)
-        if self.vision not in VISIONS:
-            raise UnknownNameError("vision", self.vision, VISIONS)
-        if self.grid_stage not in GRID_STAGES:
-            raise UnknownNameError("grid stage", self.grid_stage, GRID_STAGES)
-        if self.obstacle is not None and not isinstance(self.obstacle, Obstacle):
-            raise InvalidRequestError(f"obstacle must be a wbc_kick.reach.obstacle.Obstacle or None, "
-                                      f"got {self.obstacle!r}")
+_HEAD = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
 
 
 class KickSession:
@@ -124,7 +59,7 @@ class KickSession:
 
     def __init__(self, setup: KickSetup | None = None, observer: BallObserver | None = None,
                  video: Path | None = None, trajectory: Path | None = None,
-                 camera_video: Path | None = None) -> None:
+                 camera_video: Path | None = None, toe_source: ToeTargetSource | None = None) -> None:
         self.setup = setup or KickSetup()
         s = self.setup
         self.ball = get_ball(s.ball)
@@ -158,22 +93,23 @@ class KickSession:
         self.controller = KickController(
             kin=self.kin, grids=self.grids, formulation=formulations.create(s.formulation), config=s.config,
             ball_radius=self.ball.radius, foot=self.foot, direction=direction_vector(s.direction_deg),
-            dt=self.sim.config.control_dt, obstacle=self.obstacle)
+            dt=self.sim.config.control_dt, obstacle=self.obstacle, toe_source=toe_source,
+            head_source=self.camera.head_target if self.camera is not None else None)
         self.direction_deg = s.direction_deg
-        self.reading: SensorReading = self.sim.read_sensors()
+        self.loop = ClosedLoop(self.sim, self._acquisition_command, track_margin=False)
+        self.reading: SensorReading = self.loop.reading
         self.acquired = self._acquire_ball()
-        self.fell = False
+        # From the first controller tick on: the kick, recorded.
+        self.loop.controller = self._control
+        self.loop.recorder = TrajectoryRecorder() if trajectory is not None else None
+        self.loop.video = VideoRecorder(self.sim, video) if video is not None else None
         self.com_margin_min = math.inf
         self.trace_t: list[float] = []
         self.trace_ball: list[FloatArray] = []
         self.trace_speed: list[float] = []
         self.initial_ball = self.ball_position()
         self._rest_ticks = 0
-        self._wall = 0.0
-        self._push: tuple[float, FloatArray] | None = None
-        self.recorder = TrajectoryRecorder() if trajectory is not None else None
         self.trajectory_path = trajectory
-        self.video = VideoRecorder(self.sim, video) if video is not None else None
 
     # ------------------------------------------------------------------ set-up
 
@@ -181,14 +117,18 @@ class KickSession:
         """Let the camera find the ball before the first controller tick (the head turns to it)."""
         if self.camera is None:
             return True
-        head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
-        while self.sim.time < ACQUISITION_TIME:
-            if self.camera.observe(self.reading, self.support).valid:
-                return True
-            command = self.sim.target.copy()
-            command[head] = self.camera.head_target()
-            self.reading = self.sim.step(command)
-        return False
+        camera = self.camera
+        self.loop.run(until=lambda: self.sim.time >= ACQUISITION_TIME
+                      or camera.observe(self.loop.reading, self.support).valid)
+        self.reading = self.loop.reading
+        return self.sim.time < ACQUISITION_TIME
+
+    def _acquisition_command(self, reading: SensorReading) -> FloatArray:
+        """Before the kick: hold the stand pose, the head turned where the camera observer looks."""
+        assert self.camera is not None
+        command = self.sim.target.copy()
+        command[_HEAD] = self.camera.head_target()
+        return command
 
     def _choose_foot(self) -> str:
         s = self.setup
@@ -252,7 +192,7 @@ class KickSession:
             return True
         if self.controller.active:
             return False
-        contact = self._contact_time()
+        contact = self.contact_time()
         tracked_enough = not math.isnan(contact) and self.sim.time - contact > BALL_TRACK_TIME
         return self._rest_ticks >= 20 or tracked_enough
 
@@ -279,7 +219,7 @@ class KickSession:
             raise InvalidRequestError(f"push impulse must be three finite numbers [N·s], got {impulse_ns!r}")
         if not (math.isfinite(duration_s) and duration_s > 0.0):
             raise InvalidRequestError(f"push duration must be a finite number > 0 s, got {duration_s!r}")
-        self._push = (self.sim.time + duration_s, self.frame0.rotation @ impulse / duration_s)
+        self.loop.push(self.frame0.rotation @ impulse / duration_s, duration_s)
 
     def withdraw(self) -> None:
         """Withdraw the request: the kick breaks off into wrap-up."""
@@ -301,20 +241,26 @@ class KickSession:
             "ball_m": self.ball_position().tolist(), "fell": self.fell,
         }
 
-    def step(self) -> SensorReading:
-        """One control tick: observe, control, simulate, score."""
-        started = time.perf_counter()
-        ball = self.observer.observe(self.reading, self.support)
+    @property
+    def fell(self) -> bool:
+        """Whether the robot has fallen (ground truth)."""
+        return self.loop.fell
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated time / wall time of the ticks so far (controller, physics, scoring)."""
+        return self.sim.time / max(self.loop.wall_s, 1e-9)
+
+    def _control(self, reading: SensorReading) -> FloatArray:
+        """The closed loop's controller: observe the ball, then one controller tick."""
+        ball = self.observer.observe(reading, self.support)
         if self.camera is not None:
-            self.controller.head_target = self.camera.head_target()
             self._score_estimate(ball)
-        command = self.controller.tick(self.reading, ball)
-        if self._push is not None:
-            until, force = self._push
-            active = self.sim.time < until - 1e-9
-            self.sim.set_torso_force(force if active else np.zeros(3))
-            self._push = self._push if active else None
-        self.reading = self.sim.step(command)
+        return self.controller.tick(reading, ball)
+
+    def step(self) -> SensorReading:
+        """One control tick: observe, control, simulate (:class:`~wbc_kick.sim.loop.ClosedLoop`), score."""
+        self.reading = self.loop.step()
         if self.controller.single_support:  # the support sole's polygon
             footprint = transform_footprint(self.support, *self.sim.sole_pose(self.support))
             margin = SupportPolygon.from_points(footprint).signed_distance(self.sim.com()[:2])
@@ -324,16 +270,9 @@ class KickSession:
         self.trace_t.append(self.sim.time)
         self.trace_ball.append(position)
         self.trace_speed.append(speed)
-        self._rest_ticks = self._rest_ticks + 1 if (speed < 0.01 and not math.isnan(self._contact_time())) else 0
-        if self.recorder is not None:
-            self.recorder.record(self.sim, self.reading, command)
-        if self.video is not None:
-            self.video.maybe_capture()
+        self._rest_ticks = self._rest_ticks + 1 if (speed < 0.01 and not math.isnan(self.contact_time())) else 0
         if self.obstacle is not None:
             self._track_obstacle_clearance()
-        if self.sim.fallen():
-            self.fell = True
-        self._wall += time.perf_counter() - started
         return self.reading
 
     def _score_estimate(self, ball: Any) -> None:
@@ -341,25 +280,20 @@ class KickSession:
         if self.camera_video is not None and self.camera is not None and self.camera.last_frame is not None:
             if not self._camera_frames or self._camera_frames[-1] is not self.camera.last_frame:
                 self._camera_frames.append(self.camera.last_frame)
-        resting = math.isnan(self._contact_time()) and float(np.linalg.norm(self.sim.ball_velocity()[:2])) < 0.01
+        resting = math.isnan(self.contact_time()) and float(np.linalg.norm(self.sim.ball_velocity()[:2])) < 0.01
         if ball.valid and resting:
             truth = transform_point(support_from_world(*self.sim.sole_pose(self.support)), self.sim.ball_position())
             self.estimate_errors.append(float(np.linalg.norm(ball.position[:2] - truth[:2])))
 
-    def run(self) -> dict[str, Any]:
-        """Step until :attr:`finished`; write video/trajectory; return :meth:`result`."""
-        while not self.finished:
-            self.step()
+    def run(self, max_ticks: int | None = None) -> dict[str, Any]:
+        """Step until :attr:`finished` (or ``max_ticks``); write video/trajectory; return :meth:`result`."""
+        self.loop.run(until=lambda: self.finished, step=self.step, max_ticks=max_ticks, stop_on_fall=False)
         self.close()
         return self.result()
 
     def close(self) -> None:
         """Write the trajectory and the video, if requested."""
-        if self.recorder is not None and self.trajectory_path is not None:
-            self.recorder.save(self.trajectory_path)
-        if self.video is not None:
-            self.video.close()
-            self.video = None
+        self.loop.close(self.trajectory_path)
         if self.camera is not None:
             if self.camera_video is not None and self._camera_frames:
                 import imageio.v2 as imageio
@@ -371,85 +305,14 @@ class KickSession:
 
     # ------------------------------------------------------------------ result
 
-    def _contact_time(self) -> float:
+    def contact_time(self) -> float:
         speeds = np.asarray(self.trace_speed)
         moving = np.flatnonzero(speeds > 0.05)
         return float(self.trace_t[moving[0]]) if moving.size else math.nan
 
     def result(self) -> dict[str, Any]:
         """The result dictionary (stable keys; see the README)."""
-        c = self.controller
-        records = c.records
-        outcome_ball = ball_outcome(np.asarray(self.trace_t) if self.trace_t else np.zeros(1),
-                                    np.asarray(self.trace_ball) if self.trace_ball else self.initial_ball[None],
-                                    np.asarray(self.trace_speed) if self.trace_speed else np.zeros(1),
-                                    self.direction_deg)
-        reason: str | None
-        if not self.acquired:
-            outcome, reason = "aborted", "ball_lost"
-        elif self.fell:
-            outcome, reason = "fell", c.abort_reason
-        elif c.abort_reason is not None:
-            outcome, reason = "aborted", c.abort_reason
-        elif outcome_ball.kicked:
-            outcome, reason = "kicked", None
-        else:
-            outcome, reason = "aborted", "missed"
-        tick_us = np.array([r.controller_time_s for r in records]) * 1e6 if records else np.zeros(1)
-        retraction = [r for r in records if r.phase == "retraction"]
-        last_ret = retraction[-1] if retraction else None
-        gaps = np.array([r.fdelta_gap for r in retraction if math.isfinite(r.fdelta_gap)])
-        wall = sum(r.controller_time_s for r in records)
-        return {
-            "outcome": outcome,
-            "abort_reason": reason,
-            "fell": self.fell,
-            "foot": self.foot,
-            "formulation": self.setup.formulation,
-            "seed": self.setup.seed,
-            "phases": c.phases,
-            "g_hat": None if last_ret is None else _round(last_ret.g_hat),
-            "retraction_point_m": None if last_ret is None else _vec(last_ret.retraction_point),
-            "ball_initial_m": _vec(self.initial_ball),
-            "direction_requested_deg": _round(self.direction_deg),
-            "direction_actual_deg": _round(outcome_ball.direction_actual_deg),
-            "direction_error_deg": _round(outcome_ball.direction_error_deg),
-            "ball_distance_m": _round(outcome_ball.distance_m),
-            "lateral_deviation_max_m": _round(outcome_ball.lateral_deviation_max_m),
-            "ball_speed_mps": _round(outcome_ball.speed_after_contact_mps),
-            "com_margin_min_m": _round(self.com_margin_min) if math.isfinite(self.com_margin_min) else None,
-            "qp_failures": c.qp_failures,
-            "tick_us": percentiles(tick_us, digits=1),
-            "realtime_factor": _round(self.sim.time / max(self._wall, 1e-9), 2),
-            "fdelta_gap_median": _round(float(np.median(gaps))) if gaps.size else None,
-            "controller_time_s": _round(wall),
-            "duration_s": _round(self.sim.time),
-            "mismatch": self.setup.mismatch if isinstance(self.setup.mismatch, str) else "custom",
-            "stabilizer": self.setup.config.stabilizer.enabled,
-            "vision": self.setup.vision,
-            "obstacle_clearance_m": None if self.obstacle is None else _round(self.obstacle_clearance),
-            **self._vision_result(),
-        }
-
-    def _vision_result(self) -> dict[str, Any]:
-        if self.camera is None:
-            return {}
-        errors = np.asarray(self.estimate_errors)
-        return {
-            "ball_estimate_error_m": {"median": _round(float(np.median(errors))), "max": _round(float(errors.max()))}
-            if errors.size else None,
-            "frames_processed": self.camera.frames_processed,
-            "detections_missed": self.camera.detections_missed,
-        }
-
-
-def _round(value: float, digits: int = 6) -> float | None:
-    return None if value is None or not math.isfinite(value) else round(float(value), digits)
-
-
-def _vec(v: Any) -> list[float] | None:
-    arr = np.asarray(v, dtype=float)
-    return None if not np.all(np.isfinite(arr)) else [round(float(x), 6) for x in arr]
+        return kick_result(self)
 
 
 def run_kick(setup: KickSetup | None = None, video: Path | None = None, trajectory: Path | None = None,
@@ -458,4 +321,4 @@ def run_kick(setup: KickSetup | None = None, video: Path | None = None, trajecto
     return KickSession(setup, observer=observer, video=video, trajectory=trajectory, camera_video=camera_video).run()
 
 
-__all__ = ["KickSession", "KickSetup", "Phase", "run_kick"]
+__all__ = ["KickSession", "run_kick"]

@@ -12,7 +12,8 @@ import numpy as np
 from wbc_kick.arrays import FloatArray
 from wbc_kick.errors import ConfigError
 from wbc_kick.model import nao_data as nd
-from wbc_kick.sim.world import FSR_NAMES, SensorReading, Simulation
+from wbc_kick.model.sensors import FSR_NAMES, SensorReading
+from wbc_kick.sim.world import Simulation
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 

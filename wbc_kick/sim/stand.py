@@ -7,9 +7,10 @@ from typing import Any
 
 import numpy as np
 
-from wbc_kick.sim.loop import run_closed_loop, save_outputs
+from wbc_kick.model.sensors import SensorReading
+from wbc_kick.sim.loop import ClosedLoop
 from wbc_kick.sim.recording import TrajectoryRecorder, VideoRecorder
-from wbc_kick.sim.world import SensorReading, SimConfig, Simulation
+from wbc_kick.sim.world import SimConfig, Simulation
 
 
 class HoldPose:
@@ -28,8 +29,9 @@ def run_stand(duration: float = 10.0, config: SimConfig | None = None, video: Pa
     sim = Simulation(config)
     recorder = TrajectoryRecorder() if trajectory is not None else None
     video_rec = VideoRecorder(sim, video) if video is not None else None
-    stats = run_closed_loop(sim, HoldPose(sim.target), duration, recorder=recorder, video=video_rec)
-    save_outputs(recorder, trajectory, video_rec)
+    loop = ClosedLoop(sim, HoldPose(sim.target), recorder=recorder, video=video_rec)
+    stats = loop.run(duration)
+    loop.close(trajectory)
     return {
         "fell": stats.fell,
         "duration_s": round(stats.duration_s, 6),

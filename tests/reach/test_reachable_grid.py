@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from wbc_kick.errors import GridError, InvalidRequestError
-from wbc_kick.reach.grid import GRID_FORMAT, GRID_FORMAT_VERSION, ReachableGrid
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.grid_file import GRID_FORMAT, GRID_FORMAT_VERSION
 
 
 def make_grid(occupancy: np.ndarray | None = None, **changes: Any) -> ReachableGrid:

@@ -12,7 +12,8 @@ import pytest
 from wbc_kick.cli.main import main
 from wbc_kick.control.config import KickConfig, StabilizerConfig
 from wbc_kick.errors import InvalidRequestError, UnknownNameError, WbcKickError
-from wbc_kick.session.kick_session import KickSession, KickSetup, run_kick
+from wbc_kick.session.kick_session import KickSession, run_kick
+from wbc_kick.session.setup import KickSetup
 
 RESULT_KEYS = {"outcome", "abort_reason", "fell", "foot", "formulation", "seed", "phases", "g_hat",
                "retraction_point_m", "ball_initial_m", "direction_requested_deg", "direction_actual_deg",

@@ -10,10 +10,11 @@ import pytest
 
 import formulations
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.control.tasks import tick_kinematics
+from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.errors import ConfigError
 from wbc_kick.model.kinematics import NaoKinematics
-from wbc_kick.session.kick_session import KickSession, KickSetup, run_kick
+from wbc_kick.session.kick_session import KickSession, run_kick
+from wbc_kick.session.setup import KickSetup
 
 NAMES = ("casadi", "placo")
 #: CoM below the shrunk polygon's edge allowed after the step [m]: IPOPT's constraint tolerance on

@@ -8,7 +8,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from wbc_kick.model import nao_data as nd
-from wbc_kick.session.kick_session import KickSession, KickSetup
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 
 LOWER = np.array([next(j.lower for j in nd.JOINTS if j.name == n) for n in nd.ACTUATED_JOINT_NAMES])
 UPPER = np.array([next(j.upper for j in nd.JOINTS if j.name == n) for n in nd.ACTUATED_JOINT_NAMES])

@@ -11,7 +11,8 @@ import pytest
 from wbc_kick.cli.main import main
 from wbc_kick.experiments.adaptation import adapt_direction, adapt_position
 from wbc_kick.model.nao_data import FOOT_FRONT_RADIUS
-from wbc_kick.session.kick_session import KickSession, KickSetup, run_kick
+from wbc_kick.session.kick_session import KickSession, run_kick
+from wbc_kick.session.setup import KickSetup
 
 
 def _until(session: KickSession, phase: str, ticks: int = 0) -> None:

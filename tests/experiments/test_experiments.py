@@ -13,7 +13,7 @@ from wbc_kick.experiments.accuracy_map import OUTCOME_CODE, map_grids, run_accur
 from wbc_kick.experiments.accuracy_map import public as map_public
 from wbc_kick.experiments.stabilizer import public, run_stabilizer_experiment, save_stabilizer_figure
 from wbc_kick.experiments.sweep import grid_setups, read_rows, run_sweep, trial_id
-from wbc_kick.session.kick_session import KickSetup
+from wbc_kick.session.setup import KickSetup
 
 
 def fake_row(setup: KickSetup) -> dict:

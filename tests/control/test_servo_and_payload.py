@@ -8,10 +8,12 @@ import pytest
 
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.feedforward import ServoFeedforward, single_support_torques
+from wbc_kick.control.sources import HeldToeTarget
 from wbc_kick.errors import ConfigError
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.stance import root_at_sole
-from wbc_kick.session.kick_session import KickSession, KickSetup, run_kick
+from wbc_kick.session.kick_session import KickSession, run_kick
+from wbc_kick.session.setup import KickSetup
 from wbc_kick.sim.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
 from wbc_kick.sim.world import Simulation
 
@@ -20,8 +22,8 @@ LEG_JOINTS = [n for n in nd.ACTUATED_JOINT_NAMES if n[1:].startswith(("Hip", "Kn
 
 def _one_leg_hold(config: KickConfig, until: float = 3.0) -> KickSession:
     session = KickSession(KickSetup(ball_xy=(0.6, 0.0), config=KickConfig(
-        hold_retraction=True, servo_feedforward=config.servo_feedforward), vision="truth"))
-    session.controller.toe_target_override = session.controller.toe_stance.copy()
+        hold_retraction=True, servo_feedforward=config.servo_feedforward), vision="truth"),
+        toe_source=HeldToeTarget())
     while session.time < until:
         session.step()
     return session
@@ -56,7 +58,7 @@ def test_the_feedforward_removes_most_of_the_servo_sag():
         session = _one_leg_hold(KickConfig(servo_feedforward=feedforward))
         c = session.controller
         assert c.u is not None
-        deflection = c.u - c._actuated_from_reading(session.reading)
+        deflection = c.u - c.sensing.actuated(session.reading)
         legs = [nd.ACTUATED_JOINT_NAMES.index(n) for n in LEG_JOINTS if n != "RHipRoll"]  # at its limit
         return float(np.abs(deflection[legs]).mean())
 

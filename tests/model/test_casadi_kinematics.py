@@ -1,4 +1,4 @@
-"""The CasADi transcription of the NAO tree against Pinocchio (wbc_kick.control.tasks.tick_kinematics)."""
+"""The CasADi transcription of the NAO tree against Pinocchio (wbc_kick.control.tick.tick_kinematics)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from wbc_kick.control.tasks import tick_kinematics
+from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.casadi_kinematics import CasadiKinematics
 from wbc_kick.model.kinematics import NaoKinematics

@@ -11,8 +11,9 @@ import pytest
 
 from wbc_kick.control.config import KickConfig, StabilizerConfig
 from wbc_kick.control.controller import ToeRoute
+from wbc_kick.control.limits import INF, REACHABLE_CAPTURE, reachable_box_constraint
 from wbc_kick.control.stabilizer import BodyInclinationController
-from wbc_kick.control.tasks import INF, REACHABLE_CAPTURE, reachable_box_constraint, tick_kinematics
+from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.errors import ConfigError, UnknownNameError
 from wbc_kick.experiments.sweep import random_reachable_setups, split_reachable
 from wbc_kick.model.kinematics import NaoKinematics
@@ -20,7 +21,7 @@ from wbc_kick.model.stance import single_support_stance
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.planner import load_grids, plan_for_foot
 from wbc_kick.reach.request import KickRequest
-from wbc_kick.session.kick_session import KickSetup
+from wbc_kick.session.setup import KickSetup
 
 DT = 0.01
 

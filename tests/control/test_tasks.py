@@ -8,13 +8,15 @@ import pytest
 
 from formulations.osqp_qp import OsqpFormulation
 from wbc_kick.control.formulation import TickSolution
+from wbc_kick.control.limits import POLYGON_ROWS
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.control.tasks import POLYGON_ROWS, tick_kinematics
+from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.stance import single_support_stance
 from wbc_kick.model.support import SupportPolygon, sole_footprint
-from wbc_kick.session.kick_session import KickSession, KickSetup
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 
 FD_STEP = 1e-6  # [rad]
 FD_TOL = 1e-6  # central differences of smooth kinematics: truncation ~h², rounding ~1e-10/h

@@ -18,10 +18,11 @@ from scipy.optimize import LinearConstraint, minimize
 
 import formulations
 from wbc_kick.control.formulation import STATUSES, Formulation, TickSolution
+from wbc_kick.control.limits import INF
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.control.tasks import INF
 from wbc_kick.errors import FormulationUnavailableError, UnknownNameError
-from wbc_kick.session.kick_session import KickSession, KickSetup
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 
 #: The closed-loop kicks the problems come from (default set-up, and a turned kick).
 SCENARIOS = (KickSetup(), KickSetup(direction_deg=-30.0))

@@ -11,7 +11,8 @@ import pytest
 from wbc_kick.errors import InvalidRequestError
 from wbc_kick.reach.obstacle import OBSTACLE_MARGIN, Obstacle, mask_obstacle
 from wbc_kick.reach.planner import load_grids
-from wbc_kick.session.kick_session import KickSetup, run_kick
+from wbc_kick.session.kick_session import run_kick
+from wbc_kick.session.setup import KickSetup
 
 
 def test_mask_removes_exactly_the_cells_whose_foot_comes_near():

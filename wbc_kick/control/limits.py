@@ -1,0 +1,81 @@
+"""Limits of the per-tick QP over Δu: each returns a typed :class:`~wbc_kick.control.qp.Constraint`
+l ≤ G Δu ≤ h (±:data:`INF` where a side is open), in Σ_sup [m, rad].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbc_kick.arrays import FloatArray
+from wbc_kick.control.qp import Constraint
+from wbc_kick.control.tick import TickKinematics
+from wbc_kick.model.support import SupportPolygon
+from wbc_kick.reach.grid import ReachableGrid
+
+#: The CoM polygon block always has this many rows (unused rows are inactive), so the QP keeps
+#: one shape over the whole kick and the solver workspace can be reused.
+POLYGON_ROWS = 16
+INF = 1e20  # OSQP's infinity
+
+#: A toe this close to the reachable cells [m] is held to them (farther: the rows are inactive).
+REACHABLE_CAPTURE = 0.05
+#: Largest inward CoM move the polygon rows demand in one tick when the CoM is outside [m].
+COM_RECOVERY_STEP = 0.002
+
+
+def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float) -> Constraint:
+    """CoM ground projection inside the polygon shrunk by ``margin``: A (c + J Δu) ≤ b − margin.
+
+    A row the CoM already violates asks for at most COM_RECOVERY_STEP of recovery per tick, so
+    the rows stay feasible when a phase switches to a smaller polygon.
+    """
+    A = polygon.A[:POLYGON_ROWS]
+    G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
+    upper = np.full(POLYGON_ROWS, INF)
+    G[: len(A)] = A @ tk.J_com[:2]
+    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - A @ tk.com[:2], -COM_RECOVERY_STEP)
+    return Constraint("com_polygon", G, np.full(POLYGON_ROWS, -INF), upper)
+
+
+def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: FloatArray) -> Constraint:
+    """Position limits and velocity limits × dt: max(l − u, −v dt) ≤ Δu ≤ min(h − u, v dt).
+
+    If u is already outside a limit, the bound moves it back at most one velocity step.
+    """
+    lo = np.maximum(lower - u, -max_step)
+    hi = np.minimum(upper - u, max_step)
+    lo = np.minimum(lo, hi)
+    return Constraint("joint_limits", np.eye(len(u)), lo, hi)
+
+
+def clearance_constraint(tk: TickKinematics, toe_height_min: float) -> Constraint:
+    """Kicking toe at least ``toe_height_min`` [m] above the floor (sole parallel: sole + 15 mm)."""
+    return Constraint("clearance", tk.J_toe[2:3], np.array([toe_height_min - tk.toe[2]]), np.array([INF]))
+
+
+def reachable_box_constraint(tk: TickKinematics, grid: ReachableGrid | None) -> Constraint:
+    """Keep the toe inside reachable cells: within the current cell's box, widened by one cell
+    towards each reachable face neighbour. A toe outside the reachable cells is held to the box
+    of the nearest one within REACHABLE_CAPTURE (it may only move back in). Inactive (±inf) when
+    ``grid`` is None or no reachable cell is that near."""
+    G = tk.J_toe
+    lower, upper = np.full(3, -INF), np.full(3, INF)
+    index = grid.index_of(tk.toe) if grid is not None else None
+    if grid is not None and (index is None or not grid.occupancy[index]):
+        index = grid.nearest_reachable(tk.toe, REACHABLE_CAPTURE)
+    if grid is not None and index is not None and grid.occupancy[index]:
+        centre = grid.cell_center(index)
+        half = 0.5 * grid.resolution
+        for axis in range(3):
+            for sign in (-1, 1):
+                neighbour = list(index)
+                neighbour[axis] += sign
+                inside = 0 <= neighbour[axis] < grid.shape[axis] and bool(grid.occupancy[tuple(neighbour)])
+                reach = half + (grid.resolution if inside else 0.0)
+                if sign < 0:
+                    lower[axis] = centre[axis] - reach - tk.toe[axis]
+                else:
+                    upper[axis] = centre[axis] + reach - tk.toe[axis]
+        lower = np.minimum(lower, 0.0)  # never infeasible: the toe may always stay where it is
+        upper = np.maximum(upper, 0.0)
+    return Constraint("reachable_space", G, lower, upper)

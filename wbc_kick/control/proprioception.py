@@ -1,0 +1,61 @@
+"""What the controller reads from NAO's own sensors: encoders, IMU attitude and the support sole's FSRs.
+
+Nothing here sees the simulator's ground truth; every estimate is in the gravity-aligned Σ_sup
+of the support foot [m].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from wbc_kick.arrays import FloatArray
+from wbc_kick.control.stabilizer import measured_com
+from wbc_kick.model import nao_data as nd
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.sensors import FSR_NAMES, SensorReading
+from wbc_kick.model.stance import root_at_sole
+
+#: Standard gravity [m/s²].
+GRAVITY = 9.81
+
+
+class Proprioception:
+    """Estimates from one :class:`~wbc_kick.model.sensors.SensorReading` for the support foot ``support``."""
+
+    def __init__(self, kin: NaoKinematics, support: str) -> None:
+        self.kin = kin
+        self.support = support
+        self._data = kin.model.createData()
+        prefix = "L" if support == "left" else "R"
+        self._support_fsr = np.array([i for i, n in enumerate(FSR_NAMES) if n.startswith(prefix)])
+        frames = {f.name: f for f in nd.FRAMES}
+        self._support_fsr_xy = np.array([frames[FSR_NAMES[i]].xyz[:2] for i in self._support_fsr])
+        #: The robot's weight [N].
+        self.weight = float(sum(link.inertial.mass for link in nd.LINKS)) * GRAVITY
+
+    def actuated(self, reading: SensorReading) -> FloatArray:
+        """The 25 actuated joint angles [rad] from the encoders."""
+        return self.kin.actuated_from_q(self.kin.q_from_naoqi(reading.joint_positions))
+
+    def com(self, reading: SensorReading) -> FloatArray:
+        """CoM from encoders + IMU in the gravity-aligned Σ_sup [m]."""
+        q = root_at_sole(self.kin, self.kin.q_from_naoqi(reading.joint_positions), self.support)
+        com = pin.centerOfMass(self.kin.model, self._data, q)
+        torso = self._data.oMi[1].rotation
+        return measured_com(np.asarray(com), torso, reading.imu_orientation)
+
+    def support_cop(self, reading: SensorReading) -> FloatArray | None:
+        """Centre of pressure of the support sole's FSRs in Σ_sup [m]; None unless it carries at
+        least half the robot's weight (the sole is then flat and Σ_sup is the sole's frame)."""
+        forces = reading.fsr[self._support_fsr]
+        total = float(forces.sum())
+        if total < 0.5 * self.weight:
+            return None
+        return np.asarray(forces @ self._support_fsr_xy / total)
+
+    def support_share(self, reading: SensorReading) -> float:
+        """The support sole's share of the FSR load, 0 when the feet carry under 10 % of the weight."""
+        forces = reading.fsr
+        total = float(forces.sum())
+        return float(forces[self._support_fsr].sum()) / total if total > 0.1 * self.weight else 0.0

@@ -1,0 +1,135 @@
+"""One tick's kinematics and context, shared by every task, limit and formulation.
+
+All quantities are in Σ_sup: the configuration is rooted at the support sole, and the support
+foot is held fixed by eliminating the base: with the support sole's Jacobian J_s = [J_sb J_sj],
+a joint change Δu moves the base by ξ = −J_sb⁻¹ J_sj S Δu, so every task Jacobian in Δu is
+J B with B = S − E_b J_sb⁻¹ J_s S (E_b: the six base columns). Kinematics are computed once per
+tick (:func:`tick_kinematics`) and shared by every task.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from wbc_kick.arrays import FloatArray
+from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.stance import SOLE_FRAME, TOE_FRAME, other_foot, root_at_sole
+from wbc_kick.model.support import SupportPolygon
+from wbc_kick.reach.grid import ReachableGrid
+
+
+@dataclass(frozen=True)
+class TickKinematics:
+    """Everything the tasks need at one tick, in Σ_sup [m, rad]; Jacobians are 3×25 in Δu."""
+
+    q: FloatArray
+    u: FloatArray
+    support: str
+    kick: str
+    toe: FloatArray
+    J_toe: FloatArray
+    kick_sole: FloatArray
+    kick_rotation: FloatArray
+    J_kick_angular: FloatArray
+    torso_rotation: FloatArray
+    J_torso_angular: FloatArray
+    com: FloatArray
+    J_com: FloatArray
+
+
+@dataclass(frozen=True)
+class TickContext:
+    """Everything one tick's QP was built from, for formulations that solve their own version.
+
+    Attributes:
+        kinematics: the tick's kinematics (rooted at the support sole, Σ_sup).
+        toe_target: where the toe should be after this tick [m] (in "ascent" retraction mode:
+            the current toe moved one step along ∇f_δ, at the tracked height).
+        foot_yaw: toe yaw target [rad].
+        torso_target: torso attitude target (3×3).
+        com_target: CoM target (x, y, height) [m].
+        polygon: support polygon (not yet shrunk) and ``com_margin`` [m].
+        toe_height_min: lowest toe height [m].
+        joint_lower, joint_upper, max_step: joint limits [rad] and velocity limit × dt [rad] (25,).
+        posture_reference, posture_weights: (25,).
+        weights: the :class:`~wbc_kick.control.config.TaskWeights` used; ``foot_weight`` the toe weight
+            of this tick.
+        retraction_point: the grid argmax p_r [m] (NaN outside retraction).
+        foot_target, hit_direction: p_f and v_h [m] (NaN before a plan exists).
+        delta: δ of f_δ.
+        grid: the kicking foot's reachable grid when the toe must stay inside it, else None.
+        toe_step: the per-tick clip of the toe move [m].
+        ascent: whether the toe's horizontal motion is the f_δ ascent (retraction, "ascent" mode).
+    """
+
+    kinematics: TickKinematics
+    toe_target: FloatArray
+    foot_yaw: float
+    torso_target: FloatArray
+    com_target: FloatArray
+    polygon: SupportPolygon
+    com_margin: float
+    toe_height_min: float
+    joint_lower: FloatArray
+    joint_upper: FloatArray
+    max_step: FloatArray
+    posture_reference: FloatArray
+    posture_weights: FloatArray
+    weights: Any
+    foot_weight: float
+    retraction_point: FloatArray
+    foot_target: FloatArray
+    hit_direction: FloatArray
+    delta: float
+    grid: ReachableGrid | None
+    toe_step: float = 0.01
+    ascent: bool = False
+
+
+def clipped_toe_target(context: TickContext) -> FloatArray:
+    """The context's toe target moved at most ``toe_step`` [m] from the current toe, as the QP's
+    clipped toe error does (for formulations that build their own tasks)."""
+    toe = context.kinematics.toe
+    error = np.asarray(context.toe_target, dtype=float) - toe
+    norm = float(np.linalg.norm(error))
+    return toe + (error * (context.toe_step / norm) if norm > context.toe_step else error)
+
+
+def toe_weights(context: TickContext) -> FloatArray:
+    """(x, y, z) toe weights of the tick: in ascent retraction the xy move is the QP's retraction term."""
+    xy = context.weights.retraction if context.ascent else context.foot_weight
+    return np.array([xy, xy, context.foot_weight])
+
+
+def rooted_basis(kin: NaoKinematics, support: str) -> FloatArray:
+    """B (nv × 25): joint-space Δu → generalized velocity with the support sole fixed."""
+    J_s = kin.frame_jacobian(SOLE_FRAME[support])
+    JS = J_s @ kin.selection
+    xi = -np.linalg.solve(J_s[:, :6], JS)
+    basis = kin.selection.copy()
+    basis[:6] += xi
+    return basis
+
+
+def tick_kinematics(kin: NaoKinematics, u: FloatArray, support: str) -> TickKinematics:
+    """Root u at the support sole, run FK/Jacobians/CoM once, and extract every task quantity."""
+    q = root_at_sole(kin, kin.q_from_actuated(u), support)
+    kin.forward(q)
+    B = rooted_basis(kin, support)
+    kick = other_foot(support)
+    toe = kin.frame_placement(TOE_FRAME[kick])
+    sole = kin.frame_placement(SOLE_FRAME[kick])
+    torso = kin.data.oMi[1]  # the free flyer's joint placement = torso
+    J_torso = pin.getJointJacobian(kin.model, kin.data, 1, pin.LOCAL_WORLD_ALIGNED)
+    return TickKinematics(
+        q=q, u=u.copy(), support=support, kick=kick,
+        toe=toe.translation.copy(), J_toe=(kin.frame_jacobian(TOE_FRAME[kick])[:3] @ B),
+        kick_sole=sole.translation.copy(), kick_rotation=sole.rotation.copy(),
+        J_kick_angular=kin.frame_jacobian(SOLE_FRAME[kick])[3:] @ B,
+        torso_rotation=torso.rotation.copy(), J_torso_angular=J_torso[3:] @ B,
+        com=kin.data.com[0].copy(), J_com=kin.data.Jcom @ B,
+    )

@@ -1,0 +1,91 @@
+"""The result record of a kick: the dictionary of ``wbc-kick kick --json`` (stable keys)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from wbc_kick.session.metrics import ball_outcome
+from wbc_kick.stats import percentiles
+
+if TYPE_CHECKING:
+    from wbc_kick.session.kick_session import KickSession
+
+
+def kick_result(session: KickSession) -> dict[str, Any]:
+    """The result dictionary of a session (stable keys; the README lists them)."""
+    c = session.controller
+    records = c.records
+    outcome_ball = ball_outcome(np.asarray(session.trace_t) if session.trace_t else np.zeros(1),
+                                np.asarray(session.trace_ball) if session.trace_ball else session.initial_ball[None],
+                                np.asarray(session.trace_speed) if session.trace_speed else np.zeros(1),
+                                session.direction_deg)
+    reason: str | None
+    if not session.acquired:
+        outcome, reason = "aborted", "ball_lost"
+    elif session.fell:
+        outcome, reason = "fell", c.abort_reason
+    elif c.abort_reason is not None:
+        outcome, reason = "aborted", c.abort_reason
+    elif outcome_ball.kicked:
+        outcome, reason = "kicked", None
+    else:
+        outcome, reason = "aborted", "missed"
+    tick_us = np.array([r.controller_time_s for r in records]) * 1e6 if records else np.zeros(1)
+    retraction = [r for r in records if r.phase == "retraction"]
+    last_ret = retraction[-1] if retraction else None
+    gaps = np.array([r.fdelta_gap for r in retraction if math.isfinite(r.fdelta_gap)])
+    wall = sum(r.controller_time_s for r in records)
+    return {
+        "outcome": outcome,
+        "abort_reason": reason,
+        "fell": session.fell,
+        "foot": session.foot,
+        "formulation": session.setup.formulation,
+        "seed": session.setup.seed,
+        "phases": c.phases,
+        "g_hat": None if last_ret is None else _round(last_ret.g_hat),
+        "retraction_point_m": None if last_ret is None else _vec(last_ret.retraction_point),
+        "ball_initial_m": _vec(session.initial_ball),
+        "direction_requested_deg": _round(session.direction_deg),
+        "direction_actual_deg": _round(outcome_ball.direction_actual_deg),
+        "direction_error_deg": _round(outcome_ball.direction_error_deg),
+        "ball_distance_m": _round(outcome_ball.distance_m),
+        "lateral_deviation_max_m": _round(outcome_ball.lateral_deviation_max_m),
+        "ball_speed_mps": _round(outcome_ball.speed_after_contact_mps),
+        "com_margin_min_m": _round(session.com_margin_min) if math.isfinite(session.com_margin_min) else None,
+        "qp_failures": c.qp_failures,
+        "tick_us": percentiles(tick_us, digits=1),
+        "realtime_factor": _round(session.realtime_factor, 2),
+        "fdelta_gap_median": _round(float(np.median(gaps))) if gaps.size else None,
+        "controller_time_s": _round(wall),
+        "duration_s": _round(session.sim.time),
+        "mismatch": session.setup.mismatch if isinstance(session.setup.mismatch, str) else "custom",
+        "stabilizer": session.setup.config.stabilizer.enabled,
+        "vision": session.setup.vision,
+        "obstacle_clearance_m": None if session.obstacle is None else _round(session.obstacle_clearance),
+        **_vision_result(session),
+    }
+
+
+def _vision_result(session: KickSession) -> dict[str, Any]:
+    if session.camera is None:
+        return {}
+    errors = np.asarray(session.estimate_errors)
+    return {
+        "ball_estimate_error_m": {"median": _round(float(np.median(errors))), "max": _round(float(errors.max()))}
+        if errors.size else None,
+        "frames_processed": session.camera.frames_processed,
+        "detections_missed": session.camera.detections_missed,
+    }
+
+
+def _round(value: float, digits: int = 6) -> float | None:
+    return None if value is None or not math.isfinite(value) else round(float(value), digits)
+
+
+def _vec(v: Any) -> list[float] | None:
+    arr = np.asarray(v, dtype=float)
+    return None if not np.all(np.isfinite(arr)) else [round(float(x), 6) for x in arr]
