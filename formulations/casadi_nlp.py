@@ -9,6 +9,7 @@ Instead of the assembled QP it solves, from the tick's :class:`~wbc_kick.control
           − w_f f_δ(p_toe(u'))                                          retraction only
     s.t.    max(l − u, −v dt) ≤ Δu ≤ min(h − u, v dt)                   joint and velocity limits
             A c_xy(u') ≤ b − margin                                      CoM in the shrunk polygon
+            A (c_xy(u') + (c_xy(u') − c_xy(u)) / (ω dt)) ≤ b − margin_ξ   capture point (dynamic balance)
             p_toe,z(u') ≥ toe_height_min, p_toe(u') in the grid box       clearance, reachable space
 
 with u' = u + Δu and every quantity from :mod:`wbc_kick.model.casadi_kinematics` (exact FK and CoM in
@@ -30,7 +31,14 @@ import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.formulation import TickSolution, checked_solution
-from wbc_kick.control.limits import INF, POLYGON_ROWS, joint_bounds, reachable_box_constraint
+from wbc_kick.control.limits import (
+    COM_RECOVERY_STEP,
+    INF,
+    POLYGON_ROWS,
+    capture_point_gain,
+    joint_bounds,
+    reachable_box_constraint,
+)
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.tick import TickContext, clipped_toe_target, toe_weights
 from wbc_kick.errors import ConfigError
@@ -56,7 +64,8 @@ PARAMETERS: tuple[tuple[str, int], ...] = (
     ("u", 25), ("toe_target", 3), ("toe_weight", 3), ("foot_rotation", 9), ("foot_weight", 3),
     ("torso_rotation", 9), ("torso_weight", 1), ("com_target", 3), ("com_weight", 3),
     ("posture_reference", 25), ("posture_weight", 25), ("regularisation", 1),
-    ("polygon_A", 2 * POLYGON_ROWS), ("foot_target", 3), ("hit_direction", 3), ("delta", 1), ("fdelta_weight", 1),
+    ("polygon_A", 2 * POLYGON_ROWS), ("com_now", 2), ("capture_gain", 1), ("foot_target", 3), ("hit_direction", 3),
+    ("delta", 1), ("fdelta_weight", 1),
 )
 
 
@@ -132,7 +141,8 @@ class _Solver:
             - par["fdelta_weight"] * f_delta_expression(r.toe, par["foot_target"], par["hit_direction"],
                                                         par["delta"]))
         polygon_A = ca.reshape(par["polygon_A"], POLYGON_ROWS, 2)
-        constraints = ca.vertcat(polygon_A @ r.com[:2], r.toe)
+        capture = r.com[:2] + par["capture_gain"] * (r.com[:2] - par["com_now"])
+        constraints = ca.vertcat(polygon_A @ r.com[:2], r.toe, polygon_A @ capture)
         options: dict[str, Any] = {
             "ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
             "ipopt.max_iter": settings.max_iter, "ipopt.tol": settings.tol,
@@ -149,7 +159,7 @@ class _Solver:
         self.nlp = ca.nlpsol(f"wbc_kick_{support}", "ipopt", {"x": x, "p": p, "f": objective, "g": constraints},
                              options)
         self.n = n
-        self.m = POLYGON_ROWS + 3
+        self.m = 2 * POLYGON_ROWS + 3
 
 
 class CasadiNlpFormulation:
@@ -217,6 +227,10 @@ class CasadiNlpFormulation:
         polygon_A[:rows] = polygon.A[:rows]
         polygon_hi = np.full(POLYGON_ROWS, INF)
         polygon_hi[:rows] = polygon.b[:rows] - context.com_margin
+        omega, _ = capture_point_gain(tk, context.dt)
+        capture_hi = np.full(POLYGON_ROWS, INF)
+        capture_hi[:rows] = np.maximum(polygon.b[:rows] - context.capture_point_margin - polygon.A[:rows] @ tk.com[:2],
+                                       -COM_RECOVERY_STEP) + polygon.A[:rows] @ tk.com[:2]
         values = {
             "u": tk.u, "toe_target": clipped_toe_target(context), "toe_weight": toe_weights(context),
             "foot_rotation": yaw_rotation(context.foot_yaw).ravel(order="F"),
@@ -227,14 +241,15 @@ class CasadiNlpFormulation:
             "com_weight": np.array([context.weights.com, context.weights.com, context.weights.com_height]),
             "posture_reference": context.posture_reference, "posture_weight": context.posture_weights,
             "regularisation": np.array([context.weights.regularisation]),
-            "polygon_A": polygon_A.ravel(order="F"), **self._fdelta(context),
+            "polygon_A": polygon_A.ravel(order="F"), "com_now": tk.com[:2],
+            "capture_gain": np.array([1.0 / (omega * context.dt)]), **self._fdelta(context),
         }
         p = np.concatenate([np.asarray(values[name], dtype=float).ravel() for name, _ in PARAMETERS])
         x0 = np.zeros(solver.n) if self._x is None else np.clip(self._x, bounds.lower, bounds.upper)
         args: dict[str, FloatArray] = {
             "x0": x0, "p": p, "lbx": bounds.lower, "ubx": bounds.upper,
-            "lbg": np.concatenate([np.full(POLYGON_ROWS, -INF), toe_lo]),
-            "ubg": np.concatenate([polygon_hi, toe_hi]),
+            "lbg": np.concatenate([np.full(POLYGON_ROWS, -INF), toe_lo, np.full(POLYGON_ROWS, -INF)]),
+            "ubg": np.concatenate([polygon_hi, toe_hi, capture_hi]),
         }
         if self.settings.warm_start == "primal-dual" and self._lam_x is not None and self._lam_g is not None:
             args["lam_x0"] = self._lam_x

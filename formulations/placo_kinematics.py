@@ -13,7 +13,8 @@ the world origin, i.e. Σ_sup) and the persistent tasks get the tick's targets:
   regularisation of the joints (the coupled RHipYawPitch is not counted twice);
 * HipYawPitch: the URDF's ``mimic`` tag is not used by PlaCo (it loads RHipYawPitch as a free
   joint), so a hard gear task keeps ΔRHipYawPitch = ΔLHipYawPitch;
-* constraints: PlaCo's CoM polygon constraint (hard, same polygon and margin), its joint and
+* constraints: PlaCo's CoM polygon constraint (hard, same polygon and margin), the same
+  constraint in its DCM form for the capture-point rows (ω of the tick), its joint and
   velocity limits (dt = 0.01 s, limits = the context's), and one joint-space half-space
   constraint holding the toe clearance and the reachable-grid box (rows from the tick's
   linearised toe Jacobian, as the QP has them).
@@ -36,7 +37,7 @@ from numpy.typing import NDArray
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.formulation import TickSolution, checked_solution
-from wbc_kick.control.limits import INF, reachable_box_constraint
+from wbc_kick.control.limits import INF, capture_point_gain, reachable_box_constraint
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.tick import TickContext, clipped_toe_target, toe_weights
 from wbc_kick.errors import ConfigError
@@ -112,6 +113,11 @@ class _PlacoTasks:
         regularisation.set_joint_weight(nd.COUPLED_JOINT, 0.0)  # the pair is one coordinate of u
         self.polygon = solver.add_com_polygon_constraint(self._clockwise(context), context.com_margin)
         self.polygon.configure("com_polygon", "hard", 1.0)
+        # The QP's capture-point rows: PlaCo's DCM variant of the same polygon constraint,
+        # ξ = c + J Δq / (ω dt) (it leaves out the QP's J Δq term, which is ω dt ≈ 6 % of ξ's move).
+        self.capture_point = solver.add_com_polygon_constraint(self._clockwise(context), context.capture_point_margin)
+        self.capture_point.dcm = True
+        self.capture_point.configure("capture_point", "hard", 1.0)
         self.half_spaces = solver.add_joint_space_half_spaces_constraint(np.zeros((1, self.robot.model.nq)),
                                                                          np.ones(1))
         self.half_spaces.configure("toe_clearance_and_grid", "hard", 1.0)
@@ -157,6 +163,9 @@ class _PlacoTasks:
                 task.set_joint(nd.ACTUATED_JOINT_NAMES[k], float(context.posture_reference[k]))
         self.polygon.polygon = self._clockwise(context)
         self.polygon.margin = float(context.com_margin)
+        self.capture_point.polygon = self._clockwise(context)
+        self.capture_point.margin = float(context.capture_point_margin)
+        self.capture_point.omega = capture_point_gain(tk, context.dt)[0]
         self.half_spaces.A, self.half_spaces.b = self._toe_half_spaces(context)
 
     def _widen_limits(self, u: FloatArray) -> None:

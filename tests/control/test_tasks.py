@@ -8,7 +8,7 @@ import pytest
 
 from formulations.osqp_qp import OsqpFormulation
 from wbc_kick.control.formulation import TickSolution
-from wbc_kick.control.limits import POLYGON_ROWS
+from wbc_kick.control.limits import POLYGON_ROWS, capture_point, capture_point_constraint, capture_point_gain
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.model import nao_data as nd
@@ -80,9 +80,12 @@ def test_built_matrices_have_the_documented_rows(recorded):
     problem = problems[-1]
     assert problem.n == 25
     assert {name: (s.stop - s.start) for name, s in problem.row_blocks.items()} == {
-        "joint_limits": 25, "com_polygon": POLYGON_ROWS, "clearance": 1, "reachable_space": 3}
+        "joint_limits": 25, "com_polygon": POLYGON_ROWS, "capture_point": POLYGON_ROWS, "clearance": 1,
+        "reachable_space": 3}
+    # The default retraction ("climb") tracks a grid cell with foot_position; the "retraction"
+    # ascent term is built in retraction_mode="ascent" only.
     assert set(problem.objectives) >= {"foot_orientation", "torso_orientation", "com", "posture", "regularisation",
-                                       "foot_position", "retraction"}
+                                       "foot_position"}
     G, lo, hi = problem.rows("joint_limits")
     assert np.array_equal(G, np.eye(25)) and np.all(lo <= hi)
     assert np.allclose(problem.H, problem.H.T) and np.all(np.linalg.eigvalsh(problem.H) > 0)
@@ -104,6 +107,54 @@ def test_com_rows_keep_the_com_inside_when_the_target_pulls_it_out(recorded):
     com_after = tk.com[:2] + tk.J_com[:2] @ solution.x
     assert polygon.signed_distance(com_after) >= c.config.com_margin - 1e-4
     assert com_after[1] > tk.com[1]  # it did move towards the target
+
+
+@pytest.mark.parametrize("support", ["right", "left"])
+def test_capture_point_jacobian_matches_finite_differences(kin, support):
+    """dξ/dΔu of the capture-point rows against central differences of ξ(Δu) = c(u + Δu) +
+    (c(u + Δu) − c(u)) / (ω dt) on the exact kinematics (ω at u)."""
+    rng = np.random.default_rng(11)
+    dt = 0.01
+    u0 = kin.actuated_from_q(single_support_stance(kin, support)) + rng.normal(0, 0.05, 25)
+    tk = tick_kinematics(kin, u0, support)
+    omega, k = capture_point_gain(tk, dt)
+    assert omega == pytest.approx(np.sqrt(9.81 / tk.com[2]))
+
+    def xi(du):
+        com = tick_kinematics(kin, u0 + du, support).com[:2]
+        return com + (com - tk.com[:2]) / (omega * dt)
+
+    numeric = np.zeros((2, 25))
+    for i in range(25):
+        du = np.zeros(25)
+        du[i] = FD_STEP
+        numeric[:, i] = (xi(du) - xi(-du)) / (2 * FD_STEP)
+    analytic = k * tk.J_com[:2]
+    assert np.abs(analytic - numeric).max() < FD_TOL * k
+    polygon = SupportPolygon.from_points(sole_footprint(support))
+    rows = capture_point_constraint(tk, polygon, 0.005, dt)
+    du = rng.normal(0, 1e-4, 25)
+    A = polygon.A
+    np.testing.assert_allclose(rows.G[: len(A)] @ du, A @ (capture_point(tk, du, dt) - tk.com[:2]), atol=1e-12)
+    np.testing.assert_allclose(capture_point(tk, du, dt), xi(du), atol=1e-7)  # linearisation error ~|Δu|²
+
+
+def test_capture_point_rows_hold_the_com_back_from_the_edge(recorded):
+    """With the CoM target far outside, the CoM may move towards the edge only as fast as the
+    capture point stays inside: ξ after the tick is inside the polygon shrunk by the margin."""
+    session, _ = recorded
+    c = session.controller
+    tk = tick_kinematics(c.kin, c.u, c.support)
+    polygon = SupportPolygon.from_points(sole_footprint(c.support))
+    targets = c._phase_targets(c._now, tk, c.last_ball)
+    targets.com_xy = np.array([0.0, 0.20])
+    problem = c.build_problem(tk, targets, np.eye(3))
+    solution = OsqpFormulation().solve(problem)
+    assert solution.ok
+    xi = capture_point(tk, solution.x, c.dt)
+    assert polygon.signed_distance(xi) >= c.config.capture_point_margin - 1e-4
+    G, _, hi = problem.rows("capture_point")
+    assert np.all(G @ solution.x <= hi + 1e-5)
 
 
 class _Failing:

@@ -330,3 +330,27 @@ def test_target_next_to_a_cell_centre_is_scored_exactly(offset: float) -> None:
             layer = slice(None) if planar is None else grid.reachable_indices[:, 2] == 1
             values = [brute_force_f(p, p_h, np.array([0.6, 0.0, 0.8]), delta) for p in grid.reachable_points[layer]]
             assert brute_force_f(result.point, p_h, np.array([0.6, 0.0, 0.8]), delta) >= max(values) - 1e-12
+
+
+@pytest.mark.parametrize(("x", "y", "deg"), [(0.16, 0.10, 0.0), (0.17, 0.10, -20.0), (0.18, 0.10, 10.0),
+                                               (0.20, 0.10, 0.0), (0.18, 0.06, -20.0)])
+def test_climb_reaches_the_grid_argmax(x: float, y: float, deg: float) -> None:
+    """The per-cycle hill-climb, repeated from the stance toe, ends on the exact argmax p_r (eq 7)."""
+    from wbc_kick.reach.planner import load_grids, plan_for_foot
+    from wbc_kick.reach.request import KickRequest
+    from wbc_kick.reach.retraction import climb_step
+
+    grid = load_grids("physical")["left"]
+    plan = plan_for_foot(KickRequest.planar(x, y, deg, 0.0325, foot="left"), "left", grid, 0.0325, DEFAULT_DELTA,
+                         True, with_path=False, toe_lift=0.005)
+    assert plan.reachable
+    p_f, v_h = plan.geometry.foot_target, plan.geometry.hit_direction
+    height = float(np.clip(p_f[2], grid.bounds[2, 0], grid.bounds[2, 1]))
+    toe = np.array([0.055, 0.0856, 0.055])  # the lifted stance toe of the left foot
+    for _ in range(100):
+        cell = climb_step(grid, toe, p_f, v_h, DEFAULT_DELTA, height)
+        assert cell is not None
+        if np.allclose(cell, toe):
+            break
+        toe = cell
+    np.testing.assert_allclose(toe, plan.retraction.point, atol=1e-9)

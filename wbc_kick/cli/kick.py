@@ -58,8 +58,9 @@ def register(sub: Any) -> None:
                       help="model mismatch between controller and simulated robot")
     kick.add_argument("--power", type=float_within(0.0, 1.0, low_open=True), default=1.0,
                       help="execution speed scale (0, 1]")
-    kick.add_argument("--retraction-mode", choices=("ascent", "argmax"), default="ascent",
-                      help="f_δ ascent inside the QP (default) or tracking of the grid argmax")
+    kick.add_argument("--retraction-mode", choices=("climb", "ascent", "argmax"), default="climb",
+                      help="hill-climb of f_δ over the grid cells (default), f_δ gradient ascent inside the QP, "
+                           "or tracking of the grid argmax")
     kick.add_argument("--vision", choices=("camera", "truth"), default="camera",
                       help="where the ball estimate comes from: the robot's camera (default) or ground truth")
     kick.add_argument("--camera-video", type=Path, help="write what the robot saw, with detection and estimate")

@@ -77,14 +77,19 @@ class KickConfig:
         delta: δ of f_δ (paper: 1 − 1e-3).
         g_hat_min: break off when ĝ(p_r) is below this (the kick would miss its direction).
         com_margin: the CoM rows keep the CoM this far inside the support polygon [m].
+        capture_point_margin: the QP's capture-point rows keep ξ = c + ċ/ω this far inside the
+            support polygon [m] (dynamic balance, :func:`~wbc_kick.control.limits.capture_point_constraint`).
         com_margin_lost: break off when the measured CoM is this far outside the polygon [m].
         lift_height: kicking sole lift in preparation [m].
         clearance: lowest kicking-sole height above the floor in single support [m].
         shift_time, lift_time, hold_time: preparation timing [s] (NaoTH: 500 ms hold).
         retraction_speed: foot speed towards p_r [m/s].
         retraction_min_time, retraction_max_time: [s].
-        execution_speed: foot target speed along the path at power 1 [m/s]. NaoTH reaches ≈ 1.8 on
-            the real robot; our quasi-static stabiliser keeps balance up to about 1 m/s.
+        execution_speed: foot target speed along the path at power 1 [m/s] (NaoTH: ≈ 1.8 on the
+            real robot). 2.0 is the strongest we measured within the direction bar: the commanded
+            joints then run at their velocity limits and the simulated servos at their torque
+            limits (real toe 2.1 m/s at contact, ball 2.3 m/s); 2.5–3.0 add < 0.2 m/s of ball speed
+            and 3–6° of direction error (the toe does not get faster, benchmarks/power_sweep.py).
         execution_acceleration: the toe target's speed ramps up at this rate [m/s²] (execution and
             the return in wrap-up).
         power: 0..1, scales the execution speed (within the joint velocity limits).
@@ -101,14 +106,18 @@ class KickConfig:
         execution_timeout: [s].
         wrapup_speed: [m/s].
         wrapup_settle_time: the foot holds still this long when wrap-up begins [s].
-        retraction_mode: "ascent" (f_δ ascent inside the QP, the paper's local optimisation)
-            or "argmax" (track the grid argmax p_r).
-        ascent_tolerance: when the ascent stalls with ĝ(toe) more than this below ĝ(p_r), the
+        retraction_mode: "climb" (default: the paper's per-cycle local optimisation as a
+            hill-climb of f_δ over the grid cells around the toe, :func:`~wbc_kick.reach.retraction.climb_step`;
+            it ends on p_r), "ascent" (f_δ gradient ascent inside the QP; with f_δ's distance in
+            metres its gradient behind the target is 10⁻³ and the ascent stalls about 1 cm behind
+            the start) or "argmax" (track the grid argmax p_r).
+        ascent_tolerance: when the climb or ascent stalls with ĝ(toe) more than this below ĝ(p_r), the
             retraction tracks the argmax for the rest of the phase.
         hold_retraction: stay in retraction (experiments VI.A/B).
         servo_feedforward: lead the servo targets by the servos' static sag in single support
-            (:mod:`wbc_kick.control.feedforward`). Off by default: the joints then hold the plan within
-            0.05° instead of 0.6°, but the direction error of the kicks did not improve (CHANGELOG).
+            (:mod:`wbc_kick.control.feedforward`). On by default since the full retraction: the swing from
+            p_r otherwise runs the real toe 6 mm beside the planned line (default kick at 2 m/s:
+            direction error 7.6° without, −1.0° with it).
         max_qp_failures: consecutive failed solves before breaking off.
         planar: the paper's 2-D case (foot height = ball radius).
     """
@@ -116,6 +125,7 @@ class KickConfig:
     delta: float = DEFAULT_DELTA
     g_hat_min: float = 0.9
     com_margin: float = 0.015
+    capture_point_margin: float = 0.005
     com_margin_lost: float = 0.005
     lift_height: float = 0.04
     clearance: float = 0.006
@@ -125,8 +135,8 @@ class KickConfig:
     retraction_speed: float = 0.4
     retraction_min_time: float = 0.4
     retraction_max_time: float = 2.5
-    execution_speed: float = 0.9
-    execution_acceleration: float = 6.0
+    execution_speed: float = 2.0
+    execution_acceleration: float = 25.0
     power: float = 1.0
     toe_lift: float = 0.005
     max_foot_yaw: float = 0.1
@@ -136,10 +146,10 @@ class KickConfig:
     execution_timeout: float = 0.6
     wrapup_speed: float = 0.25
     wrapup_settle_time: float = 0.3
-    retraction_mode: str = "ascent"
+    retraction_mode: str = "climb"
     ascent_tolerance: float = 0.01
     hold_retraction: bool = False
-    servo_feedforward: bool = False
+    servo_feedforward: bool = True
     max_qp_failures: int = 5
     planar: bool = True
     weights: TaskWeights = field(default_factory=TaskWeights)
@@ -152,8 +162,8 @@ class KickConfig:
             raise ConfigError(f"g_hat_min must be within [0, 1], got {self.g_hat_min!r}")
         if not (math.isfinite(self.power) and 0.0 < self.power <= 1.0):
             raise ConfigError(f"power must be within (0, 1], got {self.power!r}")
-        if self.retraction_mode not in ("ascent", "argmax"):
-            raise ConfigError(f"retraction_mode must be 'ascent' or 'argmax', got {self.retraction_mode!r}")
+        if self.retraction_mode not in ("climb", "ascent", "argmax"):
+            raise ConfigError(f"retraction_mode must be 'climb', 'ascent' or 'argmax', got {self.retraction_mode!r}")
         if not (math.isfinite(self.toe_lift) and 0.0 <= self.toe_lift < 0.015):
             raise ConfigError(f"toe_lift must be within [0, 0.015) m (the toe's half height), got {self.toe_lift!r}")
         if self.max_qp_failures < 1:
@@ -161,6 +171,6 @@ class KickConfig:
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
                                "retraction_max_time", "execution_speed", "execution_acceleration", "execution_timeout",
                                "wrapup_speed"))
-        _check_positive(self, ("max_foot_yaw", "approach_distance", "com_margin_lost", "clearance", "hold_time",
-                               "retraction_min_time",
-                               "follow_through", "execution_dwell", "wrapup_settle_time"), allow_zero=True)
+        _check_positive(self, ("max_foot_yaw", "capture_point_margin", "approach_distance", "com_margin_lost",
+                               "clearance", "hold_time", "retraction_min_time", "follow_through", "execution_dwell",
+                               "wrapup_settle_time"), allow_zero=True)

@@ -25,7 +25,13 @@ from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
 from wbc_kick.control.formulation import Formulation, TickSolution
-from wbc_kick.control.limits import clearance_constraint, com_polygon_constraint, joint_bounds, reachable_box_constraint
+from wbc_kick.control.limits import (
+    capture_point_constraint,
+    clearance_constraint,
+    com_polygon_constraint,
+    joint_bounds,
+    reachable_box_constraint,
+)
 from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord
 from wbc_kick.control.proprioception import Proprioception
 from wbc_kick.control.qp import TickProblem, assemble
@@ -43,6 +49,7 @@ from wbc_kick.control.tasks import (
 from wbc_kick.control.tick import TickContext, TickKinematics, tick_kinematics
 from wbc_kick.control.toe_route import ToeRoute, smooth
 from wbc_kick.control.wrapup import TOE_ABOVE_SOLE, BothFeetPolygon, WrapUp
+from wbc_kick.geometry import direction_degrees
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallEstimate, SensorReading
@@ -52,7 +59,7 @@ from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
 from wbc_kick.reach.planner import KickPlan, plan_for_foot
 from wbc_kick.reach.request import KickRequest
-from wbc_kick.reach.retraction import f_delta, f_delta_gradient, g_hat
+from wbc_kick.reach.retraction import climb_step, f_delta, f_delta_gradient, g_hat
 
 
 @dataclass
@@ -128,6 +135,8 @@ class KickController:
         self._tracking_argmax = False
         #: Times the f_δ ascent stalled on a poor local optimum and handed over to the grid argmax.
         self.retraction_handovers = 0
+        #: The commanded toe [m, Σ_sup] when execution started (None before).
+        self.execution_start_toe: FloatArray | None = None
         self.last_ball: BallEstimate | None = None
         self._now = 0.0
         self._tk: TickKinematics | None = None
@@ -158,9 +167,10 @@ class KickController:
         if self.u is None:
             self.u = self.sensing.actuated(reading)
             self.t0 = reading.time
-            self.toe0 = tick_kinematics(self.kin, self.u, self.support).toe.copy()
-            self.com0 = self._com_midpoint()
-            self.com_height = float(tick_kinematics(self.kin, self.u, self.support).com[2])
+            tk0 = tick_kinematics(self.kin, self.u, self.support)
+            self.toe0 = tk0.toe.copy()
+            self.com0 = self.both_feet.at(tk0).centroid
+            self.com_height = float(tk0.com[2])
             self._enter(Phase.PREPARATION, 0.0)
         t = reading.time - self.t0
         self._now = t
@@ -215,6 +225,7 @@ class KickController:
         constraints = [
             joint_bounds(tk.u, self.lower, self.upper, self.max_step),
             com_polygon_constraint(tk, targets.polygon, self.config.com_margin),
+            capture_point_constraint(tk, targets.polygon, self.config.capture_point_margin, self.dt),
             clearance_constraint(tk, targets.toe_height_min),
             reachable_box_constraint(tk, targets.grid),
         ]
@@ -230,7 +241,8 @@ class KickController:
             foot_target=plan.geometry.foot_target if plan is not None else nan3,
             hit_direction=plan.geometry.hit_direction if plan is not None else nan3,
             delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
-            ascent=targets.ascent_gradient is not None)
+            ascent=targets.ascent_gradient is not None, capture_point_margin=self.config.capture_point_margin,
+            dt=self.dt)
         return assemble(objectives, constraints, len(tk.u), x_scale=self.max_step, context=context)
 
     def _solve(self, problem: TickProblem) -> TickSolution:
@@ -284,20 +296,24 @@ class KickController:
         return Targets(toe=toe, com_xy=com_xy, polygon=self.support_polygon)
 
     def _retraction(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
-        """Adapt to the current request: f_δ ascent inside the QP (or track the grid argmax)."""
+        """Adapt to the current request: per-cycle hill-climb of f_δ over the grid cells ("climb"),
+        f_δ gradient ascent inside the QP ("ascent"), or track the grid argmax ("argmax")."""
         c = self.config
         plan = self.plan
         assert plan is not None  # _check_request set it or broke off
         p_f, v_h = plan.geometry.foot_target, plan.geometry.hit_direction
         height = float(np.clip(p_f[2], self.grid.bounds[2, 0], self.grid.bounds[2, 1]))
-        yaw = self._foot_yaw(v_h)
         step = c.retraction_speed * self.dt
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
-                          polygon=self.support_polygon, foot_yaw=yaw, toe_step=step, grid=self.grid,
+                          polygon=self.support_polygon, foot_yaw=self._foot_yaw(v_h), toe_step=step, grid=self.grid,
                           toe_height_min=TOE_ABOVE_SOLE + c.clearance)
         if c.retraction_mode == "ascent" and not self._tracking_argmax:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step
+        elif c.retraction_mode == "climb" and not self._tracking_argmax:
+            cell = climb_step(self.grid, tk.toe, p_f, v_h, c.delta, height)
+            if cell is not None:
+                targets.toe = np.array([cell[0], cell[1], height])
         self._toe_history = [*self._toe_history[-9:], tk.toe.copy()]
         settled = len(self._toe_history) == 10 and np.linalg.norm(self._toe_history[-1] - self._toe_history[0]) < 2e-3
         if settled and not self._tracking_argmax and elapsed >= c.retraction_min_time:
@@ -314,6 +330,7 @@ class KickController:
 
     def _start_execution(self, t: float, tk: TickKinematics) -> None:
         assert self.plan is not None
+        self.execution_start_toe = tk.toe.copy()
         self.route = execution_route(self.grid, tk.toe, self.plan.geometry, self.config,
                                      shorten_follow_through=self.obstacle is not None)
         self._arrival: float | None = None
@@ -391,8 +408,6 @@ class KickController:
                 # polygon, instead of first carrying it back to its stand place.
                 self.wrapup.land_here(self._now, self._tk.toe, self.toe0)
 
-    # ------------------------------------------------------------------ helpers
-
     def _enter(self, phase: Phase, t: float) -> None:
         if self.phases:
             self.phases[-1]["end_s"] = round(t, 4)
@@ -406,7 +421,7 @@ class KickController:
     def _foot_yaw(self, hit_direction: FloatArray) -> float:
         """Toe yaw target [rad]: along v_h, clipped to ``max_foot_yaw``."""
         limit = self.config.max_foot_yaw
-        return float(np.clip(math.atan2(hit_direction[1], hit_direction[0]), -limit, limit))
+        return float(np.clip(math.radians(direction_degrees(hit_direction)), -limit, limit))
 
     def _servo_command(self, tk: TickKinematics, reading: SensorReading) -> FloatArray:
         """The servo targets: the planned joints u, or with ``servo_feedforward`` u led by the
@@ -414,12 +429,8 @@ class KickController:
         assert self.u is not None
         if not self.config.servo_feedforward:
             return self.u.copy()
-        offset = self._feedforward.offset(tk.q, self.sensing.support_share(reading))
-        return np.clip(self.u + offset, self.lower, self.upper)
-
-    def _com_midpoint(self) -> FloatArray:
-        tk = tick_kinematics(self.kin, self.u if self.u is not None else self.u_stance, self.support)
-        return self.both_feet.at(tk).centroid
+        return np.clip(self.u + self._feedforward.offset(tk.q, self.sensing.support_share(reading)),
+                       self.lower, self.upper)
 
     def _record(self, t: float, tk: TickKinematics, targets: Targets, com_meas: FloatArray,
                 solution: TickSolution, elapsed: float) -> None:

@@ -37,6 +37,41 @@ def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: 
     return Constraint("com_polygon", G, np.full(POLYGON_ROWS, -INF), upper)
 
 
+#: Standard gravity [m/s²].
+GRAVITY = 9.81
+
+
+def capture_point_gain(tk: TickKinematics, dt: float) -> tuple[float, float]:
+    """(ω, k): ω = sqrt(g / z_c) [1/s] of the linear inverted pendulum at the CoM height z_c above
+    the support sole, and k = 1 + 1/(ω dt), the factor that maps the CoM's move in one tick to the
+    capture point's: ξ' = c + J Δu + (J Δu / dt) / ω = c + k J Δu (ċ the commanded tick's velocity)."""
+    omega = float(np.sqrt(GRAVITY / max(float(tk.com[2]), 1e-3)))
+    return omega, 1.0 + 1.0 / (omega * dt)
+
+
+def capture_point(tk: TickKinematics, du: FloatArray, dt: float) -> FloatArray:
+    """Linearised capture point ξ = c + ċ/ω after the tick Δu, ċ ≈ J_com Δu / dt (xy) [m]."""
+    _, k = capture_point_gain(tk, dt)
+    return np.asarray(tk.com[:2] + k * (tk.J_com[:2] @ du))
+
+
+def capture_point_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float, dt: float) -> Constraint:
+    """Dynamic balance: the capture point ξ = c + ċ/ω (ω = sqrt(g/z_c), ċ ≈ J_com Δu / dt) inside
+    the polygon shrunk by ``margin`` [m]: A (c + k J_com Δu) ≤ b − margin, k = 1 + 1/(ω dt).
+
+    It limits the CoM's speed towards an edge to ω × its distance from it (the quasi-static
+    ``com_polygon`` rows only keep the position). Rows the CoM already violates ask for at most
+    COM_RECOVERY_STEP of capture-point recovery per tick (always feasible with the CoM rows).
+    """
+    _, k = capture_point_gain(tk, dt)
+    A = polygon.A[:POLYGON_ROWS]
+    G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
+    upper = np.full(POLYGON_ROWS, INF)
+    G[: len(A)] = k * (A @ tk.J_com[:2])
+    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - A @ tk.com[:2], -COM_RECOVERY_STEP)
+    return Constraint("capture_point", G, np.full(POLYGON_ROWS, -INF), upper)
+
+
 def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: FloatArray) -> Constraint:
     """Position limits and velocity limits × dt: max(l − u, −v dt) ≤ Δu ≤ min(h − u, v dt).
 

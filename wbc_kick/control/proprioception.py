@@ -10,14 +10,12 @@ import numpy as np
 import pinocchio as pin
 
 from wbc_kick.arrays import FloatArray
+from wbc_kick.control.limits import GRAVITY
 from wbc_kick.control.stabilizer import measured_com
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import FSR_NAMES, SensorReading
 from wbc_kick.model.stance import root_at_sole
-
-#: Standard gravity [m/s²].
-GRAVITY = 9.81
 
 
 class Proprioception:

@@ -64,6 +64,8 @@ class TickContext:
         grid: the kicking foot's reachable grid when the toe must stay inside it, else None.
         toe_step: the per-tick clip of the toe move [m].
         ascent: whether the toe's horizontal motion is the f_δ ascent (retraction, "ascent" mode).
+        capture_point_margin: the capture-point rows keep ξ this far inside ``polygon`` [m].
+        dt: the tick [s] (ċ ≈ J_com Δu / dt in the capture point).
     """
 
     kinematics: TickKinematics
@@ -88,6 +90,8 @@ class TickContext:
     grid: ReachableGrid | None
     toe_step: float = 0.01
     ascent: bool = False
+    capture_point_margin: float = 0.0
+    dt: float = 0.01
 
 
 def clipped_toe_target(context: TickContext) -> FloatArray:

@@ -8,8 +8,20 @@ With p_h the point the foot must hit and v_h the unit hit direction::
     p_r    = argmax_{p ∈ Ω} f_δ(p)                      (7)  Ω = reachable cell centres
 
 g(p) = 1 iff p_h − p = λ v_h with λ > 0 (the foot is straight behind the target). The paper uses
-δ = 1 − 10⁻³. Pass as p_h the point the grid holds the foot at contact: the NAO grid holds the centre
-of the round foot front, so callers pass p_f (eq 2); both lie on the same line along v_h.
+δ = 1 − 10⁻³.
+
+Units: the distance ‖p − p_h‖ in f_δ is in **metres** everywhere in this package (ĝ is
+dimensionless). With δ = 1 − 10⁻³, 1 m of distance then weighs as much as 10⁻³ of ĝ: the distance
+only breaks ties between (almost) equally aligned points, and p_r is the farthest of the best-aligned
+cells. NaoTH measured the distance in millimetres, which with the same δ weighs distance 1000×
+more (the same as δ ≈ 0.5 with metres); on our grids that moves p_r off the kick line for turned
+kicks (e.g. ball (0.17, 0.10) m, −20°: ĝ(p_r) 0.948 → 0.938), so we keep metres. Because the distance
+gradient is then only 10⁻³, a plain gradient ascent stalls (and chatters) on the ridge g = 1; the
+per-cycle local optimisation the controller runs by default is therefore :func:`climb_step`, a
+hill-climb over the grid cells, which compares f_δ of cells (1 cm back along the line: +10⁻⁵).
+
+Pass as p_h the point the grid holds the foot at contact: the NAO grid holds the centre of the
+round foot front, so callers pass p_f (eq 2); both lie on the same line along v_h.
 """
 
 from __future__ import annotations
@@ -81,7 +93,10 @@ def g_hat(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.float
 
 
 def f_delta(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
-    """f_δ(p) = (1 − δ)‖p − p_h‖ + δ ĝ(p) of eq 6 (mixed units: metres weighted against [-]); (..., 3) → (...)."""
+    """f_δ(p) = (1 − δ)‖p − p_h‖ + δ ĝ(p) of eq 6; (..., 3) → (...).
+
+    ‖p − p_h‖ is in metres, ĝ in [0, 1]: δ = 1 − 10⁻³ makes 1 m of distance worth 10⁻³ of ĝ
+    (see the module doc)."""
     weight = _check_delta(delta)
     array = _points(points)
     distance = np.linalg.norm(array - np.array(as_vector3(p_h, "p_h")), axis=-1)
@@ -236,6 +251,46 @@ def retraction_point(
     i, j, k = index_array.tolist()
     value, precision = _f_and_g_hat(tuple(point.tolist()), target, direction, weight)  # type: ignore[arg-type]
     return RetractionResult(point=point, index=(i, j, k), f_delta=value, g_hat=precision, reachable=True)
+
+
+#: Half-width of the square of in-plane grid cells one hill-climb cycle looks at [cells]. With 1
+#: (NaoTH's 8 neighbours) the climb stops on a local maximum of f_δ in 20 of 111 reachable
+#: requests of the kick zone; with 4 in 3 (each an argmax cell ahead of the stance toe).
+CLIMB_RADIUS_CELLS = 4
+
+
+def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA,
+               height: float | None = None, radius_cells: int = CLIMB_RADIUS_CELLS) -> NDArray[np.float64] | None:
+    """One cycle of the local retraction optimisation over the grid cells (the paper's per-cycle
+    search, as NaoTH's hill-climb): from the reachable cell nearest the toe in the z-layer nearest
+    ``height`` [m] (the toe's own height if None), the centre of the cell of highest f_δ among the
+    reachable cells of that layer within ``radius_cells`` cells in x and y (itself included).
+
+    Repeated every cycle as the toe moves, it ends on a local maximum of f_δ over the cell centres
+    Ω of eq 7, which is p_r = :func:`retraction_point` (planar) except where p_r cannot be reached
+    by improving steps (see :data:`CLIMB_RADIUS_CELLS`). f_δ's distance is in metres: with
+    δ = 1 − 10⁻³ a step back along the kick line gains 10⁻⁵ per cell, which is enough for a
+    comparison of cells (a gradient that small is not, see the module doc).
+    Returns the target cell centre (3,) [m], or None when the layer has no reachable cell.
+    """
+    weight = _check_delta(delta)
+    point = np.array(as_vector3(toe, "toe"), dtype=float)
+    z = float(point[2] if height is None else height)
+    layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
+    cells = np.argwhere(grid.occupancy[:, :, layer])
+    if cells.size == 0:
+        return None
+    centres = np.column_stack([grid.origin[0] + grid.resolution * cells[:, 0],
+                               grid.origin[1] + grid.resolution * cells[:, 1],
+                               np.full(len(cells), grid.origin[2] + grid.resolution * layer)])
+    start = int(np.argmin(np.sum((centres[:, :2] - point[:2]) ** 2, axis=1)))
+    near = np.flatnonzero(np.max(np.abs(cells - cells[start]), axis=1) <= radius_cells)
+    scores = f_delta(centres[near], p_h, v_h, weight)
+    best = int(np.argmax(scores))
+    # Stay on the start cell unless a neighbour is strictly better (no drift between equal cells).
+    own = int(np.flatnonzero(near == start)[0])
+    chosen = near[best] if float(scores[best]) > float(scores[own]) + 1e-12 else start
+    return np.asarray(centres[chosen], dtype=float)
 
 
 def _cell_center(grid: ReachableGrid, index: tuple[int, int, int]) -> Vec3:

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike
 import formulations
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.controller import KickController
+from wbc_kick.control.limits import GRAVITY
 from wbc_kick.control.sources import ToeTargetSource
 from wbc_kick.errors import InvalidRequestError
 from wbc_kick.geometry import direction_vector
@@ -82,6 +83,7 @@ class KickSession:
         prefix = ("l_ankle", "LTibia") if self.foot == "left" else ("r_ankle", "RTibia")
         model = self.sim.model
         self._kick_geoms = [g for g in range(model.ngeom) if (model.geom(g).name or "").startswith(prefix)]
+        self._toe_site = model.site("l_toe" if self.foot == "left" else "r_toe").id
         self.camera: CameraObserver | None = None
         if observer is None and s.vision == "camera":
             self.camera = CameraObserver(self.sim, self.kin, s.ball, s.camera, keep_frames=camera_video is not None)
@@ -104,9 +106,14 @@ class KickSession:
         self.loop.recorder = TrajectoryRecorder() if trajectory is not None else None
         self.loop.video = VideoRecorder(self.sim, video) if video is not None else None
         self.com_margin_min = math.inf
+        #: Least signed distance of the real capture point to the support sole's polygon [m].
+        self.capture_point_margin_min = math.inf
+        self._last_com: FloatArray | None = None
         self.trace_t: list[float] = []
         self.trace_ball: list[FloatArray] = []
         self.trace_speed: list[float] = []
+        #: Speed of the real (MuJoCo) kicking toe after each tick [m/s].
+        self.trace_toe_speed: list[float] = []
         self.initial_ball = self.ball_position()
         self._rest_ticks = 0
         self.trajectory_path = trajectory
@@ -261,15 +268,23 @@ class KickSession:
     def step(self) -> SensorReading:
         """One control tick: observe, control, simulate (:class:`~wbc_kick.sim.loop.ClosedLoop`), score."""
         self.reading = self.loop.step()
+        com = self.sim.com()
+        com_velocity = (com - self._last_com) / self.sim.config.control_dt if self._last_com is not None else None
+        self._last_com = com
         if self.controller.single_support:  # the support sole's polygon
-            footprint = transform_footprint(self.support, *self.sim.sole_pose(self.support))
-            margin = SupportPolygon.from_points(footprint).signed_distance(self.sim.com()[:2])
-            self.com_margin_min = min(self.com_margin_min, margin)
+            rotation, sole = self.sim.sole_pose(self.support)
+            polygon = SupportPolygon.from_points(transform_footprint(self.support, rotation, sole))
+            self.com_margin_min = min(self.com_margin_min, polygon.signed_distance(com[:2]))
+            if com_velocity is not None:  # ξ = c + ċ/ω, ω = sqrt(g / CoM height above the sole)
+                omega = math.sqrt(GRAVITY / max(float(com[2] - sole[2]), 1e-3))
+                xi = com[:2] + com_velocity[:2] / omega
+                self.capture_point_margin_min = min(self.capture_point_margin_min, polygon.signed_distance(xi))
         position = self.ball_position()
         speed = float(np.linalg.norm(self.sim.ball_velocity()[:2]))
         self.trace_t.append(self.sim.time)
         self.trace_ball.append(position)
         self.trace_speed.append(speed)
+        self.trace_toe_speed.append(self._toe_speed())
         self._rest_ticks = self._rest_ticks + 1 if (speed < 0.01 and not math.isnan(self.contact_time())) else 0
         if self.obstacle is not None:
             self._track_obstacle_clearance()
@@ -304,6 +319,20 @@ class KickSession:
             self.camera.close()
 
     # ------------------------------------------------------------------ result
+
+    def _toe_speed(self) -> float:
+        """Speed of the kicking foot's toe site in the simulation [m/s]."""
+        velocity = np.zeros(6)
+        mujoco.mj_objectVelocity(self.sim.model, self.sim.data, mujoco.mjtObj.mjOBJ_SITE, self._toe_site, velocity, 0)
+        return float(np.linalg.norm(velocity[3:]))
+
+    def foot_speed_at_contact(self) -> float:
+        """The real toe's speed [m/s] at the last tick before the ball starts to move (the tick in
+        which the foot meets it); NaN without contact."""
+        moving = np.flatnonzero(np.asarray(self.trace_speed) > 0.05)
+        if not moving.size or not self.trace_toe_speed:
+            return math.nan
+        return self.trace_toe_speed[max(int(moving[0]) - 1, 0)]
 
     def contact_time(self) -> float:
         speeds = np.asarray(self.trace_speed)

@@ -55,7 +55,10 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "ball_distance_m": _round(outcome_ball.distance_m),
         "lateral_deviation_max_m": _round(outcome_ball.lateral_deviation_max_m),
         "ball_speed_mps": _round(outcome_ball.speed_after_contact_mps),
+        "foot_speed_at_contact_mps": _round(session.foot_speed_at_contact()),
+        **_retraction_distances(session),
         "com_margin_min_m": _round(session.com_margin_min) if math.isfinite(session.com_margin_min) else None,
+        "capture_point_margin_min_m": _round(session.capture_point_margin_min),
         "qp_failures": c.qp_failures,
         "tick_us": percentiles(tick_us, digits=1),
         "realtime_factor": _round(session.realtime_factor, 2),
@@ -68,6 +71,19 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "obstacle_clearance_m": None if session.obstacle is None else _round(session.obstacle_clearance),
         **_vision_result(session),
     }
+
+
+def _retraction_distances(session: KickSession) -> dict[str, float | None]:
+    """|p_f − toe| and |toe − p_r| when execution started, and |p_f − p_r| [m] (p_f: the point the
+    grid holds the toe at contact, the p_h of f_δ); None before execution."""
+    c = session.controller
+    toe, plan = c.execution_start_toe, c.plan
+    if toe is None or plan is None:
+        return {"retraction_distance_m": None, "retraction_point_distance_m": None, "retraction_point_error_m": None}
+    p_f, p_r = plan.geometry.foot_target, plan.retraction.point
+    return {"retraction_distance_m": _round(float(np.linalg.norm(p_f - toe))),
+            "retraction_point_distance_m": _round(float(np.linalg.norm(p_f - p_r))),
+            "retraction_point_error_m": _round(float(np.linalg.norm(toe - p_r)))}
 
 
 def _vision_result(session: KickSession) -> dict[str, Any]:

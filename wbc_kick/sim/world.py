@@ -283,8 +283,9 @@ class Simulation:
         """Ball linear velocity in the world [m/s]."""
         return self.data.qvel[self._ball_dof:self._ball_dof + 3].copy()
 
-    def set_ball(self, position: FloatArray, velocity: FloatArray | None = None) -> None:
-        """Place the ball (centre [m], world) with an optional linear velocity [m/s]."""
+    def set_ball(self, position: FloatArray, velocity: FloatArray | None = None, rolling: bool = False) -> None:
+        """Place the ball (centre [m], world) with an optional linear velocity [m/s]; with
+        ``rolling`` it also spins at ω = ẑ × v / r, so it rolls without slipping from the start."""
         position = np.asarray(position, dtype=float)
         if position.shape != (3,) or not np.all(np.isfinite(position)):
             raise ConfigError(f"ball position must be 3 finite numbers, got {position!r}")
@@ -293,6 +294,10 @@ class Simulation:
         self.data.qvel[self._ball_dof:self._ball_dof + 6] = 0.0
         if velocity is not None:
             self.data.qvel[self._ball_dof:self._ball_dof + 3] = velocity
+            if rolling:
+                radius = float(self.model.geom_size[self.model.geom("ball").id][0])
+                spin = np.cross([0.0, 0.0, 1.0], np.asarray(velocity, dtype=float)) / radius
+                self.data.qvel[self._ball_dof + 3:self._ball_dof + 6] = spin
         mujoco.mj_forward(self.model, self.data)
 
     def warnings(self) -> dict[str, int]:
