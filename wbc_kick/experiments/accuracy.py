@@ -45,6 +45,8 @@ def summarise_accuracy(rows: list[Row]) -> dict[str, Any]:
     kicked = [r for r in rows if r["outcome"] == "kicked"]
     lateral = np.array([r["lateral_deviation_max_m"] for r in kicked if r["lateral_deviation_max_m"] is not None])
     errors = np.array([abs(r["direction_error_deg"]) for r in kicked if r["direction_error_deg"] is not None])
+    distances = np.array([r["ball_distance_m"] for r in kicked if r["ball_distance_m"] is not None])
+    rolled = [_truthy(r.get("rolled_2m")) for r in kicked]
 
     def stat(values: np.ndarray, q: float) -> float | None:
         return None if not values.size else round(float(np.percentile(values, q)), 4)
@@ -52,8 +54,15 @@ def summarise_accuracy(rows: list[Row]) -> dict[str, Any]:
     return {"kicks": len(rows), "kicked": len(kicked), "fell": sum(bool(r["fell"]) for r in rows),
             "lateral_deviation_m_median": stat(lateral, 50), "lateral_deviation_m_p90": stat(lateral, 90),
             "direction_error_deg_median": stat(errors, 50), "direction_error_deg_p90": stat(errors, 90),
+            "ball_distance_m_median": stat(distances, 50),
+            "rolled_2m_fraction": round(sum(rolled) / len(rolled), 4) if rolled else None,
             "paper_lateral_deviation_m": PAPER_LATERAL_DEVIATION_M, "horizon_m": ACCURACY_HORIZON,
             "meets_paper": bool(lateral.size and np.median(lateral) <= PAPER_LATERAL_DEVIATION_M)}
+
+
+def _truthy(value: Any) -> bool:
+    """A row's boolean, from a result (bool) or a resumed CSV ("True"/"False")."""
+    return value is True or str(value).lower() == "true"
 
 
 def run_accuracy(kicks: int = 50, jobs: int = 1, seed: int = 0, csv_path: Path | None = None,

@@ -25,8 +25,9 @@ from wbc_kick.session.setup import KickSetup
 
 #: Columns of a sweep row (the rest of the result dictionary is dropped).
 COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "formulation", "seed", "outcome", "abort_reason",
-           "fell", "g_hat", "direction_error_deg", "lateral_deviation_max_m", "ball_distance_m", "ball_speed_mps",
-           "com_margin_min_m", "qp_failures", "tick_us_p50", "tick_us_p99")
+           "fell", "g_hat", "direction_error_deg", "lateral_deviation_max_m", "rolled_2m", "ball_distance_m",
+           "ball_speed_mps", "foot_speed_at_contact_mps", "com_margin_min_m", "qp_failures", "tick_us_p50",
+           "tick_us_p99")
 BACKENDS = ("loky", "threading", "dask")
 
 Row = dict[str, Any]

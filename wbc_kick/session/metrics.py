@@ -26,7 +26,10 @@ class BallOutcome:
         distance_m: distance from the initial to the final ball position [m].
         direction_actual_deg: direction of that displacement [deg] (nan if the ball barely moved).
         direction_error_deg: actual − requested, wrapped to (−180, 180].
-        lateral_deviation_max_m: largest distance from the requested line over the first 2 m.
+        lateral_deviation_max_m: largest distance from the requested line over the first 2 m
+            along it (the paper's VI.C measure), or over the whole path when the ball rolled less.
+        rolled_horizon: whether the ball got 2 m along the requested line (else the lateral
+            deviation is over a shorter path).
         speed_after_contact_mps: the ball's peak speed in the 0.2 s after contact [m/s].
         contact_time_s: when the ball started moving [s] (nan if it did not).
     """
@@ -37,6 +40,7 @@ class BallOutcome:
     lateral_deviation_max_m: float
     speed_after_contact_mps: float
     contact_time_s: float
+    rolled_horizon: bool = False
 
     @property
     def kicked(self) -> bool:
@@ -68,4 +72,5 @@ def ball_outcome(times: FloatArray, positions: FloatArray, speeds: FloatArray,
         speed = float(np.max(np.asarray(speeds)[window]))
     else:
         contact, speed = math.nan, 0.0
-    return BallOutcome(distance, actual, error, lateral_max, speed, contact)
+    rolled = bool(along.size and float(along.max()) >= ACCURACY_HORIZON)
+    return BallOutcome(distance, actual, error, lateral_max, speed, contact, rolled)

@@ -54,6 +54,7 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "direction_error_deg": _round(outcome_ball.direction_error_deg),
         "ball_distance_m": _round(outcome_ball.distance_m),
         "lateral_deviation_max_m": _round(outcome_ball.lateral_deviation_max_m),
+        "rolled_2m": outcome_ball.rolled_horizon,
         "ball_speed_mps": _round(outcome_ball.speed_after_contact_mps),
         "foot_speed_at_contact_mps": _round(session.foot_speed_at_contact()),
         **_retraction_distances(session),
