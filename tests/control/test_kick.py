@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from wbc_kick.cli.main import main
@@ -118,3 +119,24 @@ def test_stabilizer_matters_under_model_mismatch():
     margin_off = -1.0 if off["com_margin_min_m"] is None else off["com_margin_min_m"]
     # Seen: 42.1 mm on, 38.6 mm off (seeds 1, 2: +1.8, +1.3 mm); the FSR term sees the mass errors.
     assert on["com_margin_min_m"] > margin_off + 0.002, (on["com_margin_min_m"], off["com_margin_min_m"])
+
+
+@pytest.fixture(scope="module")
+def strong_session():
+    session = KickSession(KickSetup(vision="truth"))
+    session.run()
+    return session
+
+
+def test_default_kick_is_strong_and_ends_in_the_stand_pose(strong_session):
+    """Issue #12's bars for the default kick: ball ≥ 1.8 m/s, a roll ≥ 2 m, |direction error| ≤ 2°;
+    the swing starts from p_r; the wrap-up brings the joints back to the posture the kick began in."""
+    r = strong_session.result()
+    assert r["outcome"] == "kicked" and not r["fell"]
+    assert r["ball_speed_mps"] >= 1.8 and r["ball_distance_m"] >= 2.0, r
+    assert abs(r["direction_error_deg"]) <= 2.0, r["direction_error_deg"]
+    assert r["retraction_point_error_m"] <= 0.03, r["retraction_point_error_m"]
+    assert r["foot_speed_at_contact_mps"] >= 1.5, r["foot_speed_at_contact_mps"]
+    assert r["capture_point_margin_min_m"] > 0.0
+    c = strong_session.controller
+    assert np.max(np.abs(c.u - c.wrapup.stand_posture)) < 0.1

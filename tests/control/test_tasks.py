@@ -201,3 +201,34 @@ def test_same_seed_same_trajectory():
 def test_hip_yaw_pitch_is_one_variable(recorded):
     _, problems = recorded
     assert problems[-1].n == len(nd.ACTUATED_JOINT_NAMES) == 25
+
+
+def _rooted_link_state(kin: NaoKinematics, u: np.ndarray, support: str) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """(mass, CoM position, rotation) of every link at u, rooted at the support sole."""
+    from wbc_kick.model.stance import root_at_sole
+
+    q = root_at_sole(kin, kin.q_from_actuated(u), support)
+    data = kin.model.createData()
+    pin.forwardKinematics(kin.model, data, q)
+    return [(kin.model.inertias[i].mass, data.oMi[i].act(kin.model.inertias[i].lever), data.oMi[i].rotation.copy())
+            for i in range(1, kin.model.njoints)]
+
+
+@pytest.mark.parametrize("support", ["right", "left"])
+def test_yaw_momentum_row_matches_finite_differences(kin, support):
+    """L_z = J_L u̇ against Σ_i [m_i (c_i − c) × ċ_i + R_i I_i R_iᵀ ω_i]_z with every link's velocity
+    from finite differences of its rooted placement (independent of Pinocchio's centroidal map)."""
+    rng = np.random.default_rng(5)
+    u0 = kin.actuated_from_q(single_support_stance(kin, support)) + rng.normal(0, 0.05, 25)
+    du = rng.normal(0, 1.0, 25)  # a joint velocity [rad/s]
+    h = 1e-6
+    before, after = _rooted_link_state(kin, u0, support), _rooted_link_state(kin, u0 + h * du, support)
+    total = sum(m for m, _, _ in before)
+    com = sum(m * c for m, c, _ in before) / total
+    momentum = np.zeros(3)
+    for i, ((m, c0, R0), (_, c1, R1)) in enumerate(zip(before, after, strict=True)):
+        omega = pin.log3(R1 @ R0.T) / h
+        inertia = R0 @ kin.model.inertias[i + 1].inertia @ R0.T
+        momentum += m * np.cross(c0 - com, (c1 - c0) / h) + inertia @ omega
+    tk = tick_kinematics(kin, u0, support)
+    assert float(tk.J_yaw_momentum @ du) == pytest.approx(momentum[2], abs=1e-5)

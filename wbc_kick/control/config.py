@@ -30,7 +30,9 @@ class TaskWeights:
     com: float = 200.0  # CoM ground projection towards its phase target, per m²
     com_height: float = 50.0  # CoM height kept at its stand value, per m²
     retraction: float = 200.0  # f_δ ascent trust term (same scale as ``foot``)
-    posture_legs: float = 1e-4  # legs towards the stance posture, per rad²
+    yaw_momentum: float = 1.0  # the tick's vertical angular momentum, per (kg·m²/s)²
+    posture_legs: float = 1e-4
+    posture_wrapup: float = 0.05  # legs towards the stance, then the stand posture in wrap-up, per rad²
     posture_upper: float = 0.5  # arms and head towards the stance posture, per rad²
     regularisation: float = 1e-4  # ‖Δu‖², per rad²
 

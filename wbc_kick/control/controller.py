@@ -45,6 +45,7 @@ from wbc_kick.control.tasks import (
     regularisation,
     retraction_objective,
     torso_objective,
+    yaw_momentum_objective,
 )
 from wbc_kick.control.tick import TickContext, TickKinematics, tick_kinematics
 from wbc_kick.control.toe_route import ToeRoute, smooth
@@ -122,6 +123,7 @@ class KickController:
         w = self.config.weights
         upper_body = [n.startswith(("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LWrist", "RWrist",
                                     "LHand", "RHand")) for n in nd.ACTUATED_JOINT_NAMES]
+        self._upper_body = np.array(upper_body)
         self.posture_weights = np.where(upper_body, w.posture_upper, w.posture_legs)
         self._head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
         self.u: FloatArray | None = None
@@ -166,6 +168,7 @@ class KickController:
         t_start = time.perf_counter()
         if self.u is None:
             self.u = self.sensing.actuated(reading)
+            self.wrapup.stand_posture = self.u.copy()
             self.t0 = reading.time
             tk0 = tick_kinematics(self.kin, self.u, self.support)
             self.toe0 = tk0.toe.copy()
@@ -198,7 +201,10 @@ class KickController:
     def build_problem(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray) -> TickProblem:
         """Assemble this tick's QP from the phase's targets."""
         w = self.config.weights
-        posture_reference = self.u_stance
+        posture_reference = self.u_stance if targets.posture_reference is None else targets.posture_reference
+        posture_weights = self.posture_weights
+        if targets.posture_legs > 0.0:
+            posture_weights = np.where(self._upper_body, w.posture_upper, targets.posture_legs)
         if self.head_source is not None:
             posture_reference = posture_reference.copy()
             posture_reference[self._head] = self.head_source()
@@ -206,7 +212,8 @@ class KickController:
             foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
             torso_objective(tk, torso_target, w.torso),
             com_objective(tk, targets.com_xy, self.com_height, w.com, w.com_height),
-            posture_objective(tk.u, posture_reference, self.posture_weights),
+            posture_objective(tk.u, posture_reference, posture_weights),
+            yaw_momentum_objective(tk, w.yaw_momentum, self.dt),
             regularisation(len(tk.u), w.regularisation),
         ]
         foot_weight = targets.foot_weight or w.foot
@@ -236,7 +243,7 @@ class KickController:
             com_target=np.array([*targets.com_xy, self.com_height]), polygon=targets.polygon,
             com_margin=self.config.com_margin, toe_height_min=targets.toe_height_min, joint_lower=self.lower,
             joint_upper=self.upper, max_step=self.max_step, posture_reference=posture_reference,
-            posture_weights=self.posture_weights, weights=w, foot_weight=foot_weight,
+            posture_weights=posture_weights, weights=w, foot_weight=foot_weight,
             retraction_point=plan.retraction.point if plan is not None and self.phase is Phase.RETRACTION else nan3,
             foot_target=plan.geometry.foot_target if plan is not None else nan3,
             hit_direction=plan.geometry.hit_direction if plan is not None else nan3,

@@ -39,6 +39,8 @@ class Targets:
         ascent_step: the ascent's step per tick [m].
         grid: the reachable grid the toe must stay in, or None.
         toe_height_min: lowest toe height [m] (−1: none).
+        posture_legs: the legs' posture weight of this tick [1/rad²] (0: the configured default).
+        posture_reference: the posture [rad] (25) this tick pulls towards (None: the one-leg stance).
     """
 
     toe: FloatArray
@@ -51,6 +53,8 @@ class Targets:
     ascent_step: float = 0.0
     grid: ReachableGrid | None = None
     toe_height_min: float = -1.0
+    posture_legs: float = 0.0
+    posture_reference: FloatArray | None = None
 
 
 @dataclass

@@ -60,6 +60,14 @@ def retraction_objective(tk: TickKinematics, gradient: FloatArray, step: float, 
     return Objective.least_squares("retraction", tk.J_toe[:2], step * direction, weight)
 
 
+def yaw_momentum_objective(tk: TickKinematics, weight: float, dt: float) -> Objective:
+    """w L_z², L_z = J_L Δu / dt [kg·m²/s]: the centroidal angular momentum about the vertical of
+    the tick's commanded motion. A fast swing of the kicking leg, 10 cm beside the support foot,
+    twists the support foot on the floor (its torsional friction holds ≈ 1.5 N·m); with this term
+    the arms and the upper body swing against it (momentum compensation)."""
+    return Objective.least_squares("yaw_momentum", tk.J_yaw_momentum / dt, np.zeros(1), weight)
+
+
 def posture_objective(u: FloatArray, reference: FloatArray, weights: FloatArray) -> Objective:
     """Σ w_i (u_i + Δu_i − ref_i)²."""
     return Objective("posture", 2.0 * np.diag(weights), -2.0 * weights * (reference - u))

@@ -39,6 +39,8 @@ class TickKinematics:
     J_torso_angular: FloatArray
     com: FloatArray
     J_com: FloatArray
+    #: The centroidal angular momentum about the vertical [kg·m²/s] is J_yaw_momentum u̇ (1×25, kg·m²).
+    J_yaw_momentum: FloatArray
 
 
 @dataclass(frozen=True)
@@ -136,4 +138,5 @@ def tick_kinematics(kin: NaoKinematics, u: FloatArray, support: str) -> TickKine
         J_kick_angular=kin.frame_jacobian(SOLE_FRAME[kick])[3:] @ B,
         torso_rotation=torso.rotation.copy(), J_torso_angular=J_torso[3:] @ B,
         com=kin.data.com[0].copy(), J_com=kin.data.Jcom @ B,
+        J_yaw_momentum=pin.computeCentroidalMap(kin.model, kin.data, q)[5:6] @ B,
     )

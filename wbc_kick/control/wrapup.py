@@ -68,6 +68,8 @@ class WrapUp:
     stage_start: float = 0.0
     com_start: FloatArray = field(default_factory=lambda: np.zeros(2))
     landing: FloatArray | None = None
+    #: The posture the kick started from [rad] (25): the foot goes down and the CoM back into it.
+    stand_posture: FloatArray | None = None
     _hold: FloatArray | None = None
     _return_route: ToeRoute | None = None
 
@@ -96,7 +98,7 @@ class WrapUp:
         if self.stage == 0 and elapsed < c.wrapup_settle_time:  # let the body settle after the kick
             hold = self._hold if self._hold is not None else self.toe_stance
             return Targets(toe=hold, com_xy=self.com_support, polygon=self.support_polygon, toe_step=step,
-                           toe_height_min=clear), False
+                           toe_height_min=clear, posture_legs=c.weights.posture_wrapup), False
         if self.stage == 0:  # back over the stand place, lifted: first away from the support leg
             if self._return_route is None:
                 outward = 1.0 if self.foot == "left" else -1.0
@@ -108,7 +110,7 @@ class WrapUp:
             if np.linalg.norm(tk.toe - lifted_over_stand) < 0.01 or elapsed > 2.0 + c.wrapup_settle_time:
                 self._next_stage(t)
             return Targets(toe=target, com_xy=self.com_support, polygon=self.support_polygon, toe_step=step,
-                           toe_height_min=clear), False
+                           toe_height_min=clear, posture_legs=c.weights.posture_wrapup), False
         if self.stage == 1:  # foot down (where it is, when balance was lost)
             landing = toe0 if self.landing is None else self.landing
             if np.linalg.norm(tk.toe - landing) < 0.003 or elapsed > 1.0:
@@ -116,13 +118,19 @@ class WrapUp:
                     self.both_feet.forget()
                 self._next_stage(t)
             return Targets(toe=landing, com_xy=self.com_support, polygon=self.support_polygon,
-                           toe_step=step if self.landing is not None else step * 0.5), False
+                           toe_step=step if self.landing is not None else step * 0.5,
+                           posture_legs=c.weights.posture_wrapup, posture_reference=self._stand()), False
         s = smooth(elapsed / c.shift_time)  # CoM back between the feet
         polygon = self.both_feet.at(tk)
         feet = com0 if self.landing is None else polygon.centroid
         landing = toe0 if self.landing is None else self.landing
         done = elapsed >= c.shift_time + 0.2
-        return Targets(toe=landing, com_xy=(1 - s) * self.com_start + s * feet, polygon=polygon), done
+        return Targets(toe=landing, com_xy=(1 - s) * self.com_start + s * feet, polygon=polygon,
+                       posture_legs=c.weights.posture_wrapup, posture_reference=self._stand()), done
+
+    def _stand(self) -> FloatArray | None:
+        """The stand posture to go back to, once the foot is over its stand place (None: not known)."""
+        return None if self.landing is not None else self.stand_posture
 
     def _next_stage(self, t: float, stage: int | None = None) -> None:
         self.stage = self.stage + 1 if stage is None else stage
