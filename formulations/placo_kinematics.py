@@ -19,6 +19,9 @@ the world origin, i.e. Σ_sup) and the persistent tasks get the tick's targets:
   constraint holding the toe clearance and the reachable-grid box (rows from the tick's
   linearised toe Jacobian, as the QP has them).
 
+PlaCo has no task on the centroidal angular momentum, so the QP's yaw-momentum term (the arms
+swinging against the kicking leg) is absent here: placo's kicks twist the support foot more.
+
 Soft task weights are the TaskWeights as they are (PlaCo adds w ‖A Δq − b‖², the QP's
 ``Objective.least_squares`` convention). One ``solver.solve(True)`` per tick; Δu is read back
 from the integrated joint angles (HipYawPitch from LHipYawPitch).

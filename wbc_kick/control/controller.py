@@ -25,33 +25,16 @@ from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
 from wbc_kick.control.formulation import Formulation, TickSolution
-from wbc_kick.control.limits import (
-    capture_point_constraint,
-    clearance_constraint,
-    com_polygon_constraint,
-    joint_bounds,
-    reachable_box_constraint,
-)
 from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord
+from wbc_kick.control.problem import TickQP
 from wbc_kick.control.proprioception import Proprioception
-from wbc_kick.control.qp import TickProblem, assemble
+from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.sources import HeadTargetSource, ToeTargetSource
 from wbc_kick.control.stabilizer import BodyInclinationController
-from wbc_kick.control.tasks import (
-    com_objective,
-    foot_orientation_objective,
-    foot_position_objective,
-    posture_objective,
-    regularisation,
-    retraction_objective,
-    torso_objective,
-    yaw_momentum_objective,
-)
-from wbc_kick.control.tick import TickContext, TickKinematics, tick_kinematics
+from wbc_kick.control.tick import TickKinematics, tick_kinematics
 from wbc_kick.control.toe_route import ToeRoute, smooth
 from wbc_kick.control.wrapup import TOE_ABOVE_SOLE, BothFeetPolygon, WrapUp
 from wbc_kick.geometry import direction_degrees
-from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallEstimate, SensorReading
 from wbc_kick.model.stance import other_foot, single_support_stance
@@ -117,15 +100,8 @@ class KickController:
         self.toe_stance = tk.toe.copy()
         self.com_support = tk.com[:2].copy()
         self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
-        self.max_step = np.array([j.velocity for j in nd.ACTUATED_JOINTS]) * self.dt
-        self.lower = self.kin.actuated_from_q(self.kin.model.lowerPositionLimit)
-        self.upper = self.kin.actuated_from_q(self.kin.model.upperPositionLimit)
-        w = self.config.weights
-        upper_body = [n.startswith(("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LWrist", "RWrist",
-                                    "LHand", "RHand")) for n in nd.ACTUATED_JOINT_NAMES]
-        self._upper_body = np.array(upper_body)
-        self.posture_weights = np.where(upper_body, w.posture_upper, w.posture_legs)
-        self._head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
+        self.qp = TickQP(self.kin, self.config, self.u_stance, self.dt, self.head_source)
+        self.lower, self.upper, self.max_step = self.qp.lower, self.qp.upper, self.qp.max_step
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
         #: The execution's toe route (grid path to p_f and on through the ball).
@@ -199,58 +175,8 @@ class KickController:
     # ------------------------------------------------------------------ the QP
 
     def build_problem(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray) -> TickProblem:
-        """Assemble this tick's QP from the phase's targets."""
-        w = self.config.weights
-        posture_reference = self.u_stance if targets.posture_reference is None else targets.posture_reference
-        posture_weights = self.posture_weights
-        if targets.posture_legs > 0.0:
-            posture_weights = np.where(self._upper_body, w.posture_upper, targets.posture_legs)
-        if self.head_source is not None:
-            posture_reference = posture_reference.copy()
-            posture_reference[self._head] = self.head_source()
-        objectives = [
-            foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
-            torso_objective(tk, torso_target, w.torso),
-            com_objective(tk, targets.com_xy, self.com_height, w.com, w.com_height),
-            posture_objective(tk.u, posture_reference, posture_weights),
-            yaw_momentum_objective(tk, w.yaw_momentum, self.dt),
-            regularisation(len(tk.u), w.regularisation),
-        ]
-        foot_weight = targets.foot_weight or w.foot
-        if targets.ascent_gradient is not None:
-            # The toe's height is tracked; its horizontal motion follows the f_δ ascent.
-            height_target = np.array([tk.toe[0], tk.toe[1], targets.toe[2]])
-            objectives.append(foot_position_objective(tk, height_target, w.foot, targets.toe_step))
-            ascent = retraction_objective(tk, targets.ascent_gradient, targets.ascent_step, w.retraction)
-            objectives.append(ascent)
-            g = targets.ascent_gradient[:2]
-            step_xy = targets.ascent_step * g / max(float(np.linalg.norm(g)), 1e-12)
-            toe_target = np.array([tk.toe[0] + step_xy[0], tk.toe[1] + step_xy[1], targets.toe[2]])
-        else:
-            objectives.append(foot_position_objective(tk, targets.toe, foot_weight, targets.toe_step))
-            toe_target = targets.toe
-        constraints = [
-            joint_bounds(tk.u, self.lower, self.upper, self.max_step),
-            com_polygon_constraint(tk, targets.polygon, self.config.com_margin),
-            capture_point_constraint(tk, targets.polygon, self.config.capture_point_margin, self.dt),
-            clearance_constraint(tk, targets.toe_height_min),
-            reachable_box_constraint(tk, targets.grid),
-        ]
-        nan3 = np.full(3, np.nan)
-        plan = self.plan
-        context = TickContext(
-            kinematics=tk, toe_target=toe_target, foot_yaw=targets.foot_yaw, torso_target=torso_target,
-            com_target=np.array([*targets.com_xy, self.com_height]), polygon=targets.polygon,
-            com_margin=self.config.com_margin, toe_height_min=targets.toe_height_min, joint_lower=self.lower,
-            joint_upper=self.upper, max_step=self.max_step, posture_reference=posture_reference,
-            posture_weights=posture_weights, weights=w, foot_weight=foot_weight,
-            retraction_point=plan.retraction.point if plan is not None and self.phase is Phase.RETRACTION else nan3,
-            foot_target=plan.geometry.foot_target if plan is not None else nan3,
-            hit_direction=plan.geometry.hit_direction if plan is not None else nan3,
-            delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
-            ascent=targets.ascent_gradient is not None, capture_point_margin=self.config.capture_point_margin,
-            dt=self.dt)
-        return assemble(objectives, constraints, len(tk.u), x_scale=self.max_step, context=context)
+        """Assemble this tick's QP from the phase's targets (:class:`~wbc_kick.control.problem.TickQP`)."""
+        return self.qp.build(tk, targets, torso_target, self.com_height, self.plan, self.phase is Phase.RETRACTION)
 
     def _solve(self, problem: TickProblem) -> TickSolution:
         try:
