@@ -156,5 +156,6 @@ def test_closed_loop_kick_completes(name: str) -> None:
     result = run_kick(KickSetup(formulation=name))
     assert RESULT_KEYS <= set(result)
     assert result["formulation"] == name
-    assert result["outcome"] in ("kicked", "aborted", "fell")
+    assert result["outcome"] == "kicked", (result["outcome"], result["abort_reason"])
+    assert abs(result["direction_error_deg"]) <= 10.0 and result["qp_failures"] == 0, result
     assert not any(math.isnan(n) for n in _numbers(result))

@@ -121,8 +121,10 @@ def test_push_bisection_and_sensitivity_sweeps_end_to_end():
     from wbc_kick.experiments.robustness import PushTrial, largest_push, sensitivity_sweeps
 
     row = largest_push(PushTrial(KickSetup(), direction_deg=90.0, max_impulse=1.5, iterations=1))
-    # One halving: either the whole 1.5 N·s is survived, or the answer is 0 or 0.75 N·s.
-    assert row["largest_push_ns"] in (0.0, 0.75, 1.5)
+    # One halving of [0, 1.5] N·s: the stabilised kick survives a 0.75 N·s push to the left (it
+    # falls at 1.5 N·s today; surviving that too is allowed, not surviving 0.75 N·s is not).
+    assert row["largest_push_ns"] >= 0.75, row
+    assert row["resolution_ns"] == (0.75 if row["largest_push_ns"] < 1.5 else None), row
     table = sensitivity_sweeps(kicks=1, pixel_noise=(0.5,), latency=(1,), mismatch_scale=(1.0,))
     assert [r["parameter"] for r in table] == ["pixel_noise_px", "latency_frames", "mismatch_scale"]
     assert all(r["kicks"] == 1 and r["fell"] == 0 for r in table)

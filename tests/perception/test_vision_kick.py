@@ -66,12 +66,25 @@ def test_ball_rolling_out_of_reach_aborts_unreachable():
 
 
 def test_adaptation_experiments_record_the_changes():
-    direction = adapt_direction(KickSetup(vision="truth"), hold_s=0.6)
-    assert direction.changes == (0.0, -45.0, 0.0) and len(direction.change_times) == 3
-    assert len(direction.adaptation_times()) == 3 and not direction.fell
-    position = adapt_position(KickSetup(vision="truth"), positions=((0.16, 0.10), (0.18, 0.10)), hold_s=0.6)
+    hold = 0.6
+    direction = adapt_direction(KickSetup(vision="truth"), hold_s=hold)
+    assert direction.changes == (0.0, -45.0, 0.0) and len(direction.change_times) == 3 and not direction.fell
+    # Every change is adapted to (the toe settles) within the hold, and 0° ↔ −45° moves the toe.
+    times = direction.adaptation_times()
+    assert all(t is not None and 0.0 <= t < hold for t in times), times
+    assert all(t > 0.0 for t in times[1:]), f"the toe did not move after a direction change: {times}"
+    position = adapt_position(KickSetup(vision="truth"), positions=((0.16, 0.10), (0.17, 0.08)), hold_s=hold)
     summary = position.to_dict()
-    assert summary["experiment"] == "adapt-position" and len(summary["adaptation_time_s"]) == 2
+    assert summary["experiment"] == "adapt-position" and not summary["fell"]
+    times = summary["adaptation_time_s"]
+    assert len(times) == 2 and all(t is not None and 0.0 <= t < hold for t in times), times
+    assert summary["ticks"] >= 2 * round(hold / 0.01) - 2, "the kick left retraction during the holds"
+    # The ball moved 2 cm to the right: the retraction point and the settled real toe follow it
+    # (by ~1 cm: in the physical grid p_r sits at the back corner and moves little).
+    before = position.times < position.change_times[1]
+    p_r, toe = position.retraction_point, position.toe_actual
+    assert p_r[before][-1][1] - p_r[~before][-1][1] >= 0.005, (p_r[before][-1], p_r[~before][-1])
+    assert toe[before][-1][1] - toe[~before][-1][1] >= 0.005, (toe[before][-1], toe[~before][-1])
     json.dumps(summary)  # JSON-ready
 
 
