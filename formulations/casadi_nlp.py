@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from wbc_kick.arrays import FloatArray
-from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.formulation import USABLE, TickSolution, checked_solution
 from wbc_kick.control.limits import (
     COM_RECOVERY_STEP,
     INF,
@@ -48,8 +48,8 @@ from wbc_kick.model.casadi_kinematics import CasadiKinematics
 #: IPOPT return status → TickSolution status.
 STATUS = {
     "Solve_Succeeded": "solved",
-    "Solved_To_Acceptable_Level": "solved",
-    "Feasible_Point_Found": "solved",
+    "Solved_To_Acceptable_Level": "inaccurate",
+    "Feasible_Point_Found": "inaccurate",
     "Maximum_Iterations_Exceeded": "max_iter",
     "Maximum_CpuTime_Exceeded": "max_iter",
     "Maximum_WallTime_Exceeded": "max_iter",
@@ -191,7 +191,8 @@ class CasadiNlpFormulation:
         t0 = time.perf_counter()
         context = problem.context
         if not isinstance(context, TickContext):
-            return checked_solution(problem, None, "error", 0.0, 0.0, 0, "casadi needs problem.context (TickContext)")
+            return checked_solution(problem, None, "error", 0.0, 0.0, None,
+                                    "casadi needs problem.context (TickContext)")
         try:
             solver = self.solver(context.kinematics.support)
             args = self._arguments(context, solver)
@@ -201,12 +202,13 @@ class CasadiNlpFormulation:
             stats = solver.nlp.stats()
         except Exception as exc:  # an IPOPT/CasADi failure is a failed tick, not a crash
             self.reset()
-            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
+            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, None, str(exc))
         return_status = str(stats.get("return_status", "unknown"))
         status = STATUS.get(return_status, "error")
         x = np.asarray(result["x"], dtype=float).ravel()
-        iterations = int(stats.get("iter_count", 0))
-        if status == "solved" and np.all(np.isfinite(x)):
+        count = stats.get("iter_count")
+        iterations = None if count is None else int(count)
+        if status in USABLE and np.all(np.isfinite(x)):
             self._x = x
             self._lam_x = np.asarray(result["lam_x"], dtype=float).ravel()
             self._lam_g = np.asarray(result["lam_g"], dtype=float).ravel()

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.arrays import FloatArray
-from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.formulation import USABLE, TickSolution, checked_solution
 from wbc_kick.control.limits import INF
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.errors import ConfigError, FormulationUnavailableError
@@ -40,7 +40,7 @@ except ImportError:  # reported by the factory, with how to install it
 #: DAQP's infinity (its default for absent bounds).
 DAQP_INF = 1e30
 #: DAQP exit flags (https://darnstrom.github.io/daqp/parameters) → TickSolution status.
-EXIT_FLAGS = {2: "solved", 1: "solved", -1: "infeasible", -2: "error", -3: "infeasible", -4: "max_iter",
+EXIT_FLAGS = {2: "inaccurate", 1: "solved", -1: "infeasible", -2: "error", -3: "infeasible", -4: "max_iter",
               -5: "error", -6: "error", -7: "max_iter"}
 EXIT_MESSAGES = {2: "soft optimal", 1: "optimal", -1: "infeasible", -2: "cycling", -3: "unbounded",
                  -4: "iteration limit", -5: "non-convex", -6: "overdetermined initial active set",
@@ -149,18 +149,18 @@ class DaqpFormulation:
             t1 = time.perf_counter()
             if exitflag < 0:
                 self.reset()
-                return checked_solution(problem, None, "error", t1 - t0, 0.0, 0,
+                return checked_solution(problem, None, "error", t1 - t0, 0.0, None,
                                         f"daqp setup/update failed ({exitflag})")
             x, _, exitflag, info = self._model.solve()
             t2 = time.perf_counter()
         except Exception as exc:  # an internal solver error is a failed tick, not a crash
             self.reset()
-            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
+            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, None, str(exc))
         status = EXIT_FLAGS.get(int(exitflag), "error")
-        if status != "solved":
+        if status not in USABLE:
             self.reset()
         message = EXIT_MESSAGES.get(int(exitflag), f"exit flag {exitflag}")
-        return checked_solution(problem, np.array(x) if status == "solved" else None, status, t1 - t0, t2 - t1,
+        return checked_solution(problem, np.array(x) if status in USABLE else None, status, t1 - t0, t2 - t1,
                                 int(info["iterations"]), message)
 
 

@@ -110,8 +110,8 @@ class GridDlsFormulation:
             x = self._bounded(problem, x)
             t2 = time.perf_counter()
         except Exception as exc:  # a singular or malformed tick is a failed tick, not a crash
-            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
-        return checked_solution(problem, x, "solved", t1 - t0, t2 - t1, 0, MESSAGE)
+            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, None, str(exc))
+        return checked_solution(problem, x, "solved", t1 - t0, t2 - t1, None, MESSAGE)  # a direct solve: no iterations
 
     @staticmethod
     def _bounded(problem: TickProblem, x: FloatArray) -> FloatArray:

@@ -13,12 +13,12 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.formulation import USABLE, TickSolution, checked_solution
 from wbc_kick.control.qp import TickProblem
 
 _STATUS = {
     "solved": "solved",
-    "solved inaccurate": "solved",
+    "solved inaccurate": "inaccurate",
     "maximum iterations reached": "max_iter",
     "primal infeasible": "infeasible",
     "primal infeasible inaccurate": "infeasible",
@@ -86,11 +86,11 @@ class OsqpFormulation:
             t2 = time.perf_counter()
         except Exception as exc:  # an internal solver error is a failed tick, not a crash
             self.reset()
-            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, str(exc))
+            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, None, str(exc))
         status = _STATUS.get(result.info.status, "error")
-        if status != "solved":
+        if status not in USABLE:
             self.reset()  # a failed solve leaves a poor warm start: begin the next tick afresh
-        x = result.x if status == "solved" else None
+        x = result.x if status in USABLE else None
         return checked_solution(problem, x, status, t1 - t0, t2 - t1, int(result.info.iter), result.info.status,
                                 primal_residual=float(result.info.prim_res))
 

@@ -234,7 +234,7 @@ class PlacoFormulation:
         t0 = time.perf_counter()
         context = problem.context
         if not isinstance(context, TickContext):
-            return checked_solution(problem, None, "error", 0.0, 0.0, 0, "placo needs problem.context (TickContext)")
+            return checked_solution(problem, None, "error", 0.0, 0.0, None, "placo needs problem.context (TickContext)")
         try:
             tasks = self._tasks_for(context)
             tasks.update(context, clipped_toe_target(context), toe_weights(context))
@@ -246,8 +246,9 @@ class PlacoFormulation:
         except Exception as exc:  # PlaCo raises on an infeasible QP; a failed tick, not a crash
             message = str(exc) or type(exc).__name__
             status = "infeasible" if "infeasible" in message.lower() else "error"
-            return checked_solution(problem, None, status, time.perf_counter() - t0, 0.0, 0, message)
-        return checked_solution(problem, x, "solved", t1 - t0, t2 - t1, 1, "placo solve")
+            return checked_solution(problem, None, status, time.perf_counter() - t0, 0.0, None, message)
+        # placo does not report an iteration count (one solve of its QP per tick, not counted).
+        return checked_solution(problem, x, "solved", t1 - t0, t2 - t1, None, "placo solve")
 
     def _tasks_for(self, context: TickContext) -> _PlacoTasks:
         support = context.kinematics.support

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.arrays import FloatArray
-from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.formulation import USABLE, TickSolution, checked_solution
 from wbc_kick.control.limits import INF
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.errors import FormulationUnavailableError
@@ -97,10 +97,10 @@ def split_rows(problem: TickProblem) -> QpsolversProblem:
         A=A[equal] if equal.any() else None, b=upper[equal] if equal.any() else None, lb=lb, ub=ub)
 
 
-def _proxqp_status(solution: Any) -> tuple[str, int, str]:
+def _proxqp_status(solution: Any) -> tuple[str, int | None, str]:
     info = solution.extras.get("info")
     if info is None:
-        return ("solved" if solution.found else "error"), 0, "no proxqp info"
+        return ("solved" if solution.found else "error"), None, "no proxqp info"
     name = str(info.status).rsplit(".", 1)[-1]
     status = {"PROXQP_SOLVED": "solved", "PROXQP_MAX_ITER_REACHED": "max_iter",
               "PROXQP_PRIMAL_INFEASIBLE": "infeasible", "PROXQP_DUAL_INFEASIBLE": "infeasible",
@@ -108,26 +108,28 @@ def _proxqp_status(solution: Any) -> tuple[str, int, str]:
     return status, int(info.iter), name
 
 
-def _clarabel_status(solution: Any) -> tuple[str, int, str]:
+def _clarabel_status(solution: Any) -> tuple[str, int | None, str]:
     name = str(solution.extras.get("status", "unknown")).rsplit(".", 1)[-1]
-    status = {"Solved": "solved", "AlmostSolved": "solved", "MaxIterations": "max_iter", "MaxTime": "max_iter",
+    status = {"Solved": "solved", "AlmostSolved": "inaccurate", "MaxIterations": "max_iter", "MaxTime": "max_iter",
               "PrimalInfeasible": "infeasible", "DualInfeasible": "infeasible",
               "AlmostPrimalInfeasible": "infeasible", "AlmostDualInfeasible": "infeasible"}.get(name, "error")
-    return status, 0, name  # qpsolvers does not pass Clarabel's iteration count on
+    return status, None, name  # qpsolvers does not pass Clarabel's iteration count on
 
 
-def _quadprog_status(solution: Any) -> tuple[str, int, str]:
+def _quadprog_status(solution: Any) -> tuple[str, int | None, str]:
+    iterations = solution.extras.get("iterations")
+    count = int(np.ravel(iterations)[0]) if iterations is not None else None
     if solution.found:
-        iterations = solution.extras.get("iterations")
-        return "solved", int(np.ravel(iterations)[0]) if iterations is not None else 0, "optimal"
+        return "solved", count, "optimal"
     # quadprog's only failure that qpsolvers does not raise is "constraints are inconsistent".
-    return "infeasible", 0, "quadprog: constraints are inconsistent, no solution"
+    return "infeasible", count, "quadprog: constraints are inconsistent, no solution"
 
 
-def _daqp_status(solution: Any) -> tuple[str, int, str]:
+def _daqp_status(solution: Any) -> tuple[str, int | None, str]:
+    # qpsolvers passes neither daqp's exit flag (a "soft optimal" shows as found) nor its iterations.
     if solution.found:
-        return "solved", 0, "optimal"
-    return "error", 0, "daqp failed (qpsolvers does not pass its exit flag on)"
+        return "solved", None, "optimal"
+    return "error", None, "daqp failed (qpsolvers does not pass its exit flag on)"
 
 
 _STATUS = {"proxqp": _proxqp_status, "clarabel": _clarabel_status, "quadprog": _quadprog_status,
@@ -169,7 +171,8 @@ class QpsolversFormulation:
             parts = split_rows(problem)
             qp = qpsolvers.Problem(parts.P, parts.q, parts.G, parts.h, parts.A, parts.b, parts.lb, parts.ub)
         except Exception as exc:  # a malformed tick is a failed tick, not a crash
-            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, 0, f"conversion: {exc}")
+            return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, None,
+                                    f"conversion: {exc}")
         t1 = time.perf_counter()
         try:
             # Backends warn on every unsolved tick; the status carries that information instead.
@@ -177,11 +180,11 @@ class QpsolversFormulation:
                 warnings.simplefilter("ignore")
                 result = qpsolvers.solve_problem(qp, solver=self.backend, **self.settings)
         except Exception as exc:  # qpsolvers raises on bad input (NaN, non-convex P, ...)
-            return checked_solution(problem, None, "error", t1 - t0, time.perf_counter() - t1, 0,
+            return checked_solution(problem, None, "error", t1 - t0, time.perf_counter() - t1, None,
                                     f"{type(exc).__name__}: {exc}")
         t2 = time.perf_counter()
         status, iterations, message = self._status(result)
-        x = np.asarray(result.x, dtype=float) if status == "solved" and result.x is not None else None
+        x = np.asarray(result.x, dtype=float) if status in USABLE and result.x is not None else None
         return checked_solution(problem, x, status, t1 - t0, t2 - t1, iterations, message)
 
 

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.bench.closed_loop import KickOutcome, closed_loop
-from wbc_kick.bench.replay import TickStats, record_kick, replay
+from wbc_kick.bench.replay import TickStats, median_iterations, record_kick, replay
 from wbc_kick.bench.scaling import active_constraint_scaling, argmax_scaling, casadi_scaling
 from wbc_kick.bench.setup import (
     CASADI_ITERATION_CAPS,
@@ -42,6 +42,7 @@ from wbc_kick.bench.setup import (
     create_formulations,
     machine_info,
 )
+from wbc_kick.control.formulation import USABLE
 from wbc_kick.stats import finite_max, finite_median, percentiles_us
 
 # ------------------------------------------------------------------ summary
@@ -65,7 +66,8 @@ def summary_row(name: str, stats: TickStats | None, kicks: Sequence[KickOutcome]
         "tick_us_p50": tick["p50"], "tick_us_p90": tick["p90"], "tick_us_p99": tick["p99"], "tick_us_max": tick["max"],
         "build_us_p50": build["p50"], "build_us_p99": build["p99"],
         "solve_us_p50": solve["p50"], "solve_us_p99": solve["p99"],
-        "iterations_p50": float(np.median(stats.iterations)) if stats and stats.iterations else None,
+        "iterations_p50": median_iterations(stats.iterations) if stats else None,
+        "iterations_p50_by_phase": stats.iterations_by_phase() if stats else {},
         "foot_error_m_median": finite_median(stats.foot_error_m) if stats else None,
         "fdelta_gap": replay_gap,
         "fdelta_gap_closed_loop": finite_median(gaps_end) if gaps_end else None,
@@ -73,8 +75,9 @@ def summary_row(name: str, stats: TickStats | None, kicks: Sequence[KickOutcome]
         "com_violation_max_m": finite_max(stats.com_violation_m) if stats else None,
         "joint_limit_violation_max_rad": finite_max(stats.joint_violation_rad) if stats else None,
         "velocity_limit_violation_max_rad": finite_max(stats.velocity_violation_rad) if stats else None,
-        "failures": sum(n for s, n in statuses.items() if s != "solved") if stats else None,
-        "failure_statuses": {s: n for s, n in statuses.items() if s != "solved"},
+        "inaccurate": statuses.get("inaccurate", 0) if stats else None,
+        "failures": sum(n for s, n in statuses.items() if s not in USABLE) if stats else None,
+        "failure_statuses": {s: n for s, n in statuses.items() if s not in USABLE},
         "failure_messages": sorted(set(stats.messages))[:5] if stats else [],
         "kicks": len(kicks),
         "kick_success_rate": len(kicked) / len(kicks) if kicks else None,

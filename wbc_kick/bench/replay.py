@@ -74,6 +74,12 @@ def active_rows(problem: TickProblem, x: FloatArray, tolerance: float = ACTIVE_T
 # ------------------------------------------------------------------ replay
 
 
+def median_iterations(iterations: Sequence[int | None]) -> float | None:
+    """Median of the reported iteration counts; None where the solver reports none."""
+    counts = [i for i in iterations if i is not None]
+    return float(np.median(counts)) if counts else None
+
+
 @dataclass
 class TickStats:
     """Per-tick samples of one formulation over the replay (lists of equal length, or NaN)."""
@@ -81,7 +87,8 @@ class TickStats:
     tick_s: list[float] = field(default_factory=list)
     build_s: list[float] = field(default_factory=list)
     solve_s: list[float] = field(default_factory=list)
-    iterations: list[int] = field(default_factory=list)
+    iterations: list[int | None] = field(default_factory=list)
+    phases: list[str] = field(default_factory=list)
     statuses: list[str] = field(default_factory=list)
     messages: list[str] = field(default_factory=list)
     foot_error_m: list[float] = field(default_factory=list)
@@ -92,12 +99,18 @@ class TickStats:
     velocity_violation_rad: list[float] = field(default_factory=list)
     active: list[int] = field(default_factory=list)
 
+    def iterations_by_phase(self) -> dict[str, float | None]:
+        """Median iterations per kick phase of the replayed ticks (None where none are reported)."""
+        return {phase: median_iterations([i for i, p in zip(self.iterations, self.phases, strict=True) if p == phase])
+                for phase in dict.fromkeys(self.phases)}
+
     def add(self, tick: RecordedTick, solution: TickSolution, wall_s: float, active: int) -> None:
         problem, x = tick.problem, solution.x
         self.tick_s.append(wall_s)
         self.build_s.append(solution.build_time_s)
         self.solve_s.append(solution.solve_time_s)
         self.iterations.append(solution.iterations)
+        self.phases.append(tick.phase)
         self.statuses.append(solution.status)
         if not solution.ok:
             self.messages.append(solution.message)

@@ -78,6 +78,13 @@ def to_markdown(report: BenchReport) -> str:
         "if no kicks), kicks ok, and |direction error| and lateral deviation medians over the kicked kicks.", "",
         main_table(report), "",
     ]
+    phases = list(dict.fromkeys(p for r in report.rows if r["available"] for p in r["iterations_p50_by_phase"]))
+    if phases:
+        lines += ["## Iterations p50 per phase (replay; – where the solver reports none)", ""]
+        lines += _table(("formulation", *phases, "inaccurate"),
+                        ([r["formulation"], *(_fmt(r["iterations_p50_by_phase"].get(p), 0) for p in phases),
+                          str(r["inaccurate"])] for r in report.rows if r["available"]))
+        lines.append("")
     argmax = report.scaling.get("argmax_vs_resolution")
     if argmax:
         lines += ["## Argmax time vs grid resolution", ""]

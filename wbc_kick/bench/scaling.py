@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 import formulations
-from wbc_kick.bench.replay import RecordedTick, TickStats, replay
+from wbc_kick.bench.replay import RecordedTick, TickStats, median_iterations, replay
 from wbc_kick.bench.setup import CASADI_ITERATION_CAPS, GRID_RESOLUTIONS_MM
 from wbc_kick.errors import ConfigError
 from wbc_kick.reach.grid import ReachableGrid
@@ -117,7 +117,8 @@ def casadi_scaling(kicks: Sequence[Sequence[RecordedTick]], caps: Sequence[int] 
         statuses = Counter(stats.statuses)
         rows.append({"max_iter": cap, "ticks": len(stats.tick_s), **{f"tick_us_{k}": v for k, v in
                                                                      percentiles_us(stats.tick_s).items()},
-                     "iterations_p50": float(np.median(stats.iterations)), "solved": statuses.get("solved", 0),
+                     "iterations_p50": median_iterations(stats.iterations), "solved": statuses.get("solved", 0),
+                     "inaccurate": statuses.get("inaccurate", 0),
                      "max_iter_reached": statuses.get("max_iter", 0),
                      "fdelta_gap_median": finite_median(stats.fdelta_gap)})
     return rows

@@ -15,7 +15,10 @@ import numpy as np
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.qp import TickProblem
 
-STATUSES = ("solved", "infeasible", "max_iter", "error")
+STATUSES = ("solved", "inaccurate", "infeasible", "max_iter", "error")
+#: Statuses whose command is used: "inaccurate" is a near-miss (OSQP "solved inaccurate", Clarabel
+#: "AlmostSolved", daqp "soft optimal", IPOPT "acceptable level"), counted apart (``qp_inaccurate``).
+USABLE = ("solved", "inaccurate")
 
 
 @dataclass(frozen=True)
@@ -23,11 +26,11 @@ class TickSolution:
     """Result of one tick's solve.
 
     Attributes:
-        x: the command Δu [rad] (zeros unless status is "solved").
+        x: the command Δu [rad] (zeros unless the status is in :data:`USABLE`).
         status: one of :data:`STATUSES`.
         build_time_s: time spent turning the problem into the solver's form [s].
         solve_time_s: time in the solver [s].
-        iterations: solver iterations (0 if not iterative).
+        iterations: solver iterations; None where the solver does not report them (or is not iterative).
         primal_residual: ‖max(0, l − A x, A x − u)‖_∞ as reported or recomputed.
         constraint_violation: largest violation of l ≤ A x ≤ u recomputed on x.
         message: the solver's own status text.
@@ -37,22 +40,22 @@ class TickSolution:
     status: str
     build_time_s: float
     solve_time_s: float
-    iterations: int
+    iterations: int | None
     primal_residual: float
     constraint_violation: float
     message: str = ""
 
     @property
     def ok(self) -> bool:
-        return self.status == "solved"
+        return self.status in USABLE
 
 
 def checked_solution(problem: TickProblem, x: FloatArray | None, status: str, build_time_s: float,
-                     solve_time_s: float, iterations: int, message: str = "",
+                     solve_time_s: float, iterations: int | None, message: str = "",
                      primal_residual: float | None = None) -> TickSolution:
     """A :class:`TickSolution` with the residual checks recomputed; non-finite x becomes "error"."""
     if x is None or x.shape != (problem.n,) or not np.all(np.isfinite(x)):
-        return TickSolution(np.zeros(problem.n), "error" if status == "solved" else status, build_time_s,
+        return TickSolution(np.zeros(problem.n), "error" if status in USABLE else status, build_time_s,
                             solve_time_s, iterations, math.inf, math.inf, message or "no finite solution")
     violation = problem.violation(x)
     residual = violation if primal_residual is None else float(primal_residual)

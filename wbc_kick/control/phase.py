@@ -62,7 +62,7 @@ class TickRecord:
     status: str
     build_time_s: float
     solve_time_s: float
-    iterations: int
+    iterations: int | None
     toe: FloatArray
     toe_target: FloatArray
     com_model: FloatArray
