@@ -4,7 +4,14 @@ In the style of qpsolvers' per-solver tests: one test body over ``formulations.n
 tolerance table per formulation, and messages that name the formulation and the tick. The tick
 problems are recorded once per module from short closed-loop kicks with the default formulation
 (ticks of preparation, retraction and execution); the reference optimum of each is computed
-independently with SciPy's SLSQP.
+independently with SciPy's SLSQP, and the reference progress of the toe with OSQP (the default
+formulation) on the same problems.
+
+Every formulation, QP or not, must do the tick's job: on the recorded ticks its Δu moves the toe
+towards the tick's toe target (the linearised toe error ‖e − J_toe Δu‖ < ‖e‖), and outside
+retraction (where the grid formulation tracks p_r instead of the hill-climbed cell) by at least
+``progress_factor`` of the reference progress. A name without a row in :data:`TOLERANCES` gets the
+strict :data:`DEFAULT_TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -46,6 +53,9 @@ class Tolerance:
         enforces_constraints: the QP's rows are constraints of this formulation (an infeasible
             tick must then fail; otherwise its violation must be reported).
         max_failures: ticks allowed to end without status "solved".
+        progress_factor: outside retraction, the least share of the reference (OSQP) toe progress
+            the formulation's Δu must make on every tick with reference progress.
+        progress_misses: ticks allowed where the toe error does not shrink though the reference's does.
     """
 
     joint_limits: float = 1e-7
@@ -54,6 +64,8 @@ class Tolerance:
     determinism: float = 1e-12
     enforces_constraints: bool = True
     max_failures: int = 0
+    progress_factor: float = 0.9
+    progress_misses: int = 0
 
 
 TOLERANCES: dict[str, Tolerance] = {
@@ -67,14 +79,24 @@ TOLERANCES: dict[str, Tolerance] = {
     "qpsolvers-quadprog": Tolerance(),
     "qpsolvers-clarabel": Tolerance(joint_limits=1e-7, com_polygon=1e-7, cost_gap=5e-8),
     "daqp": Tolerance(),
-    # DLS: joint rows by clipping; the CoM rows are not enforced, only bounded by the tasks.
-    "grid": Tolerance(joint_limits=1e-12, com_polygon=0.01, cost_gap=None, enforces_constraints=False),
+    # DLS: joint rows by clipping; the CoM rows are not enforced, only bounded by the tasks. The
+    # uniform scaling into the joint step keeps the direction and cuts the length (3.2 of the
+    # reference's 17.6 mm, 0.05 of 0.56 mm seen in execution); clipping at the joint limits turns the move: near the
+    # back of the grid in retraction, and on ticks of < 0.3 mm reference progress, the toe moves
+    # away from its target (5 of 14 ticks seen).
+    "grid": Tolerance(joint_limits=1e-12, com_polygon=0.01, cost_gap=None, enforces_constraints=False,
+                      progress_factor=0.05, progress_misses=5),
     # Nonlinear versions of the tick (their own problem): rows met to solver tolerance, cost not compared.
-    "casadi": Tolerance(joint_limits=1e-6, com_polygon=1e-4, cost_gap=None, determinism=1e-9),
+    # Its toe moves by the exact kinematics; the linearised progress is ≥ 0.72 of the reference (seen).
+    "casadi": Tolerance(joint_limits=1e-6, com_polygon=1e-4, cost_gap=None, determinism=1e-9, progress_factor=0.6),
     "placo": Tolerance(joint_limits=1e-6, com_polygon=1e-3, cost_gap=None, determinism=1e-9,
                        enforces_constraints=False),
 }
-DEFAULT_TOLERANCE = Tolerance(joint_limits=1e-6, com_polygon=1e-4, cost_gap=None, determinism=1e-9)
+#: What a formulation without a row must meet: the strict defaults.
+DEFAULT_TOLERANCE = Tolerance()
+#: Reference toe progress [m] below which a tick does not count for the progress check (the toe is
+#: at its target; the tick's job is then the other tasks).
+MIN_PROGRESS = 1e-5
 
 
 # ------------------------------------------------------------------ recorded problems
@@ -129,6 +151,7 @@ class Scenario:
 
     kicks: tuple[tuple[tuple[str, TickProblem], ...], ...]
     reference_costs: dict[int, float]
+    reference_progress: dict[int, float]
 
     @property
     def ticks(self) -> list[tuple[str, TickProblem]]:
@@ -139,14 +162,33 @@ class Scenario:
 def scenario() -> Scenario:
     kicks = tuple(tuple(_pick(_record(setup))) for setup in SCENARIOS)
     costs = {id(problem): _reference_cost(problem) for kick in kicks for _, problem in kick}
-    return Scenario(kicks, costs)
+    reference = formulations.create("osqp")
+    progress: dict[int, float] = {}
+    for kick in kicks:
+        reference.reset()
+        for _, problem in kick:
+            solution = reference.solve(problem)
+            progress[id(problem)] = toe_progress(problem, solution.x) if solution.ok else math.nan
+    return Scenario(kicks, costs, progress)
+
+
+def toe_progress(problem: TickProblem, x: np.ndarray) -> float:
+    """How much Δu = ``x`` shortens the toe's distance to the tick's toe target [m] (linearised:
+    ‖e‖ − ‖e − J_toe x‖, e = target − toe); NaN without a context or a finite target."""
+    context = problem.context
+    if context is None or not np.all(np.isfinite(context.toe_target)):
+        return math.nan
+    error = np.asarray(context.toe_target, dtype=float) - context.kinematics.toe
+    return float(np.linalg.norm(error) - np.linalg.norm(error - context.kinematics.J_toe @ x))
 
 
 def _create(name: str) -> Formulation:
+    """A registered formulation; one that cannot be created fails the test (its dependencies are
+    hard dependencies of the package)."""
     try:
         return formulations.create(name)
     except FormulationUnavailableError as exc:
-        pytest.skip(f"formulation {name!r} is unavailable: {exc}")
+        pytest.fail(f"registered formulation {name!r} is unavailable: {exc}")
 
 
 def _replay(formulation: Formulation, scenario: Scenario) -> list[TickSolution]:
@@ -170,19 +212,20 @@ def test_recorded_ticks_cover_the_kick_phases(scenario: Scenario) -> None:
     assert len(valid) >= 0.9 * len(phases), "SLSQP reference failed on more than 10 % of the ticks"
 
 
-@pytest.mark.parametrize("name", formulations.names())
-def test_formulation_contract(name: str, scenario: Scenario) -> None:
-    formulation = _create(name)
-    tol = TOLERANCES.get(name, DEFAULT_TOLERANCE)
-    assert formulation.name == name, f"{name}: instance calls itself {formulation.name!r}"
+def check_contract(formulation: Formulation, tol: Tolerance, scenario: Scenario) -> None:
+    """Replay the recorded ticks twice through ``formulation`` and assert the contract ``tol``
+    (raises AssertionError naming the formulation and the tick)."""
+    name = formulation.name
     first = _replay(formulation, scenario)
     second = _replay(formulation, scenario)
     failures = []
+    misses = []
     for k, ((phase, problem), a, b) in enumerate(zip(scenario.ticks, first, second, strict=True)):
         where = f"{name}, tick {k} ({phase})"
         assert a.status in STATUSES, f"{where}: unknown status {a.status!r}"
         assert a.x.shape == (problem.n,) and np.all(np.isfinite(a.x)), f"{where}: non-finite command"
-        assert a.build_time_s >= 0 and a.solve_time_s >= 0 and a.iterations >= 0, f"{where}: negative timing"
+        assert a.build_time_s >= 0 and a.solve_time_s >= 0, f"{where}: negative timing"
+        assert a.iterations is None or a.iterations >= 0, f"{where}: negative iteration count {a.iterations}"
         if not a.ok:
             failures.append(f"tick {k} ({phase}): {a.status} {a.message}")
             continue
@@ -198,7 +241,63 @@ def test_formulation_contract(name: str, scenario: Scenario) -> None:
         if tol.cost_gap is not None and math.isfinite(reference):
             gap = problem.cost(a.x) - reference
             assert gap <= tol.cost_gap, f"{where}: cost {gap:.3g} above the optimum (allowed {tol.cost_gap:g})"
+        wanted = scenario.reference_progress[id(problem)]
+        if math.isfinite(wanted) and wanted > MIN_PROGRESS:
+            made = toe_progress(problem, a.x)
+            if made <= 0.0:
+                misses.append(f"tick {k} ({phase}): toe error grows by {-made * 1e3:.3g} mm "
+                              f"(reference shrinks it by {wanted * 1e3:.3g} mm)")
+            elif phase != "retraction":
+                assert made >= tol.progress_factor * wanted, \
+                    (f"{where}: toe progress {made * 1e3:.3g} mm < {tol.progress_factor:g} × the reference "
+                     f"{wanted * 1e3:.3g} mm")
     assert len(failures) <= tol.max_failures, f"{name}: {len(failures)} failed ticks: {failures[:5]}"
+    assert len(misses) <= tol.progress_misses, f"{name}: the toe does not move towards its target: {misses[:5]}"
+    progressed = [p for p in scenario.reference_progress.values() if math.isfinite(p) and p > MIN_PROGRESS]
+    assert len(progressed) >= 10, "too few recorded ticks move the toe to check progress"
+
+
+@pytest.mark.parametrize("name", formulations.names())
+def test_formulation_contract(name: str, scenario: Scenario) -> None:
+    formulation = _create(name)
+    assert formulation.name == name, f"{name}: instance calls itself {formulation.name!r}"
+    check_contract(formulation, TOLERANCES.get(name, DEFAULT_TOLERANCE), scenario)
+
+
+class _IgnoresTheCost:
+    """A fake formulation that keeps every row but ignores H and c: Δu = 0 (``mode="zero"``) or the
+    feasible point nearest a fixed arbitrary Δu (``mode="feasible"``, by OSQP)."""
+
+    def __init__(self, mode: str) -> None:
+        self.name = f"fake-{mode}"
+        self.mode = mode
+        self._osqp = formulations.create("osqp", eps_abs=1e-9, eps_rel=1e-9)
+
+    def reset(self) -> None:
+        self._osqp.reset()
+
+    def solve(self, problem: TickProblem) -> TickSolution:
+        if self.mode == "zero":
+            x = np.zeros(problem.n)
+            return TickSolution(x, "solved", 0.0, 0.0, None, problem.violation(x), problem.violation(x))
+        arbitrary = 0.5 * problem.x_scale * np.cos(np.arange(problem.n))
+        return self._osqp.solve(replace(problem, H=2.0 * np.eye(problem.n), c=-2.0 * arbitrary, context=None))
+
+
+@pytest.mark.parametrize("mode", ["zero", "feasible"])
+def test_a_formulation_that_ignores_the_cost_fails_the_contract(mode: str, scenario: Scenario) -> None:
+    fake = _IgnoresTheCost(mode)
+    loose = replace(DEFAULT_TOLERANCE, cost_gap=None, joint_limits=1e-6, com_polygon=1e-4)
+    with pytest.raises(AssertionError, match="toe"):
+        check_contract(fake, loose, scenario)
+    with pytest.raises(AssertionError):  # and with the strict defaults of an unlisted name
+        check_contract(fake, DEFAULT_TOLERANCE, scenario)
+
+
+def test_an_unavailable_registered_formulation_fails(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(formulations.REGISTRY, "broken", "formulations.no_such_module:create")
+    with pytest.raises(pytest.fail.Exception, match="broken"):
+        _create("broken")
 
 
 def _toe_lifted(problem: TickProblem, height: float) -> TickProblem:
@@ -256,7 +355,7 @@ def test_unknown_daqp_setting_is_a_config_error() -> None:
 
 @pytest.mark.parametrize("name", ["qpsolvers-proxqp", "qpsolvers-clarabel"])
 def test_missing_backend_is_unavailable_with_how_to_install(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    qpsolvers = pytest.importorskip("qpsolvers")
+    import qpsolvers
     backend = name.removeprefix("qpsolvers-")
     monkeypatch.setattr(qpsolvers, "available_solvers", [s for s in qpsolvers.available_solvers if s != backend])
     with pytest.raises(FormulationUnavailableError, match=f"pip install 'qpsolvers\\[{backend}\\]'"):

@@ -84,7 +84,8 @@ def test_an_interrupted_sweep_resumes(tmp_path):
 
 
 def test_dask_backend_against_a_local_cluster():
-    distributed = pytest.importorskip("distributed")
+    import distributed  # a hard dependency: missing, the test fails (no skip)
+
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as c:
         rows = run_sweep(SETUPS, jobs=-1, progress=False, backend="dask", scheduler=c.scheduler_address,
                          row=fake_row)
@@ -99,8 +100,7 @@ def test_bad_backend():
 
 
 def test_optuna_study_persists_to_sqlite_and_resumes(tmp_path):
-    pytest.importorskip("optuna")
-    from wbc_kick.experiments.tuning import tune
+    from wbc_kick.experiments.tuning import tune  # needs optuna, a hard dependency
 
     storage = f"sqlite:///{tmp_path / 'tune.db'}"
     first = tune(trials=1, storage=storage, study="t", kicks=1, heldout=1)
