@@ -27,12 +27,19 @@ def test_a_few_cells_are_verified_in_physics():
     occupancy[chosen[:, 0], chosen[:, 1], layer] = True
     small = ReachableGrid(occupancy, grid.origin, grid.resolution, "kinematic", "left", grid.model_hash,
                           grid.generator_version)
-    k, ok, reached = verify_layer(small, layer, PhysicalGridSpec(dwell_ticks=15))
+    spec = PhysicalGridSpec(dwell_ticks=15)
+    k, ok, reached = verify_layer(small, layer, spec)
     assert k == layer
+    distances = []
     for i, j in chosen:
         assert np.all(np.isfinite(reached[i, j])), "every visited cell records the reached point"
-        assert np.linalg.norm(reached[i, j] - small.cell_center((i, j, layer))) < 0.04
-    assert ok[chosen[:, 0], chosen[:, 1]].sum() >= 2
+        distance = float(np.linalg.norm(reached[i, j] - small.cell_center((i, j, layer))))
+        distances.append(distance)
+        # The generator's rule: a cell is kept only if the toe came within its tolerance (15 mm).
+        if ok[i, j]:
+            assert distance <= spec.tolerance, f"cell {(i, j)} kept at {distance * 1e3:.1f} mm > {spec.tolerance * 1e3} mm"
+    within = sum(d <= spec.tolerance for d in distances)
+    assert within >= 2 and ok[chosen[:, 0], chosen[:, 1]].sum() >= 2, f"reached at {np.round(distances, 4)} m"
     assert not ok[~occupancy[:, :, layer]].any()
 
 
