@@ -37,7 +37,7 @@ def test_a_few_cells_are_verified_in_physics():
         distances.append(distance)
         # The generator's rule: a cell is kept only if the toe came within its tolerance (15 mm).
         if ok[i, j]:
-            assert distance <= spec.tolerance, f"cell {(i, j)} kept at {distance * 1e3:.1f} mm > {spec.tolerance * 1e3} mm"
+            assert distance <= spec.tolerance, f"cell {(i, j)} kept at {distance * 1e3:.1f} mm"
     within = sum(d <= spec.tolerance for d in distances)
     assert within >= 2 and ok[chosen[:, 0], chosen[:, 1]].sum() >= 2, f"reached at {np.round(distances, 4)} m"
     assert not ok[~occupancy[:, :, layer]].any()

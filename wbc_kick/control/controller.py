@@ -49,6 +49,7 @@ from wbc_kick.control.tasks import (
 from wbc_kick.control.tick import TickContext, TickKinematics, tick_kinematics
 from wbc_kick.control.toe_route import ToeRoute, smooth
 from wbc_kick.control.wrapup import TOE_ABOVE_SOLE, BothFeetPolygon, WrapUp
+from wbc_kick.errors import InvalidRequestError
 from wbc_kick.geometry import direction_degrees
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
@@ -364,25 +365,25 @@ class KickController:
     # ------------------------------------------------------------------ break-off
 
     def _check_request(self, t: float, ball: BallEstimate) -> None:
-        if self.withdrawn:
-            return self._break_off("withdrawn")
-        if not ball.valid:
-            return self._break_off("ball_lost")
+        if self.withdrawn or not ball.valid:
+            return self._break_off("withdrawn" if self.withdrawn else "ball_lost")
         position = np.asarray(ball.position, dtype=float)
         if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
             position = np.array([position[0], position[1], self.ball_radius])
         try:
             request = KickRequest(position, self.direction, self.foot)
-        except Exception:  # an impossible estimate (e.g. below ground) is an unreachable ball
+            plan = self._plan(request, self.grid)
+        except InvalidRequestError:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
-        plan = self._plan(request, self.grid)
-        g_hat_min = self.config.g_hat_min
-        if not plan.reachable or plan.retraction.g_hat < g_hat_min:
+        except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
+            self.error_message = f"{type(exc).__name__}: {exc}"
+            return self._break_off("error")
+        if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
             free = self._plan(request, self._free_grid) if self.obstacle is not None else None
             if not plan.reachable:
                 return self._break_off("obstacle" if free is not None and free.reachable else "unreachable")
-            blocked = free is not None and free.retraction.g_hat >= g_hat_min
+            blocked = free is not None and free.retraction.g_hat >= self.config.g_hat_min
             return self._break_off("obstacle" if blocked else "low_precision")
         self.plan = plan
         return None

@@ -49,7 +49,8 @@ def summarise_accuracy(rows: list[Row]) -> dict[str, Any]:
     def stat(values: np.ndarray, q: float) -> float | None:
         return None if not values.size else round(float(np.percentile(values, q)), 4)
 
-    return {"kicks": len(rows), "kicked": len(kicked), "fell": sum(bool(r["fell"]) for r in rows),
+    return {"kicks": len(rows), "kicked": len(kicked), "missed": sum(r["outcome"] == "missed" for r in rows),
+            "aborted": sum(r["outcome"] == "aborted" for r in rows), "fell": sum(bool(r["fell"]) for r in rows),
             "lateral_deviation_m_median": stat(lateral, 50), "lateral_deviation_m_p90": stat(lateral, 90),
             "direction_error_deg_median": stat(errors, 50), "direction_error_deg_p90": stat(errors, 90),
             "paper_lateral_deviation_m": PAPER_LATERAL_DEVIATION_M, "horizon_m": ACCURACY_HORIZON,

@@ -16,7 +16,7 @@ from wbc_kick.session.setup import KickSetup
 #: Default map: balls in the stand frame, in front of both feet [m]; directions [deg].
 MAP_BALLS = tuple((x, y) for x in (0.15, 0.19) for y in np.round(np.arange(-0.10, 0.101, 0.025), 3).tolist())
 MAP_DIRECTIONS = (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
-OUTCOME_CODE = {"kicked": 2, "aborted": 1, "fell": 0}
+OUTCOME_CODE = {"kicked": 3, "missed": 2, "aborted": 1, "fell": 0}
 
 
 def run_accuracy_map(balls: Sequence[tuple[float, float]] = MAP_BALLS, directions: Sequence[float] = MAP_DIRECTIONS,
@@ -28,6 +28,7 @@ def run_accuracy_map(balls: Sequence[tuple[float, float]] = MAP_BALLS, direction
     kicked = [r for r in rows if r["outcome"] == "kicked"]
     summary = {"requests": len(rows), "kicked": len(kicked), "fell": sum(bool(r["fell"]) for r in rows),
                "aborted": sum(r["outcome"] == "aborted" for r in rows),
+               "missed": sum(r["outcome"] == "missed" for r in rows),
                "direction_error_deg_median": _median([abs(r["direction_error_deg"]) for r in kicked])}
     return {"balls": [list(b) for b in balls], "directions": list(directions), "rows": rows, "summary": summary}
 
@@ -37,7 +38,7 @@ def _median(values: list[float]) -> float | None:
 
 
 def map_grids(report: dict[str, Any]) -> dict[str, np.ndarray]:
-    """(balls × directions) arrays: outcome code (2 kicked, 1 aborted, 0 fell), |direction error|
+    """(balls × directions) arrays: outcome code (:data:`OUTCOME_CODE`), |direction error|
     [deg] (NaN unless kicked) and ĝ(p_r) (NaN where no retraction point was planned)."""
     balls = [tuple(b) for b in report["balls"]]
     directions = list(report["directions"])
@@ -47,7 +48,7 @@ def map_grids(report: dict[str, Any]) -> dict[str, np.ndarray]:
     for row in report["rows"]:
         i = balls.index((row["ball_x"], row["ball_y"]))
         j = directions.index(row["direction_deg"])
-        grids["outcome"][i, j] = OUTCOME_CODE[row["outcome"]]
+        grids["outcome"][i, j] = OUTCOME_CODE.get(row["outcome"], math.nan)
         if row["outcome"] == "kicked" and row["direction_error_deg"] is not None:
             grids["direction_error_deg"][i, j] = abs(row["direction_error_deg"])
         if row["g_hat"] is not None and math.isfinite(row["g_hat"]):
@@ -64,8 +65,8 @@ def save_accuracy_map(report: dict[str, Any], path: Path) -> Path:
     labels = [f"({x:.2f}, {y:+.3f})" for x, y in report["balls"]]
     fig = Figure(figsize=(13, 0.32 * len(labels) + 2.0), layout="constrained")
     axes = fig.subplots(1, 3, sharey=True)
-    panels = (("outcome", "outcome (green kicked, grey aborted, red fell)",
-               ListedColormap(["#d62728", "#bbbbbb", "#2ca02c"]), 0, 2),
+    panels = (("outcome", "outcome (green kicked, orange missed, grey aborted, red fell)",
+               ListedColormap(["#d62728", "#bbbbbb", "#ff7f0e", "#2ca02c"]), 0, 3),
               ("direction_error_deg", "|direction error| [deg] (kicked)", "viridis", 0, 20),
               ("g_hat", "ĝ(p_r), predicted precision", "magma", 0.9, 1.0))
     for ax, (key, title, cmap, low, high) in zip(axes, panels, strict=True):

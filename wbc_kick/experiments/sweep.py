@@ -187,7 +187,8 @@ class _CsvAppender:
 
 
 def summarise(rows: Sequence[Row]) -> dict[str, Any]:
-    """Counts of outcomes, falls and abort reasons."""
+    """Counts of outcomes (``missed``, a swing that did not move the ball, apart from ``aborted``),
+    falls and abort reasons."""
     n = len(rows)
     kicked = sum(r["outcome"] == "kicked" for r in rows)
     reasons: dict[str, int] = {}
@@ -195,7 +196,8 @@ def summarise(rows: Sequence[Row]) -> dict[str, Any]:
         if r["outcome"] == "aborted":
             reasons[str(r["abort_reason"])] = reasons.get(str(r["abort_reason"]), 0) + 1
     return {"kicks": n, "kicked": kicked, "kicked_fraction": kicked / n if n else 0.0,
-            "aborted": sum(r["outcome"] == "aborted" for r in rows), "fell": sum(bool(r["fell"]) for r in rows),
+            "aborted": sum(r["outcome"] == "aborted" for r in rows),
+            "missed": sum(r["outcome"] == "missed" for r in rows), "fell": sum(bool(r["fell"]) for r in rows),
             "abort_reasons": reasons}
 
 

@@ -31,8 +31,8 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         outcome, reason = "aborted", c.abort_reason
     elif outcome_ball.kicked:
         outcome, reason = "kicked", None
-    else:
-        outcome, reason = "aborted", "missed"
+    else:  # it swung and the ball did not go: its own outcome, not a break-off
+        outcome, reason = "missed", None
     tick_us = np.array([r.controller_time_s for r in records]) * 1e6 if records else np.zeros(1)
     retraction = [r for r in records if r.phase == "retraction"]
     last_ret = retraction[-1] if retraction else None
@@ -60,6 +60,8 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "com_margin_min_m": _round(session.com_margin_min) if math.isfinite(session.com_margin_min) else None,
         "capture_point_margin_min_m": _round(session.capture_point_margin_min),
         "qp_failures": c.qp_failures,
+        "qp_inaccurate": sum(r.status == "inaccurate" for r in records),
+        "controller_error": getattr(c, "error_message", None),
         "tick_us": percentiles(tick_us, digits=1),
         "realtime_factor": _round(session.realtime_factor, 2),
         "fdelta_gap_median": _round(float(np.median(gaps))) if gaps.size else None,
@@ -95,6 +97,8 @@ def _vision_result(session: KickSession) -> dict[str, Any]:
         if errors.size else None,
         "frames_processed": session.camera.frames_processed,
         "detections_missed": session.camera.detections_missed,
+        "vision_errors": session.camera.stats.errors,
+        "vision_last_error": session.camera.last_error,
     }
 
 

@@ -1,0 +1,30 @@
+"""The formulation benchmark end to end, small: two formulations, ten replayed ticks, no kicks."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from wbc_kick.bench.benchmark import run_benchmark
+from wbc_kick.bench.report import to_markdown
+from wbc_kick.bench.setup import BenchConfig
+
+
+def test_benchmark_rows_for_both_formulations():
+    report = run_benchmark(BenchConfig(formulations=("osqp", "daqp"), kicks=0, ticks=10, scaling=False,
+                                       progress=False))
+    assert [r["formulation"] for r in report.rows] == ["osqp", "daqp"]
+    for row in report.rows:
+        name = row["formulation"]
+        assert row["available"] and row["ticks"] == sum(report.config["recorded_ticks"]) >= 10, row
+        for key in ("tick_us_p50", "tick_us_p99", "tick_us_max", "solve_us_p50"):
+            assert math.isfinite(row[key]) and row[key] > 0, (name, key, row[key])
+        assert row["failures"] == 0 and row["inaccurate"] >= 0, (name, row["failure_statuses"])
+        # Both report iterations; per phase of the recorded ticks.
+        phases = set(report.config["recorded_phases"])
+        assert set(row["iterations_p50_by_phase"]) == phases, row["iterations_p50_by_phase"]
+        assert all(v is not None and v >= 0 for v in row["iterations_p50_by_phase"].values())
+        assert len(report.tick_samples_us[name]) == row["ticks"]
+    json.dumps(report.to_dict(), allow_nan=False)
+    text = to_markdown(report)
+    assert "Iterations p50 per phase" in text and "| daqp |" in text
