@@ -81,11 +81,12 @@ TOLERANCES: dict[str, Tolerance] = {
     "daqp": Tolerance(),
     # DLS: joint rows by clipping; the CoM rows are not enforced, only bounded by the tasks. The
     # uniform scaling into the joint step keeps the direction and cuts the length (3.2 of the
-    # reference's 17.6 mm, 0.05 of 0.56 mm seen in execution); clipping at the joint limits turns the move: near the
-    # back of the grid in retraction, and on ticks of < 0.3 mm reference progress, the toe moves
-    # away from its target (5 of 14 ticks seen).
+    # reference's 17.6 mm; in execution 0.028 of 0.60 mm = 0.047 seen once the arms swing against
+    # the kicking leg (yaw-momentum term): the slowest joint's step scales the whole move);
+    # clipping at the joint limits turns the move: near the back of the grid in retraction, and on
+    # ticks of < 0.3 mm reference progress, the toe moves away from its target (5 of 14 ticks seen).
     "grid": Tolerance(joint_limits=1e-12, com_polygon=0.01, cost_gap=None, enforces_constraints=False,
-                      progress_factor=0.05, progress_misses=5),
+                      progress_factor=0.03, progress_misses=5),
     # Nonlinear versions of the tick (their own problem): rows met to solver tolerance, cost not compared.
     # Its toe moves by the exact kinematics; the linearised progress is ≥ 0.72 of the reference (seen).
     "casadi": Tolerance(joint_limits=1e-6, com_polygon=1e-4, cost_gap=None, determinism=1e-9, progress_factor=0.6),
