@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+import time
+
 import pytest
 
 from wbc_kick.errors import ConfigError, ModelError, UnknownNameError, WbcKickError
@@ -86,3 +89,100 @@ def test_bad_commands_never_raise_inside_the_loop_but_wrong_shapes_do():
     assert sim.target[3] == pytest.approx(before[3])
     with pytest.raises(ConfigError, match="25 entries"):
         sim.step(command[:10])
+
+
+# ---------------------------------------------------------------------------- the command line's edges
+
+def _cli(argv, capsys):
+    """Run ``wbc-kick argv``; (exit status, stderr). argparse's exit and a handler's return alike."""
+    from wbc_kick.cli.main import main
+
+    try:
+        code = main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return code, err
+
+
+def test_negative_numbers_parse_for_every_number_option(capsys):
+    from wbc_kick.cli.args import join_negative_values
+    from wbc_kick.cli.main import build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(join_negative_values(["kick", "--ball", "-0.1,0.1", "--direction", "-1e1"]))
+    assert args.ball == (-0.1, 0.1) and args.direction == -10.0
+    args = parser.parse_args(join_negative_values(["kick", "--obstacle", "-0.2,-0.1,0.05"]))
+    assert args.obstacle == (-0.2, -0.1, 0.05)
+    args = parser.parse_args(join_negative_values(["reachable", "plot", "g.npz", "--out", "x.png",
+                                                   "--ball", "-0.1,-0.2", "--direction", "-.5"]))
+    assert args.ball == (-0.1, -0.2) and args.direction == -0.5
+    code, _ = _cli(["retract", "--ball", "0.16,-0.05", "--direction", "-20", "--foot", "right", "--json"], capsys)
+    assert code == 0
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["kick", "--seed", "-1"], r"--seed: expected an integer ≥ 0, got '-1'"),
+    (["stand", "--seed", "x"], r"--seed: expected an integer, got 'x'"),
+    (["experiment", "accuracy", "--jobs", "0"], r"--jobs: expected -1 \(all cores\) or an integer ≥ 1, got '0'"),
+    (["experiment", "map", "--jobs", "-5"], r"--jobs: expected -1 \(all cores\) or an integer ≥ 1, got '-5'"),
+    (["reachable", "generate", "--jobs", "0"], r"--jobs: expected -1"),
+    (["experiment", "accuracy", "--kicks", "-1"], r"--kicks: expected an integer ≥ 1, got '-1'"),
+    (["bench", "--kicks", "-1"], r"--kicks: expected an integer ≥ 0, got '-1'"),
+    (["tune", "--trials", "0"], r"--trials: expected an integer ≥ 1, got '0'"),
+    (["kick", "--power", "abc"], r"--power: expected a number within \(0, 1\], got 'abc'"),
+    (["kick", "--power", "0"], r"--power: expected a number within \(0, 1\], got '0'"),
+])
+def test_bad_cli_values_name_what_is_allowed(argv, match, capsys):
+    code, err = _cli(argv, capsys)
+    assert code == 2
+    assert re.search(match, err), err
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["tune", "--storage", "nosuch://host/db"], r"unknown database kind 'nosuch'.*'nosuch://host/db'"),
+    (["tune", "--storage", "not a url"], r"cannot parse the storage URL 'not a url'"),
+    (["tune", "--storage", "postgresql://u:secret@127.0.0.1:1/db"],
+     r"cannot reach the storage database at 'postgresql://u:\*\*\*@127.0.0.1:1/db'"),
+    (["experiment", "accuracy", "--kicks", "1", "--backend", "dask", "--scheduler", "tcp://127.0.0.1:1"],
+     r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1'"),
+    (["experiment", "accuracy", "--kicks", "1", "--backend", "dask", "--scheduler", "http://host:x"],
+     r"malformed Dask scheduler address 'http://host:x'"),
+    (["experiment", "accuracy", "--kicks", "1", "--backend", "dask"], r"needs --scheduler"),
+])
+def test_unreachable_services_fail_fast_naming_the_url(argv, match, capsys):
+    start = time.perf_counter()
+    code, err = _cli(argv, capsys)
+    assert time.perf_counter() - start < 5.0
+    assert code == 2
+    assert re.search(match, err), err
+    assert "secret" not in err
+
+
+@pytest.mark.parametrize("option", ["--json", "--plot", "--video", "--trajectory", "--camera-video"])
+def test_output_paths_are_checked_before_the_simulation(option, tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    good = {"--json": ".json", "--plot": ".png", "--video": ".mp4", "--trajectory": ".npz",
+            "--camera-video": ".gif"}[option]
+    start = time.perf_counter()
+    for path, match in [(tmp_path / "x.unknown", "unknown extension '.unknown'; allowed: "),
+                        (tmp_path, "is a directory"),
+                        (blocker / f"x{good}", "is not a directory")]:
+        code, err = _cli(["kick", option, str(path)], capsys)
+        assert code == 2
+        assert f"argument {option}" in err and match in err, err
+    assert time.perf_counter() - start < 5.0  # no kick ran
+
+
+def test_output_path_without_write_access(tmp_path, monkeypatch):
+    from wbc_kick.cli.args import check_output_path
+
+    monkeypatch.setattr("os.access", lambda path, mode: False)
+    with pytest.raises(ValueError, match="no write access"):
+        check_output_path(tmp_path / "new" / "x.csv", (".csv",))
+    with pytest.raises(ValueError, match="not writable"):
+        existing = tmp_path / "x.csv"
+        existing.write_text("")
+        check_output_path(existing, (".csv",))

@@ -9,7 +9,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from collections.abc import Callable
+import os
+import re
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -49,13 +51,19 @@ def non_negative_float(text: str) -> float:
 def float_within(low: float, high: float, low_open: bool = False) -> Callable[[str], float]:
     """An argparse type: a finite number in [low, high] (or (low, high] with ``low_open``)."""
 
+    bracket = "(" if low_open else "["
+    allowed = f"a number within {bracket}{low:g}, {high:g}]"
+
     def parse(text: str) -> float:
-        value = finite_float(text)
-        if value > high or value < low or (low_open and value == low):
-            bracket = "(" if low_open else "["
-            raise argparse.ArgumentTypeError(f"expected a number within {bracket}{low:g}, {high:g}], got {text!r}")
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {allowed}, got {text!r}") from None
+        if not math.isfinite(value) or value > high or value < low or (low_open and value == low):
+            raise argparse.ArgumentTypeError(f"expected {allowed}, got {text!r}")
         return value
 
+    parse.__name__ = f"number in {bracket}{low:g}, {high:g}]"
     return parse
 
 
@@ -71,7 +79,83 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
             raise argparse.ArgumentTypeError(f"expected an integer ≥ {minimum}, got {text!r}")
         return value
 
+    parse.__name__ = f"integer ≥ {minimum}"
     return parse
+
+
+#: An argparse type: a seed, an integer ≥ 0.
+seed_int = int_at_least(0)
+
+
+def jobs_count(text: str) -> int:
+    """Worker processes: -1 (all cores) or an integer ≥ 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected -1 (all cores) or an integer ≥ 1, got {text!r}") from None
+    if value != -1 and value < 1:
+        raise argparse.ArgumentTypeError(f"expected -1 (all cores) or an integer ≥ 1, got {text!r}")
+    return value
+
+
+#: Suffixes of each kind of output file.
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+VIDEO_SUFFIXES = (".mp4", ".gif")
+TRAJECTORY_SUFFIXES = (".npz", ".csv")
+
+
+def check_output_path(path: Path, suffixes: Sequence[str], what: str = "output file") -> Path:
+    """``path`` if a file with one of ``suffixes`` can be written there; :class:`ValueError` naming
+    the path and what is allowed otherwise (a directory, a parent that is a file, no write access)."""
+    path = Path(path)
+    allowed = ", ".join(suffixes)
+    if path.is_dir():
+        raise ValueError(f"{what} {str(path)!r} is a directory; give a file name ending in {allowed}")
+    if path.suffix.lower() not in suffixes:
+        raise ValueError(f"{what} {str(path)!r} has an unknown extension {path.suffix or '(none)'!r}; "
+                         f"allowed: {allowed}")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ValueError(f"{what} {str(path)!r} is not writable")
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"{what} {str(path)!r} cannot be created: {str(parent)!r} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{what} {str(path)!r} cannot be created: no write access to {str(parent)!r}")
+    return path
+
+
+def output_file(*suffixes: str) -> Callable[[str], Path]:
+    """An argparse type: a path to a new or writable file ending in one of ``suffixes``, checked
+    when the arguments are parsed (before any simulation)."""
+
+    def parse(text: str) -> Path:
+        try:
+            return check_output_path(Path(text), suffixes)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = f"output file ({', '.join(suffixes)})"
+    return parse
+
+
+_NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d)")
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--ball -0.1,0.1`` → ``--ball=-0.1,0.1``: argparse reads a value that starts with ``-``
+    as an option unless it is one plain negative number; this makes every number list and
+    exponent form (``-1e-3``) parse. Only a value right after a ``--long`` option is joined."""
+    out: list[str] = []
+    for token in argv:
+        previous = out[-1] if out else ""
+        if (_NEGATIVE_VALUE.match(token) and previous.startswith("--") and "=" not in previous
+                and previous != "--"):
+            out[-1] = f"{previous}={token}"
+        else:
+            out.append(token)
+    return out
 
 
 def name_list(text: str) -> tuple[str, ...]:

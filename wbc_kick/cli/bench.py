@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
-from wbc_kick.cli.args import int_at_least, name_list
+from wbc_kick.cli.args import FIGURE_SUFFIXES, int_at_least, name_list, output_file
 
 _positive_int = int_at_least(1)
 _non_negative_int = int_at_least(0)
@@ -31,9 +30,10 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"timed argmax calls per grid resolution (default {defaults.argmax_queries})")
     parser.add_argument("--no-scaling", action="store_true", help="skip the argmax and casadi scalings")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--json", type=Path, help="write the JSON report here")
-    parser.add_argument("--markdown", type=Path, help="write the Markdown report here")
-    parser.add_argument("--plot", type=Path, help="write the latency-distribution figure here (.png/.svg/.pdf)")
+    parser.add_argument("--json", type=output_file(".json"), help="write the JSON report here")
+    parser.add_argument("--markdown", type=output_file(".md"), help="write the Markdown report here")
+    parser.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES),
+                        help="write the latency-distribution figure here (.png/.svg/.pdf)")
 
 
 def config_from_args(args: argparse.Namespace) -> Any:

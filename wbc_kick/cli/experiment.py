@@ -3,10 +3,18 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
-from wbc_kick.cli.args import emit_json, finite_float, float_list
+from wbc_kick.cli.args import (
+    FIGURE_SUFFIXES,
+    emit_json,
+    finite_float,
+    float_list,
+    int_at_least,
+    jobs_count,
+    output_file,
+    seed_int,
+)
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
@@ -86,50 +94,53 @@ def register(sub: Any) -> None:
         exp.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
         exp.add_argument("--vision", choices=("camera", "truth"), default="camera")
         exp.add_argument("--hold", type=finite_float, default=2.0, help="seconds between changes [s]")
-        exp.add_argument("--seed", type=int, default=0)
+        exp.add_argument("--seed", type=seed_int, default=0)
         exp.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
-        exp.add_argument("--plot", type=Path, help="foot target and real foot over time (.png/.svg/.pdf)")
-        exp.add_argument("--json", type=Path, help="also write the JSON summary here")
+        exp.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES),
+                         help="foot target and real foot over time (.png/.svg/.pdf)")
+        exp.add_argument("--json", type=output_file(".json"), help="also write the JSON summary here")
         exp.set_defaults(handler=_cmd_experiment)
 
     from wbc_kick.experiments.sweep import BACKENDS
 
     acc = esub.add_parser("accuracy", help="direction accuracy over many kicks (paper VI.C, Fig. 10)")
-    acc.add_argument("--kicks", type=int, default=50)
-    acc.add_argument("--jobs", type=int, default=1, help="parallel trials (joblib processes)")
+    acc.add_argument("--kicks", type=int_at_least(1), default=50)
+    acc.add_argument("--jobs", type=jobs_count, default=1, help="parallel trials (joblib processes)")
     acc.add_argument("--backend", choices=BACKENDS, default="loky", help="joblib backend (dask: a Dask cluster)")
     acc.add_argument("--scheduler", help="Dask scheduler address for --backend dask")
-    acc.add_argument("--csv", type=Path, help="append trial rows here as they finish; rerun to resume")
+    acc.add_argument("--csv", type=output_file(".csv"),
+                     help="append trial rows here as they finish; rerun to resume")
     acc.add_argument("--vision", choices=("camera", "truth"), default="camera")
     acc.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
     acc.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
-    acc.add_argument("--seed", type=int, default=0)
-    acc.add_argument("--plot", type=Path)
-    acc.add_argument("--json", type=Path, help="the summary and every kick (with its ball trace)")
+    acc.add_argument("--seed", type=seed_int, default=0)
+    acc.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES))
+    acc.add_argument("--json", type=output_file(".json"), help="the summary and every kick (with its ball trace)")
     acc.set_defaults(handler=_cmd_accuracy)
     amap = esub.add_parser("map", help="success, direction error and ĝ over ball positions × directions")
-    amap.add_argument("--jobs", type=int, default=1, help="parallel trials (joblib processes)")
-    amap.add_argument("--csv", type=Path, help="append trial rows here as they finish; rerun to resume")
+    amap.add_argument("--jobs", type=jobs_count, default=1, help="parallel trials (joblib processes)")
+    amap.add_argument("--csv", type=output_file(".csv"),
+                      help="append trial rows here as they finish; rerun to resume")
     amap.add_argument("--vision", choices=("camera", "truth"), default="truth")
     amap.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
-    amap.add_argument("--plot", type=Path, help="the three heatmaps (.png/.svg/.pdf)")
-    amap.add_argument("--json", type=Path, help="the summary and every request")
+    amap.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="the three heatmaps (.png/.svg/.pdf)")
+    amap.add_argument("--json", type=output_file(".json"), help="the summary and every request")
     amap.set_defaults(handler=_cmd_map)
     stab = esub.add_parser("stabilizer", help="two feet → one leg with and without the stabiliser (Figs. 6, 7)")
     stab.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
-    stab.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 of the mismatch")
+    stab.add_argument("--seeds", type=int_at_least(1), default=3, help="seeds 0..N-1 of the mismatch")
     stab.add_argument("--payloads", type=float_list, default=DEFAULT_PAYLOADS,
                       help="unmodelled torso payloads [kg], comma-separated (each within [0, 1])")
-    stab.add_argument("--plot", type=Path)
-    stab.add_argument("--json", type=Path)
+    stab.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES))
+    stab.add_argument("--json", type=output_file(".json"))
     stab.set_defaults(handler=_cmd_stabilizer)
 
     tune = sub.add_parser("tune", help="tune δ, stabiliser gains, speeds and margins with Optuna")
-    tune.add_argument("--trials", type=int, default=20)
+    tune.add_argument("--trials", type=int_at_least(1), default=20)
     tune.add_argument("--storage", default="sqlite:///out/tune.db", help="Optuna storage URL (SQLite, PostgreSQL...)")
     tune.add_argument("--study", default="wbc-kick")
-    tune.add_argument("--kicks", type=int, default=4, help="training kicks per trial")
-    tune.add_argument("--heldout", type=int, default=4, help="held-out kicks for the final comparison")
-    tune.add_argument("--seed", type=int, default=0)
-    tune.add_argument("--json", type=Path)
+    tune.add_argument("--kicks", type=int_at_least(1), default=4, help="training kicks per trial")
+    tune.add_argument("--heldout", type=int_at_least(1), default=4, help="held-out kicks for the final comparison")
+    tune.add_argument("--seed", type=seed_int, default=0)
+    tune.add_argument("--json", type=output_file(".json"))
     tune.set_defaults(handler=_cmd_tune)

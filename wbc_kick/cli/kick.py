@@ -3,10 +3,19 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
-from wbc_kick.cli.args import emit_json, finite_float, float_list, float_within
+from wbc_kick.cli.args import (
+    FIGURE_SUFFIXES,
+    TRAJECTORY_SUFFIXES,
+    VIDEO_SUFFIXES,
+    emit_json,
+    finite_float,
+    float_list,
+    float_within,
+    output_file,
+    seed_int,
+)
 
 
 def _cmd_kick(args: argparse.Namespace) -> int:
@@ -63,14 +72,16 @@ def register(sub: Any) -> None:
                            "or tracking of the grid argmax")
     kick.add_argument("--vision", choices=("camera", "truth"), default="camera",
                       help="where the ball estimate comes from: the robot's camera (default) or ground truth")
-    kick.add_argument("--camera-video", type=Path, help="write what the robot saw, with detection and estimate")
+    kick.add_argument("--camera-video", type=output_file(*VIDEO_SUFFIXES),
+                      help="write what the robot saw, with detection and estimate")
     kick.add_argument("--obstacle", type=float_list, help="an opponent's leg: a cylinder X,Y,RADIUS [m] on the floor")
     kick.add_argument("--grid", choices=("physical", "kinematic"), default="physical",
                       help="which committed reachable grids the kick plans in (default: physically verified)")
-    kick.add_argument("--seed", type=int, default=0)
+    kick.add_argument("--seed", type=seed_int, default=0, help="seed of the sensor noise and mismatch (≥ 0)")
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
-    kick.add_argument("--video", type=Path, help="write an mp4/gif of the kick")
-    kick.add_argument("--plot", type=Path, help="write the traces figure (.png/.svg/.pdf)")
-    kick.add_argument("--trajectory", type=Path, help="write the trajectory (.npz or .csv)")
-    kick.add_argument("--json", type=Path, help="also write the JSON result to this file")
+    kick.add_argument("--video", type=output_file(*VIDEO_SUFFIXES), help="write an mp4/gif of the kick")
+    kick.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="write the traces figure (.png/.svg/.pdf)")
+    kick.add_argument("--trajectory", type=output_file(*TRAJECTORY_SUFFIXES),
+                      help="write the trajectory (.npz or .csv)")
+    kick.add_argument("--json", type=output_file(".json"), help="also write the JSON result to this file")
     kick.set_defaults(handler=_cmd_kick)

@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from wbc_kick.cli import bench, experiment, kick, reachable, robot
-from wbc_kick.cli.args import Handler
+from wbc_kick.cli.args import Handler, join_negative_values
 from wbc_kick.errors import WbcKickError
 
 
@@ -38,13 +38,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``wbc-kick``; returns the exit status."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
     handler: Handler = args.handler
     try:
-        return handler(args)
+        status = handler(args)
+        sys.stdout.flush()
+        return status
     except WbcKickError as exc:
         print(f"wbc-kick: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("wbc-kick: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`wbc-kick retract ... | head`): end quietly, as a Unix tool does.
+        # stdout is pointed at /dev/null so the interpreter's final flush does not fail again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141

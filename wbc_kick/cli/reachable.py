@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from wbc_kick.cli.args import finite_float, float_list, float_within
+from wbc_kick.cli.args import FIGURE_SUFFIXES, finite_float, float_list, float_within, jobs_count, output_file
 from wbc_kick.errors import ConfigError
 
 
@@ -105,8 +105,8 @@ def register(sub: Any) -> None:
     gen.add_argument("--stage", choices=GRID_STAGES, default="kinematic")
     gen.add_argument("--foot", choices=("left", "right"), default="left", help="the kicking foot")
     gen.add_argument("--resolution", type=finite_float, default=0.01, help="cell edge [m] (default 0.01)")
-    gen.add_argument("--jobs", type=int, default=-1, help="worker processes (default: all cores)")
-    gen.add_argument("--out", type=Path, help="output .npz (default: the committed grid under models/)")
+    gen.add_argument("--jobs", type=jobs_count, default=-1, help="worker processes (default: all cores)")
+    gen.add_argument("--out", type=output_file(".npz"), help="output .npz (default: the committed grid under models/)")
     gen.add_argument("--source", type=Path, help="physical stage: the kinematic grid to verify (default: committed)")
     gen.add_argument("--mismatch", default="none", help="physical stage: model-mismatch preset of the robot")
     gen.set_defaults(handler=_cmd_generate)
@@ -116,7 +116,8 @@ def register(sub: Any) -> None:
     info.set_defaults(handler=_cmd_info)
     plot = rsub.add_parser("plot", help="3-D view and ball-height slice of a grid (paper Figs. 3 and 4)")
     plot.add_argument("grid", type=Path)
-    plot.add_argument("--out", type=Path, required=True, help="figure file (.png, .svg or .pdf)")
+    plot.add_argument("--out", type=output_file(*FIGURE_SUFFIXES), required=True,
+                      help="figure file (.png, .svg or .pdf)")
     plot.add_argument("--ball", type=float_list, help="mark p_f and p_r for a ball at X,Y [m] (Σ_sup)")
     plot.add_argument("--direction", type=finite_float, default=0.0, help="kick direction [deg]")
     plot.add_argument("--delta", type=float_within(0.0, 1.0), default=DEFAULT_DELTA)

@@ -8,7 +8,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from wbc_kick.cli.args import emit_json, non_negative_float
+from wbc_kick.cli.args import (
+    TRAJECTORY_SUFFIXES,
+    VIDEO_SUFFIXES,
+    emit_json,
+    non_negative_float,
+    output_file,
+    seed_int,
+)
 from wbc_kick.errors import ConfigError
 
 
@@ -74,12 +81,14 @@ def register(sub: Any) -> None:
     stand = sub.add_parser("stand", help="hold the stand pose in simulation",
                            description="Hold the stand keyframe; print a JSON summary.")
     stand.add_argument("--duration", type=non_negative_float, default=10.0, help="simulated seconds [s] (default 10)")
-    stand.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    stand.add_argument("--seed", type=seed_int, default=0, help="seed of the sensor noise")
     stand.add_argument("--ball", choices=sorted(BALLS), default="orange", help="ball model")
     stand.add_argument("--noise", action="store_true", help="add realistic sensor noise")
-    stand.add_argument("--video", type=Path, help="write an mp4/gif video (headless, MUJOCO_GL=egl)")
-    stand.add_argument("--trajectory", type=Path, help="write the trajectory (.npz or .csv)")
-    stand.add_argument("--json", type=Path, help="also write the JSON summary to this file")
+    stand.add_argument("--video", type=output_file(*VIDEO_SUFFIXES),
+                       help="write an mp4/gif video (headless, MUJOCO_GL=egl)")
+    stand.add_argument("--trajectory", type=output_file(*TRAJECTORY_SUFFIXES),
+                       help="write the trajectory (.npz or .csv)")
+    stand.add_argument("--json", type=output_file(".json"), help="also write the JSON summary to this file")
     stand.add_argument("--viewer", action="store_true", help="open the interactive MuJoCo viewer (needs a display)")
     stand.set_defaults(handler=_cmd_stand)
 

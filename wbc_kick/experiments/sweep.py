@@ -139,6 +139,10 @@ def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True
 
     if backend not in BACKENDS:
         raise ConfigError(f"unknown backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
+    if backend == "dask":  # before any kick: a bad or dead scheduler fails in seconds
+        from wbc_kick.experiments.services import check_scheduler_address
+
+        scheduler = check_scheduler_address(scheduler)
     done: dict[str, Row] = {}
     if csv_path is not None and csv_path.is_file():
         done = {str(r["trial"]): r for r in read_rows(csv_path)}
@@ -148,9 +152,7 @@ def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True
     if backend == "dask":
         from dask.distributed import Client
 
-        if scheduler is None:
-            raise ConfigError("the dask backend needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)")
-        client = Client(scheduler)
+        client = Client(scheduler, timeout=5)
     writer = _CsvAppender(csv_path) if csv_path is not None else None
     try:
         with parallel_config(backend=backend, n_jobs=jobs):

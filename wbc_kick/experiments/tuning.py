@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.control.config import KickConfig, StabilizerConfig
+from wbc_kick.errors import ConfigError
 from wbc_kick.experiments.accuracy import accuracy_setups
 from wbc_kick.experiments.sweep import Row, kick_row
 from wbc_kick.session.setup import KickSetup
@@ -58,6 +59,11 @@ def tune(trials: int = 20, storage: str = "sqlite:///out/tune.db", study: str = 
     """Run ``trials`` more trials of the study; the best against the defaults on held-out kicks."""
     import optuna
 
+    from wbc_kick.experiments.services import check_storage_url
+
+    if trials < 1 or kicks < 1 or heldout < 1:
+        raise ConfigError(f"trials, kicks and heldout must be integers ≥ 1, got {trials}, {kicks}, {heldout}")
+    check_storage_url(storage)  # before any kick: a bad or dead database fails in seconds
     base = KickSetup(foot="auto", vision=vision)
     training = accuracy_setups(kicks, seed, base)
     held_out = accuracy_setups(heldout, seed + 1, base)
