@@ -186,3 +186,58 @@ def test_output_path_without_write_access(tmp_path, monkeypatch):
         existing = tmp_path / "x.csv"
         existing.write_text("")
         check_output_path(existing, (".csv",))
+
+
+# ---------------------------------------------------------------------------- resuming a sweep from its CSV
+
+def _fake_row(setup):
+    from wbc_kick.experiments.sweep import COLUMNS, trial_id
+
+    row = dict.fromkeys(COLUMNS, 0.0)
+    row.update(trial=trial_id(setup), foot="left", formulation="osqp", outcome="kicked", abort_reason=None,
+               fell=False, ball_x=setup.ball_xy[0], ball_y=setup.ball_xy[1])
+    return row
+
+
+def test_resume_from_a_csv_drops_a_truncated_line_refuses_garbage_and_bad_cells(tmp_path):
+    from wbc_kick.experiments.sweep import grid_setups, read_rows, run_sweep
+
+    setups = grid_setups([(0.16, 0.10), (0.17, 0.10), (0.18, 0.10)], [0.0])
+    csv_path = tmp_path / "sweep.csv"
+    ran = []
+
+    def row(setup):
+        ran.append(setup.ball_xy)
+        return _fake_row(setup)
+
+    run_sweep(setups, jobs=1, progress=False, csv_path=csv_path, backend="threading", row=row)
+    text = csv_path.read_text()
+    csv_path.write_text(text[:-25])  # killed while writing the last row
+    with pytest.warns(UserWarning, match="truncated last line"):
+        assert len(read_rows(csv_path)) == 2
+    ran.clear()
+    with pytest.warns(UserWarning, match="truncated last line"):
+        rows = run_sweep(setups, jobs=1, progress=False, csv_path=csv_path, backend="threading", row=row)
+    assert ran == [(0.18, 0.10)] and len(rows) == 3
+    assert len(read_rows(csv_path)) == 3 and csv_path.read_text().endswith("\n")
+
+    foreign = tmp_path / "foreign.csv"
+    foreign.write_text("name,score\nbob,3\n")
+    with pytest.raises(ConfigError, match=r"foreign.csv' is not a sweep CSV"):
+        run_sweep(setups, jobs=1, progress=False, csv_path=foreign, backend="threading", row=row)
+    garbage = tmp_path / "garbage.csv"
+    garbage.write_bytes(b"\x00\xff\xfe garbage\n")
+    with pytest.raises(ConfigError, match=r"garbage\.csv"):
+        read_rows(garbage)
+    lines = text.splitlines()
+    header = lines[0].split(",")
+    cells = lines[1].split(",")
+    cells[header.index("g_hat")] = "lots"
+    bad = tmp_path / "bad_cell.csv"
+    bad.write_text("\n".join([lines[0], ",".join(cells)]) + "\n")
+    with pytest.raises(ConfigError, match=r"bad_cell.csv:2: column g_hat holds 'lots', expected a number"):
+        read_rows(bad)
+    short = tmp_path / "short.csv"
+    short.write_text("\n".join([lines[0], "abc,1"]) + "\n")
+    with pytest.raises(ConfigError, match=r"short.csv:2: 2 cells"):
+        read_rows(short)

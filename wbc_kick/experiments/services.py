@@ -58,10 +58,12 @@ def check_storage_url(url: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
 
 def check_scheduler_address(address: str | None, timeout: float = CONNECT_TIMEOUT_S) -> str:
     """A Dask scheduler address (``tcp://host:port``, ``tls://host:port`` or ``host:port``) that
-    accepts a connection; returns it with its scheme."""
+    accepts a connection, or an in-process ``inproc://`` one; returns it with its scheme."""
     if not address:
         raise ConfigError("the dask backend needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)")
     full = address if "://" in address else f"tcp://{address}"
+    if full.startswith("inproc://"):  # a cluster inside this process (distributed.LocalCluster(processes=False))
+        return full
     try:
         parts = urlsplit(full)
         host, port = parts.hostname, parts.port or DASK_DEFAULT_PORT

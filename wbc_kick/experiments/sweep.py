@@ -8,10 +8,12 @@ from __future__ import annotations
 import csv
 import datetime
 import hashlib
+import io
 import itertools
 import json
 import platform
 import sys
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -108,21 +110,60 @@ def kick_row(setup: KickSetup) -> Row:
     return result_row(setup, run_kick(setup))
 
 
-def read_rows(path: Path) -> list[Row]:
-    """Rows of a sweep CSV (values as text, the booleans and numbers parsed back)."""
-    def parse(value: str) -> Any:
-        if value in ("True", "False"):
-            return value == "True"
-        if value in ("", "None"):
-            return None
-        try:
-            return float(value)
-        except ValueError:
-            return value
+#: Columns of a sweep row that hold text; "fell" holds True/False; every other column a number.
+TEXT_COLUMNS = ("trial", "outcome", "abort_reason", "foot", "formulation")
 
-    with path.open(newline="") as fh:
-        return [{k: (v if k in ("trial", "outcome", "abort_reason", "foot", "formulation") and v not in ("", "None")
-                     else parse(v)) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+def read_rows(path: Path, repair: bool = False) -> list[Row]:
+    """Rows of a sweep CSV (the booleans and numbers parsed back).
+
+    A last line without its newline (what a sweep killed mid-write leaves) is dropped with a
+    warning, so its trial runs again; with ``repair`` it is also cut from the file, so rows
+    appended next start on a line of their own. A file with other columns (not a sweep CSV), a
+    row with the wrong number of cells or a cell that is not what its column holds (a number, or
+    True/False) is a :class:`ConfigError` naming the file, the line and the column.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"cannot read the sweep CSV {str(path)!r}: {exc}") from None
+    if text and not text.endswith("\n"):
+        complete = text[:text.rfind("\n") + 1]
+        warnings.warn(f"{path}: dropped the truncated last line {text[len(complete):][:60]!r} "
+                      f"(a sweep killed mid-write); its trial runs again", stacklevel=2)
+        if repair:
+            with path.open("r+", encoding="utf-8") as fh:
+                fh.truncate(len(complete.encode("utf-8")))
+        text = complete
+    lines = list(csv.reader(io.StringIO(text, newline="")))
+    if not lines:
+        return []
+    if tuple(lines[0]) != COLUMNS:
+        raise ConfigError(f"{str(path)!r} is not a sweep CSV of this version: its header is "
+                          f"{','.join(lines[0])[:120]!r}, expected {','.join(COLUMNS)!r}; "
+                          f"move it away or give another --csv")
+    rows = []
+    for number, cells in enumerate(lines[1:], start=2):
+        if len(cells) != len(COLUMNS):
+            raise ConfigError(f"{path}:{number}: {len(cells)} cells, expected {len(COLUMNS)} ({','.join(COLUMNS)})")
+        rows.append({k: _parse_cell(path, number, k, v) for k, v in zip(COLUMNS, cells, strict=True)})
+    return rows
+
+
+def _parse_cell(path: Path, line: int, column: str, value: str) -> Any:
+    if column in TEXT_COLUMNS:
+        return None if value in ("", "None") else value
+    if value in ("", "None"):
+        return None
+    if column == "fell":
+        if value not in ("True", "False"):
+            raise ConfigError(f"{path}:{line}: column fell holds {value!r}, expected True or False")
+        return value == "True"
+    try:
+        return float(value)
+    except ValueError:
+        raise ConfigError(f"{path}:{line}: column {column} holds {value!r}, expected a number") from None
 
 
 def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True, csv_path: Path | None = None,
@@ -145,7 +186,7 @@ def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True
         scheduler = check_scheduler_address(scheduler)
     done: dict[str, Row] = {}
     if csv_path is not None and csv_path.is_file():
-        done = {str(r["trial"]): r for r in read_rows(csv_path)}
+        done = {str(r["trial"]): r for r in read_rows(csv_path, repair=True)}
     ids = [trial_id(s) for s in setups]
     todo = [(i, s) for i, s in zip(ids, setups, strict=True) if i not in done]
     client = None
