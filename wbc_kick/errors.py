@@ -45,3 +45,7 @@ class UnknownNameError(WbcKickError, KeyError):
 
 class FormulationUnavailableError(WbcKickError):
     """A registered formulation cannot be used because its dependency is missing."""
+
+
+class SessionFinishedError(WbcKickError, RuntimeError):
+    """A finished kick was asked to change (direction, ball, push): its result is final."""

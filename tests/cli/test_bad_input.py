@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import json
+import math
 import re
 import time
 
+import numpy as np
 import pytest
 
-from wbc_kick.errors import ConfigError, ModelError, UnknownNameError, WbcKickError
+from wbc_kick.errors import ConfigError, InvalidRequestError, ModelError, UnknownNameError, WbcKickError
 from wbc_kick.model.balls import get_ball
 from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.session.setup import KickSetup
 from wbc_kick.sim.loop import run_closed_loop
 from wbc_kick.sim.stand import HoldPose
 from wbc_kick.sim.world import NoiseConfig, SimConfig, Simulation
@@ -241,3 +245,147 @@ def test_resume_from_a_csv_drops_a_truncated_line_refuses_garbage_and_bad_cells(
     short.write_text("\n".join([lines[0], "abc,1"]) + "\n")
     with pytest.raises(ConfigError, match=r"short.csv:2: 2 cells"):
         read_rows(short)
+
+
+# ---------------------------------------------------------------------------- the Python API's edges
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), [
+    ({"seed": -1}, ConfigError, "seed must be an integer ≥ 0"),
+    ({"seed": 1.5}, ConfigError, "seed must be an integer"),
+    ({"seed": True}, ConfigError, "seed must be an integer"),
+    ({"mismatch": "heavy"}, UnknownNameError, "unknown mismatch preset 'heavy'.*default, none, severe"),
+    ({"mismatch": 3}, ConfigError, "mismatch must be a preset name or a MismatchConfig"),
+    ({"config": {}}, ConfigError, "config must be a wbc_kick.control.config.KickConfig"),
+    ({"noise": None}, ConfigError, "noise must be a wbc_kick.sim.world.NoiseConfig"),
+    ({"camera": 1}, ConfigError, "camera must be a .*CameraConfig"),
+    ({"vision": "radar"}, UnknownNameError, "unknown vision 'radar'"),
+    ({"ball": 3}, InvalidRequestError, "ball must be a name"),
+    ({"ball_xy": ("a", 0.1)}, InvalidRequestError, "ball_xy x .* must be a finite number"),
+    ({"ball_xy": (0.16,)}, InvalidRequestError, "ball_xy must be two numbers"),
+    ({"direction_deg": "10"}, InvalidRequestError, "direction_deg must be a finite number"),
+])
+def test_kick_setup_validates_every_field(kwargs, error, match):
+    with pytest.raises(error, match=match) as exc:
+        KickSetup(**kwargs)
+    assert isinstance(exc.value, WbcKickError)
+
+
+def test_kick_setup_accepts_numpy_coordinates():
+    setup = KickSetup(ball_xy=np.array([0.16, 0.10], dtype=np.float32), direction_deg=np.float32(-10.0),
+                      seed=np.int64(3))
+    assert all(type(v) is float for v in setup.ball_xy) and type(setup.direction_deg) is float
+    assert setup.ball_xy == pytest.approx((0.16, 0.10)) and setup.seed == 3 and type(setup.seed) is int
+    assert KickSetup(ball_xy=[0.16, 0.10]).ball_xy == (0.16, 0.10)
+
+
+@pytest.mark.parametrize("ball", [(1e308, 0.1), (0.2, -11.0)])
+def test_coordinates_outside_the_field_are_rejected_at_the_edge(ball, capsys):
+    with pytest.raises(InvalidRequestError, match=r"outside the field: \|x\| and \|y\| must be at most 10 m"):
+        KickSetup(ball_xy=ball)
+    code, err = _cli(["kick", "--ball", f"{ball[0]},{ball[1]}"], capsys)
+    assert code == 2 and "outside the field" in err
+
+
+@pytest.mark.parametrize(("ball", "foot"), [((0.05, 0.10), "left"), ((0.0, 0.0), "auto"), ((0.0, -0.1), "right"),
+                                           ((0.11, 0.10), "left")])
+def test_a_ball_inside_the_robot_is_rejected_at_the_edge(ball, foot, capsys):
+    with pytest.raises(InvalidRequestError, match="inside the robot"):
+        KickSetup(ball_xy=ball, foot=foot)
+    code, err = _cli(["kick", "--ball", f"{ball[0]},{ball[1]}", "--foot", foot], capsys)
+    assert code == 2 and "inside the robot" in err
+    KickSetup(ball_xy=(0.14, 0.10))  # in front of the toe: fine
+    with pytest.raises(InvalidRequestError, match="inside the robot"):
+        KickSetup(ball_xy=(0.14, 0.10), ball="spl")  # ... but not the bigger ball
+
+
+@pytest.fixture(scope="module")
+def session():
+    from wbc_kick.session.kick_session import KickSession
+
+    s = KickSession(KickSetup(vision="truth"))
+    for _ in range(5):
+        s.step()
+    return s
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, "10", None, [1.0]])
+def test_set_direction_rejects_non_numbers(session, bad):
+    with pytest.raises(InvalidRequestError, match="direction"):
+        session.set_direction(bad)
+
+
+@pytest.mark.parametrize(("xy", "velocity"), [
+    ((math.nan, 0.1), None), ((0.2, math.inf), None), (("a", 0.1), None), ((0.2,), None), ("ab", None),
+    ((0.2, 0.1), (math.nan, 0.0)), ((0.2, 0.1), (0.0, math.inf)), ((0.2, 0.1), ("x", 0.0)), ((0.2, 0.1), (1.0,)),
+    ((0.2, 0.1), (30.0, 0.0)), ((20.0, 0.1), None),
+])
+def test_move_ball_rejects_non_numbers(session, xy, velocity):
+    with pytest.raises(InvalidRequestError, match="ball"):
+        session.move_ball(xy, velocity_xy=velocity)
+
+
+@pytest.mark.parametrize(("impulse", "duration", "match"), [
+    ([math.nan, 0.0, 0.0], 0.05, "impulse"), (["a", 0.0, 0.0], 0.05, "impulse"), ("abc", 0.05, "impulse"),
+    ([11.0, 0.0, 0.0], 0.05, "stronger than the maximum 10 N·s"), ([1.0, 0.0, 0.0], math.inf, "duration"),
+    ([1.0, 0.0, 0.0], "0.1", "duration"), ([1.0, 0.0, 0.0], 2.0, "duration"),
+])
+def test_push_rejects_non_numbers_and_has_a_maximum(session, impulse, duration, match):
+    from wbc_kick.session.kick_session import MAX_PUSH_IMPULSE
+
+    assert MAX_PUSH_IMPULSE == 10.0
+    with pytest.raises(InvalidRequestError, match=match):
+        session.push(impulse, duration)
+
+
+def test_every_error_derives_from_wbc_kick_error():
+    import wbc_kick.errors as errors
+
+    classes = [c for c in vars(errors).values() if isinstance(c, type) and issubclass(c, Exception)]
+    assert len(classes) >= 8 and all(issubclass(c, WbcKickError) for c in classes)
+
+
+def _kick_session(**kwargs):
+    from wbc_kick.session.kick_session import KickSession
+
+    return KickSession(KickSetup(vision="truth", **kwargs))
+
+
+def test_a_finished_kick_is_final():
+    from wbc_kick.errors import SessionFinishedError
+
+    s = _kick_session()
+    result = s.run()
+    assert s.finished and result["outcome"] == "kicked"
+    frozen = json.dumps(result)
+    for change in (lambda: s.set_direction(30.0), lambda: s.move_ball((0.2, 0.1)),
+                   lambda: s.move_ball((0.2, 0.1), velocity_xy=(1.0, 0.0)), lambda: s.push([1.0, 0.0, 0.0])):
+        with pytest.raises(SessionFinishedError, match=r"the kick is done .* result is final"):
+            change()
+    s.withdraw()  # a documented no-op
+    for _ in range(5):
+        s.step()
+    assert json.dumps(s.result()) == frozen and s.result() is result
+    assert issubclass(SessionFinishedError, WbcKickError)
+
+
+def test_a_physics_warning_ends_the_kick_as_an_error():
+    s = _kick_session()
+    for _ in range(30):
+        s.step()
+    s.sim.data.qvel[0] = math.nan  # MuJoCo warns (bad qvel) and resets the state
+    s.step()
+    assert s.finished
+    result = s.run()
+    assert result["outcome"] == "error" and result["abort_reason"] == "physics_warning"
+    assert result["physics_warnings"] and all(n > 0 for n in result["physics_warnings"].values())
+    assert "BADQVEL" in " ".join(result["physics_warnings"])
+    json.dumps(result)
+    assert _kick_session().result()["physics_warnings"] == {}
+
+
+def test_an_early_abort_ends_early():
+    s = _kick_session(ball_xy=(2.0, 0.1))  # unreachable: aborted in the first tick
+    start = time.perf_counter()
+    result = s.run()
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "unreachable"
+    assert result["duration_s"] < 2.0 and time.perf_counter() - start < 10.0  # not the 16 s time limit

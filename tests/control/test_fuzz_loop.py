@@ -7,6 +7,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from wbc_kick.errors import InvalidRequestError
 from wbc_kick.model import nao_data as nd
 from wbc_kick.session.kick_session import KickSession
 from wbc_kick.session.setup import KickSetup
@@ -20,7 +21,12 @@ TICKS = 260  # preparation, retraction and usually execution
 @given(x=st.floats(-0.3, 1.0), y=st.floats(-0.5, 0.5), direction=st.floats(-180.0, 180.0),
        foot=st.sampled_from(["left", "right", "auto"]), seed=st.integers(0, 3))
 def test_fuzzed_requests_never_break_the_loop(x, y, direction, foot, seed):
-    session = KickSession(KickSetup(ball_xy=(x, y), direction_deg=direction, foot=foot, seed=seed, vision="truth"))
+    try:
+        setup = KickSetup(ball_xy=(x, y), direction_deg=direction, foot=foot, seed=seed, vision="truth")
+    except InvalidRequestError as exc:  # a ball under the feet is refused at the edge
+        assert "inside the robot" in str(exc)
+        return
+    session = KickSession(setup)
     for _ in range(TICKS):
         if session.finished:
             break

@@ -83,6 +83,8 @@ def _run(kind: str, setup: KickSetup, changes: Sequence[Any], hold_s: float, app
     times, p_r, commanded, actual, change_times = [], [], [], [], []
     for n, change in enumerate(changes):
         if n:
+            if session.phase != "retraction":  # the kick broke off (or fell): a done kick takes no changes
+                break
             apply(session, change)
         change_times.append(session.time - t0)
         end = session.time + hold_s

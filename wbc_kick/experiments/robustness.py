@@ -42,7 +42,8 @@ def survives_push(setup: KickSetup, direction_deg: float, impulse: float) -> boo
     """Whether the kick of ``setup`` ends without a fall when the torso is pushed with
     ``impulse`` [N·s] towards ``direction_deg``, PUSH_DELAY after retraction starts."""
     session = _into_retraction(KickSession(setup), PUSH_DELAY)
-    session.push(impulse * direction_vector(direction_deg), PUSH_DURATION)
+    if session.controller.active and not session.finished:  # a done kick takes no push
+        session.push(impulse * direction_vector(direction_deg), PUSH_DURATION)
     return not session.run()["fell"]
 
 
@@ -187,7 +188,8 @@ def moving_ball_experiment(trials: int = 12, jobs: int = 1, seed: int = 0, max_s
 def _moving_ball_row(setup: KickSetup, velocity: tuple[float, float]) -> dict[str, Any]:
     session = _into_retraction(KickSession(setup), 0.05)
     start = session.ball_position()
-    session.move_ball((float(start[0]), float(start[1])), velocity_xy=velocity)
+    if session.controller.active and not session.finished:  # a done kick takes no changes
+        session.move_ball((float(start[0]), float(start[1])), velocity_xy=velocity)
     result = session.run()
     return {"velocity_x": velocity[0], "velocity_y": velocity[1], "speed_mps": round(math.hypot(*velocity), 4),
             "outcome": result["outcome"], "abort_reason": result["abort_reason"], "fell": result["fell"],

@@ -23,7 +23,7 @@ from wbc_kick.arrays import FloatArray
 from wbc_kick.control.controller import KickController
 from wbc_kick.control.limits import GRAVITY
 from wbc_kick.control.sources import ToeTargetSource
-from wbc_kick.errors import InvalidRequestError
+from wbc_kick.errors import InvalidRequestError, SessionFinishedError
 from wbc_kick.geometry import direction_vector
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.balls import get_ball
@@ -38,13 +38,25 @@ from wbc_kick.reach.obstacle import START_CLEARANCE, Obstacle
 from wbc_kick.reach.planner import load_grids, plan_kick
 from wbc_kick.reach.request import KickRequest
 from wbc_kick.session.result import kick_result
-from wbc_kick.session.setup import ACQUISITION_TIME, BALL_TRACK_TIME, MAX_KICK_TIME, KickSetup
+from wbc_kick.session.setup import (
+    ACQUISITION_TIME,
+    BALL_TRACK_TIME,
+    FIELD_HALF_SIZE,
+    MAX_KICK_TIME,
+    KickSetup,
+    real_number,
+)
 from wbc_kick.sim.loop import ClosedLoop
 from wbc_kick.sim.mismatch import apply_mismatch, mismatch_preset
 from wbc_kick.sim.recording import TrajectoryRecorder, VideoRecorder
 from wbc_kick.sim.world import SimConfig, Simulation
 
 _HEAD = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
+#: Largest torso push :meth:`KickSession.push` takes [N·s]: 10 N·s gives the 5.3 kg robot about
+#: 1.9 m/s, far beyond any push it can stand (the robustness experiment's bisection tops out at 4).
+MAX_PUSH_IMPULSE = 10.0
+#: Fastest ball :meth:`KickSession.move_ball` sets rolling [m/s].
+MAX_BALL_SPEED = 20.0
 
 
 class KickSession:
@@ -117,6 +129,9 @@ class KickSession:
         self.initial_ball = self.ball_position()
         self._rest_ticks = 0
         self.trajectory_path = trajectory
+        #: MuJoCo warnings (name → count) once the physics went wrong; the kick then ends as "error".
+        self.physics_warnings: dict[str, int] = self.sim.warnings()
+        self._result: dict[str, Any] | None = None
 
     # ------------------------------------------------------------------ set-up
 
@@ -194,43 +209,75 @@ class KickSession:
 
     @property
     def finished(self) -> bool:
-        """True once the kick is done and the ball has rested (or been tracked long enough), or on a fall."""
-        if self.fell or self.sim.time > MAX_KICK_TIME + BALL_TRACK_TIME:
+        """True once the kick is done and the ball has rested (or been tracked long enough), on a
+        fall, on a physics warning, or as soon as a kick that never touched the ball is done (an
+        abort at t = 0 ends at once, not at the time limit)."""
+        if self.fell or self.physics_warnings or self.sim.time > MAX_KICK_TIME + BALL_TRACK_TIME:
             return True
         if self.controller.active:
             return False
         contact = self.contact_time()
-        tracked_enough = not math.isnan(contact) and self.sim.time - contact > BALL_TRACK_TIME
-        return self._rest_ticks >= 20 or tracked_enough
+        if math.isnan(contact):
+            return True
+        return self._rest_ticks >= 20 or self.sim.time - contact > BALL_TRACK_TIME
+
+    def _check_open(self, action: str) -> None:
+        """A finished kick (or one whose controller is done) is final: its result does not change."""
+        if self.finished or not self.controller.active:
+            raise SessionFinishedError(f"cannot {action}: the kick is done (phase {self.phase!r}, t = "
+                                       f"{self.time:.2f} s) and its result is final; start a new KickSession")
 
     def set_direction(self, direction_deg: float) -> None:
-        """Request a new kick direction [deg] (takes effect next tick)."""
-        if not math.isfinite(direction_deg):
-            raise InvalidRequestError(f"direction must be a finite number of degrees, got {direction_deg!r}")
-        self.direction_deg = float(direction_deg)
-        self.controller.set_direction(direction_vector(direction_deg))
+        """Request a new kick direction [deg] (takes effect next tick); a :class:`SessionFinishedError`
+        once the kick is done."""
+        direction = real_number("direction [deg]", direction_deg)
+        self._check_open("change the direction")
+        self.direction_deg = direction
+        self.controller.set_direction(direction_vector(direction))
 
     def move_ball(self, xy: Sequence[float], velocity_xy: Sequence[float] | None = None) -> None:
-        """Teleport the ball to x, y [m] in the start Σ_sup, optionally rolling at velocity [m/s]."""
-        point = np.array([*xy, self.ball.radius], dtype=float)
-        if point.shape != (3,) or not np.all(np.isfinite(point)):
-            raise InvalidRequestError(f"ball position must be two finite numbers, got {xy!r}")
-        velocity = None if velocity_xy is None else np.array([*velocity_xy, 0.0], dtype=float)
-        self._place_ball(point, velocity)
+        """Teleport the ball to x, y [m] in the start Σ_sup (|x|, |y| ≤ FIELD_HALF_SIZE), optionally
+        rolling at ``velocity_xy`` [m/s] (at most MAX_BALL_SPEED); a :class:`SessionFinishedError`
+        once the kick is done."""
+        x, y = _two_numbers("ball position [m]", xy)
+        if max(abs(x), abs(y)) > FIELD_HALF_SIZE:
+            raise InvalidRequestError(f"ball position ({x:g}, {y:g}) m is outside the field: |x| and |y| must be "
+                                      f"at most {FIELD_HALF_SIZE:g} m")
+        velocity = None
+        if velocity_xy is not None:
+            vx, vy = _two_numbers("ball velocity [m/s]", velocity_xy)
+            if math.hypot(vx, vy) > MAX_BALL_SPEED:
+                raise InvalidRequestError(f"ball velocity ({vx:g}, {vy:g}) m/s is faster than "
+                                          f"{MAX_BALL_SPEED:g} m/s")
+            velocity = np.array([vx, vy, 0.0])
+        self._check_open("move the ball")
+        self._place_ball(np.array([x, y, self.ball.radius]), velocity)
 
     def push(self, impulse_ns: ArrayLike, duration_s: float = 0.05) -> None:
         """Push the torso from now on: a constant force impulse / duration, ``impulse_ns`` [N·s]
-        in the start Σ_sup (x forward, y left, z up), for ``duration_s`` [s]."""
-        impulse = np.asarray(impulse_ns, dtype=float)
+        in the start Σ_sup (x forward, y left, z up), for ``duration_s`` [s].
+
+        The impulse's norm is at most :data:`MAX_PUSH_IMPULSE` (10 N·s) and the duration in
+        (0, 1] s; a :class:`SessionFinishedError` once the kick is done."""
+        try:
+            impulse = np.asarray(impulse_ns, dtype=float)
+        except (TypeError, ValueError):
+            impulse = np.full(1, np.nan)
         if impulse.shape != (3,) or not np.all(np.isfinite(impulse)):
             raise InvalidRequestError(f"push impulse must be three finite numbers [N·s], got {impulse_ns!r}")
-        if not (math.isfinite(duration_s) and duration_s > 0.0):
-            raise InvalidRequestError(f"push duration must be a finite number > 0 s, got {duration_s!r}")
-        self.loop.push(self.frame0.rotation @ impulse / duration_s, duration_s)
+        if float(np.linalg.norm(impulse)) > MAX_PUSH_IMPULSE:
+            raise InvalidRequestError(f"push impulse {impulse.tolist()} N·s is stronger than the maximum "
+                                      f"{MAX_PUSH_IMPULSE:g} N·s")
+        duration = real_number("push duration [s]", duration_s)
+        if not 0.0 < duration <= 1.0:
+            raise InvalidRequestError(f"push duration must be a number within (0, 1] s, got {duration_s!r}")
+        self._check_open("push the robot")
+        self.loop.push(self.frame0.rotation @ impulse / duration, duration)
 
     def withdraw(self) -> None:
-        """Withdraw the request: the kick breaks off into wrap-up."""
-        self.controller.withdraw()
+        """Withdraw the request: the kick breaks off into wrap-up (a no-op once the kick is done)."""
+        if self.controller.active and not self.finished:
+            self.controller.withdraw()
 
     def ball_position(self) -> FloatArray:
         """Ground-truth ball centre in the start Σ_sup [m]."""
@@ -268,6 +315,7 @@ class KickSession:
     def step(self) -> SensorReading:
         """One control tick: observe, control, simulate (:class:`~wbc_kick.sim.loop.ClosedLoop`), score."""
         self.reading = self.loop.step()
+        self.physics_warnings = self.sim.warnings()
         com = self.sim.com()
         com_velocity = (com - self._last_com) / self.sim.config.control_dt if self._last_com is not None else None
         self._last_com = com
@@ -340,8 +388,21 @@ class KickSession:
         return float(self.trace_t[moving[0]]) if moving.size else math.nan
 
     def result(self) -> dict[str, Any]:
-        """The result dictionary (stable keys; see the README)."""
-        return kick_result(self)
+        """The result dictionary (stable keys; see the README). Once :attr:`finished` it is computed
+        once and never changes."""
+        if self._result is not None:
+            return self._result
+        result = kick_result(self)
+        if self.finished:
+            self._result = result
+        return result
+
+
+def _two_numbers(what: str, values: Any) -> tuple[float, float]:
+    """Two finite numbers (a sequence or a NumPy array); else an :class:`InvalidRequestError`."""
+    if isinstance(values, (str, bytes)) or np.ndim(values) != 1 or len(values) != 2:
+        raise InvalidRequestError(f"{what} must be two finite numbers, got {values!r}")
+    return real_number(what, values[0]), real_number(what, values[1])
 
 
 def run_kick(setup: KickSetup | None = None, video: Path | None = None, trajectory: Path | None = None,

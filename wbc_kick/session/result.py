@@ -23,7 +23,9 @@ def kick_result(session: KickSession) -> dict[str, Any]:
                                 np.asarray(session.trace_speed) if session.trace_speed else np.zeros(1),
                                 session.direction_deg)
     reason: str | None
-    if not session.acquired:
+    if session.physics_warnings:  # the physics went wrong: nothing else in the record can be trusted
+        outcome, reason = "error", "physics_warning"
+    elif not session.acquired:
         outcome, reason = "aborted", "ball_lost"
     elif session.fell:
         outcome, reason = "fell", c.abort_reason
@@ -42,6 +44,7 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "outcome": outcome,
         "abort_reason": reason,
         "fell": session.fell,
+        "physics_warnings": dict(session.physics_warnings),
         "foot": session.foot,
         "formulation": session.setup.formulation,
         "seed": session.setup.seed,
