@@ -389,3 +389,28 @@ def test_an_early_abort_ends_early():
     result = s.run()
     assert result["outcome"] == "aborted" and result["abort_reason"] == "unreachable"
     assert result["duration_s"] < 2.0 and time.perf_counter() - start < 10.0  # not the 16 s time limit
+
+
+@pytest.mark.parametrize(("ball", "direction", "foot"), [
+    ((0.16, 0.10), 0.0, "left"), ((0.17, -0.10), -20.0, "right"), ((0.16, 0.05), 20.0, "auto"),
+    ((0.18, -0.03), -30.0, "auto"), ((0.70, 0.10), 0.0, "left"),
+])
+def test_retract_plans_what_kick_plans(ball, direction, foot, capsys):
+    from wbc_kick.cli.main import main
+
+    assert main(["retract", "--ball", f"{ball[0]},{ball[1]}", "--direction", str(direction), "--foot", foot,
+                 "--json"]) == 0
+    retract = json.loads(capsys.readouterr().out)
+    assert retract["grid"] == "physical" and retract["toe_lift_m"] == KickSetup().config.toe_lift
+    s = _kick_session(ball_xy=ball, direction_deg=direction, foot=foot)
+    assert s.foot == retract["foot"]
+    while s.controller.plan is None and s.controller.active:
+        s.step()
+    if not retract["reachable"]:
+        assert s.controller.plan is None and s.controller.abort_reason == "unreachable"
+        return
+    plan = s.controller.plan
+    assert plan is not None and plan.foot == retract["foot"]
+    # The kick sees the ball through the simulated sole pose: within a millimetre of the nominal frame.
+    np.testing.assert_allclose(plan.geometry.foot_target, retract["foot_target_m"], atol=2e-3)
+    np.testing.assert_allclose(plan.retraction.point, retract["retraction_point_m"], atol=0.011)

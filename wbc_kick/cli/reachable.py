@@ -81,10 +81,12 @@ def _cmd_retract(args: argparse.Namespace) -> int:
     from wbc_kick.reach.planner import load_grids, plan_kick
 
     ball = get_ball(args.ball_model)
-    grids = load_grids(path=args.grid, foot=None if args.foot == "auto" else args.foot)
+    # What `wbc-kick kick` plans: the same grids (physical by default), δ, toe lift and foot rule.
+    grids = load_grids(args.stage, path=args.grid, foot=None if args.foot == "auto" else args.foot)
     plan = plan_kick(_request_from_args(args, ball.radius), grids, ball.radius, delta=args.delta,
-                     planar=not args.three_d)
-    result = plan.to_dict()
+                     planar=not args.three_d, toe_lift=args.toe_lift)
+    result = {**plan.to_dict(), "grid": str(args.grid) if args.grid is not None else args.stage,
+              "toe_lift_m": args.toe_lift}
     if args.json:
         print(json.dumps(result, indent=2))
     else:
@@ -95,9 +97,12 @@ def _cmd_retract(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> None:
     """Add the ``reachable`` and ``retract`` subcommands to the ``wbc-kick`` parser."""
+    from wbc_kick.control.config import KickConfig
     from wbc_kick.model.balls import BALLS
     from wbc_kick.reach.grid import GRID_STAGES
     from wbc_kick.reach.retraction import DEFAULT_DELTA
+
+    kick_config = KickConfig()
 
     reachable = sub.add_parser("reachable", help="generate, inspect and plot reachable-space grids")
     rsub = reachable.add_subparsers(dest="reachable_command", required=True, metavar="ACTION")
@@ -130,10 +135,16 @@ def register(sub: Any) -> None:
                     "midway between the soles); direction in degrees, 0 = straight ahead, positive to the left.")
     retract.add_argument("--ball", type=float_list, required=True, help="ball centre X,Y[,Z] [m]")
     retract.add_argument("--direction", type=finite_float, required=True, help="kick direction [deg]")
-    retract.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
-    retract.add_argument("--grid", type=Path, help="grid file (default: the committed kinematic grids)")
-    retract.add_argument("--delta", type=float_within(0.0, 1.0), default=DEFAULT_DELTA,
-                         help="δ of f_δ (default 1-1e-3)")
+    retract.add_argument("--foot", choices=("left", "right", "auto"), default="left",
+                         help="kicking foot (default left, as `wbc-kick kick`)")
+    retract.add_argument("--stage", choices=GRID_STAGES, default="physical",
+                         help="which committed grids to plan in (default physical, as `wbc-kick kick`)")
+    retract.add_argument("--grid", type=Path, help="a grid file instead of the committed grids of --stage")
+    retract.add_argument("--delta", type=float_within(0.0, 1.0), default=kick_config.delta,
+                         help=f"δ of f_δ (default {kick_config.delta:g}, as `wbc-kick kick`)")
+    retract.add_argument("--toe-lift", type=float_within(0.0, 0.0149), default=kick_config.toe_lift,
+                         help=f"toe centre above the ball centre at contact [m] (default {kick_config.toe_lift:g}, "
+                              f"as `wbc-kick kick`)")
     retract.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     retract.add_argument("--three-d", action="store_true", help="search the whole 3-D grid, not the ball-height slice")
     retract.add_argument("--json", action="store_true", help="JSON output")
