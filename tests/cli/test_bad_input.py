@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import math
 import re
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -414,3 +416,30 @@ def test_retract_plans_what_kick_plans(ball, direction, foot, capsys):
     # The kick sees the ball through the simulated sole pose: within a millimetre of the nominal frame.
     np.testing.assert_allclose(plan.geometry.foot_target, retract["foot_target_m"], atol=2e-3)
     np.testing.assert_allclose(plan.retraction.point, retract["retraction_point_m"], atol=0.011)
+
+
+@pytest.mark.parametrize("where", ["missing", "empty"])
+def test_models_env_pointing_nowhere_is_an_error(where, tmp_path, monkeypatch, capsys):
+    from wbc_kick.model.files import MODELS_ENV, models_dir
+
+    target = tmp_path / "nowhere"
+    if where == "empty":
+        target.mkdir()
+    monkeypatch.setenv(MODELS_ENV, str(target))
+    why = "does not exist" if where == "missing" else "holds no nao/"
+    with pytest.raises(ModelError, match=rf"\$WBC_KICK_MODELS='.*nowhere' {why}"):
+        models_dir()
+    code, err = _cli(["retract", "--ball", "0.16,0.1", "--direction", "0"], capsys)
+    assert code == 2 and "WBC_KICK_MODELS" in err
+
+
+def test_a_closed_pipe_ends_quietly():
+    # `wbc-kick retract ... | head`: the reader is gone before the command writes (it closes its end
+    # before the command has even imported), so every write meets a broken pipe.
+    proc = subprocess.Popen([sys.executable, "-m", "wbc_kick.cli", "retract", "--ball", "0.16,0.1", "--direction",
+                             "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait(timeout=120) == 141
+    assert "Traceback" not in err and "BrokenPipe" not in err, err

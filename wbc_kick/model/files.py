@@ -24,8 +24,14 @@ def models_dir() -> Path:
     and editable install).
     """
     env = os.environ.get(MODELS_ENV)
-    candidates = [Path(env)] if env else []
-    candidates += [_PACKAGE_DIR / "_models", _PACKAGE_DIR.parent / "models"]
+    if env:  # an override that points nowhere is an error, never a silent fall-back
+        override = Path(env)
+        if not (override / "nao").is_dir():
+            what = "does not exist" if not override.exists() else "holds no nao/ folder"
+            raise ModelError(f"${MODELS_ENV}={env!r} {what}; point it at a folder holding nao/ "
+                             f"(e.g. a copy of the repository's models/) or unset it")
+        return override
+    candidates = [_PACKAGE_DIR / "_models", _PACKAGE_DIR.parent / "models"]
     for path in candidates:
         if (path / "nao").is_dir():
             return path
