@@ -64,8 +64,8 @@ def test_trajectory_csv_reads_back(tmp_path):
     (["stand", "--duration", "-1"], "expected a number ≥ 0"),
     (["stand", "--duration", "nan"], "finite"),
     (["stand", "--ball", "tennis"], "invalid choice"),
-    (["stand", "--duration", "0.1", "--video", "x.avi"], "video file must end in one of"),
-    (["stand", "--duration", "0.1", "--trajectory", "x.txt"], "must end in .npz or .csv"),
+    (["stand", "--duration", "0.1", "--video", "x.avi"], "unknown extension '.avi'; allowed: .mp4, .gif"),
+    (["stand", "--duration", "0.1", "--trajectory", "x.txt"], "unknown extension '.txt'; allowed: .npz, .csv"),
 ])
 def test_bad_arguments_exit_2_with_a_message(argv, message, tmp_path):
     argv = [a if not a.startswith("x.") else str(tmp_path / a) for a in argv]
