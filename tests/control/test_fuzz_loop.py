@@ -18,6 +18,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from wbc_kick.errors import InvalidRequestError
 from wbc_kick.experiments.sweep import random_reachable_setups, split_reachable
 from wbc_kick.model import nao_data as nd
 from wbc_kick.session.kick_session import KickSession
@@ -85,7 +86,11 @@ def test_requests_inside_the_region_reach_execution() -> None:
 @given(x=st.floats(-0.3, 1.0), y=st.floats(-0.5, 0.5), direction=st.floats(-180.0, 180.0),
        foot=st.sampled_from(["left", "right", "auto"]), seed=st.integers(0, 3))
 def test_requests_outside_the_region_break_off_with_a_reason(x, y, direction, foot, seed) -> None:
-    setup = KickSetup(ball_xy=(x, y), direction_deg=direction, foot=foot, seed=seed, vision="truth")
+    try:
+        setup = KickSetup(ball_xy=(x, y), direction_deg=direction, foot=foot, seed=seed, vision="truth")
+    except InvalidRequestError as exc:  # a ball under the feet is refused at the edge, before any tick
+        assert "inside the robot" in str(exc)
+        return
     assume(not split_reachable([setup])[0])
     phases, result = _run(setup)
     assert "execution" not in phases, f"{setup}: an unreachable request swung ({phases})"
