@@ -9,7 +9,7 @@ the world origin, i.e. Σ_sup) and the persistent tasks get the tick's targets:
 * support sole: hard frame task at the identity (the base follows the joints);
 * kicking toe: soft position tasks (xy and z masks, the target clipped to the tick's toe step);
 * kicking sole: soft orientation tasks, tilt (xy mask) and yaw (z mask); torso: soft orientation;
-* CoM: soft xy and height tasks; posture: one joints task per distinct posture weight; L2
+* CoM: soft xy and height tasks; posture: a joints task for the legs and one for the rest; L2
   regularisation of the joints (the coupled RHipYawPitch is not counted twice);
 * HipYawPitch: the URDF's ``mimic`` tag is not used by PlaCo (it loads RHipYawPitch as a free
   joint), so a hard gear task keeps ΔRHipYawPitch = ΔLHipYawPitch;
@@ -107,11 +107,13 @@ class _PlacoTasks:
         self.com_xy = self._masked(solver.add_com_task(np.zeros(3)), "com_xy", "xy")
         self.com_z = self._masked(solver.add_com_task(np.zeros(3)), "com_height", "z")
         self.posture: list[tuple[Any, NDArray[np.int_]]] = []
-        weights = np.asarray(context.posture_weights, dtype=float)
-        for weight in np.unique(weights):
+        # One joints task per group of the controller's posture weights: the legs and the rest.
+        # The weights are set every tick (the legs' weight changes near a grid cell's posture).
+        legs = np.array([("Hip" in n or "Knee" in n or "Ankle" in n) for n in nd.ACTUATED_JOINT_NAMES])
+        for name, group in (("posture_legs", legs), ("posture_upper", ~legs)):
             task = solver.add_joints_task()
-            task.configure(f"posture_{weight:g}", "soft", float(weight))
-            self.posture.append((task, np.flatnonzero(weights == weight)))
+            task.configure(name, "soft", 1.0)
+            self.posture.append((task, np.flatnonzero(group)))
         regularisation = solver.add_regularization_task(float(context.weights.regularisation))
         regularisation.set_joint_weight(nd.COUPLED_JOINT, 0.0)  # the pair is one coordinate of u
         self.polygon = solver.add_com_polygon_constraint(self._clockwise(context), context.com_margin)
@@ -161,7 +163,10 @@ class _PlacoTasks:
         self.com_z.target_world = context.com_target
         self.com_xy.configure("com_xy", "soft", float(w.com))
         self.com_z.configure("com_height", "soft", float(w.com_height))
-        for task, indices in self.posture:
+        weights = np.asarray(context.posture_weights, dtype=float)
+        for (task, indices), name in zip(self.posture, ("posture_legs", "posture_upper"), strict=True):
+            # The controller's weights are uniform within each group; a mixed group takes its mean.
+            task.configure(name, "soft", float(weights[indices].mean()))
             for k in indices:
                 task.set_joint(nd.ACTUATED_JOINT_NAMES[k], float(context.posture_reference[k]))
         self.polygon.polygon = self._clockwise(context)

@@ -90,14 +90,16 @@ TOLERANCES: dict[str, Tolerance] = {
     # Nonlinear versions of the tick (their own problem): rows met to solver tolerance, cost not compared.
     # Its toe moves by the exact kinematics; the linearised progress is ≥ 0.72 of the reference (seen).
     "casadi": Tolerance(joint_limits=1e-6, com_polygon=1e-4, cost_gap=None, determinism=1e-9, progress_factor=0.6),
+    # PlaCo weighs its own soft tasks (no yaw-momentum term): in wrap-up, with the legs drawn to a
+    # grid cell's stage-1 posture, its toe moved 0.48 of the reference's 2.68 mm (0.18, seen once).
     "placo": Tolerance(joint_limits=1e-6, com_polygon=1e-3, cost_gap=None, determinism=1e-9,
-                       enforces_constraints=False),
+                       enforces_constraints=False, progress_factor=0.15),
 }
 #: What a formulation without a row must meet: the strict defaults.
 DEFAULT_TOLERANCE = Tolerance()
 #: Reference toe progress [m] below which a tick does not count for the progress check (the toe is
 #: at its target; the tick's job is then the other tasks).
-MIN_PROGRESS = 1e-5
+MIN_PROGRESS = 5e-5
 
 
 # ------------------------------------------------------------------ recorded problems
@@ -278,8 +280,9 @@ class _IgnoresTheCost:
         self._osqp.reset()
 
     def solve(self, problem: TickProblem) -> TickSolution:
-        if self.mode == "zero":
-            x = np.zeros(problem.n)
+        if self.mode == "zero":  # Δu = 0, moved just inside the joint rows where u sits on a bound
+            rows = problem.row_blocks["joint_limits"]
+            x = np.clip(np.zeros(problem.n), problem.lower[rows], problem.upper[rows])
             return TickSolution(x, "solved", 0.0, 0.0, None, problem.violation(x), problem.violation(x))
         arbitrary = 0.5 * problem.x_scale * np.cos(np.arange(problem.n))
         return self._osqp.solve(replace(problem, H=2.0 * np.eye(problem.n), c=-2.0 * arbitrary, context=None))

@@ -64,7 +64,7 @@ def _grid_with(template: ReachableGrid, cells: list[tuple[int, int, int]]) -> Re
     occupancy = np.zeros_like(template.occupancy)
     for cell in cells:
         occupancy[cell] = True
-    return replace(template, occupancy=occupancy)
+    return replace(template, occupancy=occupancy, postures=None, reason=None, blocked_joint=None)  # only these cells
 
 
 def test_a_toe_outside_the_grid_is_held_to_the_nearest_reachable_cell():

@@ -21,8 +21,10 @@ LEG_JOINTS = [n for n in nd.ACTUATED_JOINT_NAMES if n[1:].startswith(("Hip", "Kn
 
 
 def _one_leg_hold(config: KickConfig, until: float = 3.0) -> KickSession:
+    # The one-leg stance itself is held (cell_posture off): near the stance toe the grid cell's
+    # stage-1 posture (another posture, same toe) would keep the body moving towards it.
     session = KickSession(KickSetup(ball_xy=(0.6, 0.0), config=KickConfig(
-        hold_retraction=True, servo_feedforward=config.servo_feedforward), vision="truth"),
+        hold_retraction=True, servo_feedforward=config.servo_feedforward, cell_posture=False), vision="truth"),
         toe_source=HeldToeTarget())
     while session.time < until:
         session.step()

@@ -8,6 +8,7 @@ import pytest
 from wbc_kick.errors import ConfigError
 from wbc_kick.experiments.physical_grid import PhysicalGridSpec, _serpentine, verify_layer
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.grid_file import CELL_REASONS
 from wbc_kick.reach.planner import load_grids
 
 
@@ -26,11 +27,16 @@ def test_a_few_cells_are_verified_in_physics():
     chosen = near[np.argsort(np.linalg.norm(centres - (0.05, 0.09), axis=1))[:3]]
     occupancy[chosen[:, 0], chosen[:, 1], layer] = True
     small = ReachableGrid(occupancy, grid.origin, grid.resolution, "kinematic", "left", grid.model_hash,
-                          grid.generator_version)
+                          grid.generator_version, postures=grid.postures)
     spec = PhysicalGridSpec(dwell_ticks=15)
-    k, ok, reached = verify_layer(small, layer, spec)
+    result = verify_layer(small, layer, spec)
+    k, ok, reached = result.layer, result.ok, result.reached
     assert k == layer
     distances = []
+    visited = result.reason[chosen[:, 0], chosen[:, 1]]
+    assert np.all(visited != CELL_REASONS.index("not_kinematic")), "every visited cell gets a reason"
+    assert np.array_equal(visited == CELL_REASONS.index("ok"), ok[chosen[:, 0], chosen[:, 1]])
+    assert np.all(result.reason[~occupancy[:, :, layer]] == CELL_REASONS.index("not_kinematic"))
     for i, j in chosen:
         assert np.all(np.isfinite(reached[i, j])), "every visited cell records the reached point"
         distance = float(np.linalg.norm(reached[i, j] - small.cell_center((i, j, layer))))

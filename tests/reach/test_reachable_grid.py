@@ -15,7 +15,7 @@ from hypothesis.extra.numpy import arrays
 
 from wbc_kick.errors import GridError, InvalidRequestError
 from wbc_kick.reach.grid import ReachableGrid
-from wbc_kick.reach.grid_file import GRID_FORMAT, GRID_FORMAT_VERSION
+from wbc_kick.reach.grid_file import CELL_REASONS, GRID_FORMAT, GRID_FORMAT_VERSION, POSTURE_JOINTS
 
 
 def make_grid(occupancy: np.ndarray | None = None, **changes: Any) -> ReachableGrid:
@@ -251,7 +251,9 @@ def test_wrong_model_hash(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("key", "value", "match"),
     [
-        ("format_version", 2, rf"unsupported grid format_version 2; this wbc_kick reads version {GRID_FORMAT_VERSION}"),
+        ("format_version", 3, rf"unsupported grid format_version 3; this wbc_kick reads version {GRID_FORMAT_VERSION}"),
+        ("format_version", 1, r"format_version 1 is no longer read .*regenerate it with "
+                              r"`wbc-kick reachable generate --stage kinematic --foot left`"),
         ("format", "something.else", rf"format is 'something.else', expected '{GRID_FORMAT}'"),
         ("shape", [6, 5, 3], r"occupancy has shape \(6, 5, 4\) but the metadata says \(6, 5, 3\)"),
         ("shape", [6, 5], r"metadata shape must be 3 positive integers"),
@@ -303,3 +305,75 @@ def test_info_dict(tmp_path: Path) -> None:
     assert info["meta"] == {"point": "toe", "n": [1, 2]}
     json.dumps(info, allow_nan=False)
     assert make_grid(np.zeros((2, 2, 2), dtype=bool)).info_dict()["reachable_bounds_m"] is None
+
+
+# ------------------------------------------------------------------ postures and reasons (format 2)
+
+
+def with_postures(grid: ReachableGrid) -> ReachableGrid:
+    rng = np.random.default_rng(1)
+    postures = np.full((*grid.shape, len(POSTURE_JOINTS)), np.nan, dtype=np.float32)
+    postures[grid.occupancy] = rng.uniform(-1, 1, (grid.reachable_count, len(POSTURE_JOINTS)))
+    reason = np.where(grid.occupancy, CELL_REASONS.index("ok"), CELL_REASONS.index("short")).astype(np.uint8)
+    blocked = np.where(grid.occupancy, 0, -(POSTURE_JOINTS.index("LAnkleRoll") + 1)).astype(np.int8)
+    blocked[0, 0, 0] = POSTURE_JOINTS.index("RHipRoll") + 1
+    return make_grid(grid.occupancy, postures=postures, reason=reason, blocked_joint=blocked)
+
+
+def test_postures_and_reasons_round_trip(tmp_path: Path) -> None:
+    grid = with_postures(make_grid())
+    loaded = ReachableGrid.load(grid.save(tmp_path / "g.npz"))
+    np.testing.assert_array_equal(loaded.postures, grid.postures)
+    np.testing.assert_array_equal(loaded.reason, grid.reason)
+    np.testing.assert_array_equal(loaded.blocked_joint, grid.blocked_joint)
+    index = tuple(int(i) for i in grid.reachable_indices[0])
+    np.testing.assert_allclose(loaded.posture_at(index), grid.postures[index])
+    assert np.array_equal(loaded.has_posture, grid.occupancy)
+    info = loaded.info_dict()
+    assert info["has_postures"] is True
+    assert sum(info["reason_counts"].values()) == grid.occupancy.size
+    assert info["reason_counts"]["ok"] == grid.reachable_count
+    assert info["blocked_joint_counts"]["RHipRoll upper"] == int(grid.blocked_joint[0, 0, 0] > 0)
+    json.dumps(info, allow_nan=False)
+
+
+def test_nearest_posture_finds_cells_with_a_solution() -> None:
+    grid = with_postures(make_grid())
+    index = grid.nearest_posture(grid.reachable_points[0] + 0.001, 0.02)
+    assert index is not None and grid.has_posture[index]
+    assert make_grid().nearest_posture(grid.reachable_points[0], 0.02) is None
+
+
+def test_mirrored_postures_swap_sides_and_flip_rolls() -> None:
+    grid = with_postures(make_grid())
+    mirror = grid.mirrored()
+    twice = mirror.mirrored()
+    np.testing.assert_array_equal(twice.postures, grid.postures)
+    np.testing.assert_array_equal(twice.blocked_joint, grid.blocked_joint)
+    index = tuple(int(i) for i in grid.reachable_indices[0])
+    other = mirror.index_of(grid.cell_center(index) * np.array([1.0, -1.0, 1.0]))
+    assert other is not None
+    left_roll, right_roll = POSTURE_JOINTS.index("LHipRoll"), POSTURE_JOINTS.index("RHipRoll")
+    pitch, yaw_pitch = POSTURE_JOINTS.index("LKneePitch"), POSTURE_JOINTS.index("LHipYawPitch")
+    assert mirror.postures[other][right_roll] == -grid.postures[index][left_roll]
+    assert mirror.postures[other][POSTURE_JOINTS.index("RKneePitch")] == grid.postures[index][pitch]
+    assert mirror.postures[other][yaw_pitch] == grid.postures[index][yaw_pitch]
+    # RHipRoll at its upper limit mirrors to LHipRoll at its lower limit.
+    corner = mirror.index_of(grid.cell_center((0, 0, 0)) * np.array([1.0, -1.0, 1.0]))
+    assert corner is not None and mirror.blocked_joint[corner] == -(left_roll + 1)
+
+
+def test_bad_postures_and_codes() -> None:
+    grid = make_grid()
+    with pytest.raises(GridError, match="postures must have shape"):
+        make_grid(grid.occupancy, postures=np.zeros((6, 5, 4, 3)))
+    with pytest.raises(GridError, match="reason codes must be within"):
+        make_grid(grid.occupancy, reason=np.full(grid.shape, 200, dtype=np.uint8))
+    with pytest.raises(GridError, match="blocked_joint must be an integer array"):
+        make_grid(grid.occupancy, blocked_joint=np.zeros((2, 2, 2), dtype=np.int8))
+
+
+def test_posture_joints_are_the_actuated_joints() -> None:
+    from wbc_kick.model import nao_data as nd
+
+    assert tuple(POSTURE_JOINTS) == tuple(nd.ACTUATED_JOINT_NAMES)

@@ -338,7 +338,7 @@ def test_climb_reaches_the_grid_argmax(x: float, y: float, deg: float) -> None:
     """The per-cycle hill-climb, repeated from the stance toe, ends on the exact argmax p_r (eq 7)."""
     from wbc_kick.reach.planner import load_grids, plan_for_foot
     from wbc_kick.reach.request import KickRequest
-    from wbc_kick.reach.retraction import climb_step
+    from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step
 
     grid = load_grids("physical")["left"]
     plan = plan_for_foot(KickRequest.planar(x, y, deg, 0.0325, foot="left"), "left", grid, 0.0325, DEFAULT_DELTA,
@@ -348,7 +348,7 @@ def test_climb_reaches_the_grid_argmax(x: float, y: float, deg: float) -> None:
     height = float(np.clip(p_f[2], grid.bounds[2, 0], grid.bounds[2, 1]))
     toe = np.array([0.055, 0.0856, 0.055])  # the lifted stance toe of the left foot
     for _ in range(100):
-        cell = climb_step(grid, toe, p_f, v_h, DEFAULT_DELTA, height)
+        cell = climb_step(grid, toe, p_f, v_h, DEFAULT_DELTA, height, max_distance=MAX_RETRACTION_DISTANCE)
         assert cell is not None
         if np.allclose(cell, toe):
             break

@@ -21,7 +21,8 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         from wbc_kick.reach.planner import load_grids
 
         kinematic = load_grids("kinematic", path=args.source)[args.foot]
-        grid = generate_physical_grid(kinematic, PhysicalGridSpec(mismatch=args.mismatch), jobs=args.jobs)
+        grid = generate_physical_grid(kinematic, PhysicalGridSpec(mismatch=args.mismatch), jobs=args.jobs,
+                                      layers=args.layers)
     else:
         from wbc_kick.reach.kinematic_grid import KinematicGridSpec, generate_kinematic_grid
 
@@ -41,8 +42,16 @@ def _cmd_info(args: argparse.Namespace) -> int:
         print(json.dumps(info, indent=2))
     else:
         for key in ("stage", "foot", "resolution_m", "shape", "reachable_cells", "bounds_m", "model_hash",
-                    "generator_version"):
+                    "generator_version", "has_postures"):
             print(f"{key:18s} {info[key]}")
+        if info["reason_counts"] is not None:
+            print("cells per reason:")
+            for name, count in info["reason_counts"].items():
+                print(f"  {name:16s} {count}")
+        if info["blocked_joint_counts"]:
+            print("short cells per blocking joint limit:")
+            for name, count in info["blocked_joint_counts"].items():
+                print(f"  {name:20s} {count}")
     return 0
 
 
@@ -114,6 +123,8 @@ def register(sub: Any) -> None:
     gen.add_argument("--out", type=output_file(".npz"), help="output .npz (default: the committed grid under models/)")
     gen.add_argument("--source", type=Path, help="physical stage: the kinematic grid to verify (default: committed)")
     gen.add_argument("--mismatch", default="none", help="physical stage: model-mismatch preset of the robot")
+    gen.add_argument("--layers", type=lambda text: [int(k) for k in text.split(",")],
+                     help="physical stage: verify only these z-layer indices K,K,... (a partial grid)")
     gen.set_defaults(handler=_cmd_generate)
     info = rsub.add_parser("info", help="print a grid's metadata")
     info.add_argument("path", type=Path)

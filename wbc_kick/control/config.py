@@ -30,10 +30,11 @@ class TaskWeights:
     com: float = 200.0  # CoM ground projection towards its phase target, per m²
     com_height: float = 50.0  # CoM height kept at its stand value, per m²
     retraction: float = 200.0  # f_δ ascent trust term (same scale as ``foot``)
-    yaw_momentum: float = 1.0  # the tick's vertical angular momentum, per (kg·m²/s)²
+    yaw_momentum: float = 2.0  # the tick's vertical angular momentum, per (kg·m²/s)²
     posture_legs: float = 1e-4
     posture_wrapup: float = 0.05  # legs towards the stance, then the stand posture in wrap-up, per rad²
     posture_upper: float = 0.5  # arms and head towards the stance posture, per rad²
+    posture_cell: float = 0.02  # legs towards the target cell's stage-1 joint solution, per rad²
     regularisation: float = 1e-4  # ‖Δu‖², per rad²
 
     def __post_init__(self) -> None:
@@ -121,6 +122,13 @@ class KickConfig:
             p_r otherwise runs the real toe 6 mm beside the planned line (default kick at 2 m/s:
             direction error 7.6° without, −1.0° with it).
         max_qp_failures: consecutive failed solves before breaking off.
+        cell_posture: in retraction, the legs' posture reference is the stage-1 joint solution of
+            the grid cell ahead of the toe (weight ``weights.posture_cell``), and the foot's yaw, the
+            CoM height and the torso attitude that solution's (:mod:`wbc_kick.control.cell_posture`),
+            so the QP reaches cells with the posture the IK found. The stage-2 generator verifies
+            the grid with it on. Off for kicks: on the accuracy map the strong kick fell 5 times with
+            it (27 with it also in the wrap-up) and 0 times without it (99 of 126 kicked either way
+            within 7; ``wbc-kick experiment map``, session 4).
         planar: the paper's 2-D case (foot height = ball radius).
     """
 
@@ -153,6 +161,7 @@ class KickConfig:
     hold_retraction: bool = False
     servo_feedforward: bool = True
     max_qp_failures: int = 5
+    cell_posture: bool = False
     planar: bool = True
     weights: TaskWeights = field(default_factory=TaskWeights)
     stabilizer: StabilizerConfig = field(default_factory=StabilizerConfig)

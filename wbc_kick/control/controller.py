@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.arrays import FloatArray
+from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
@@ -44,7 +45,10 @@ from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
 from wbc_kick.reach.planner import KickPlan, plan_for_foot
 from wbc_kick.reach.request import KickRequest
-from wbc_kick.reach.retraction import climb_step, f_delta, f_delta_gradient, g_hat
+from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta, f_delta_gradient, g_hat
+
+#: The ball counts as lying still below this speed [m/s] (the execution starts only then).
+BALL_AT_REST = 0.05
 
 
 @dataclass
@@ -79,6 +83,9 @@ class KickController:
     toe_source: ToeTargetSource | None = None
     #: Where the head should look (a camera observer keeping the ball in view), asked every tick.
     head_source: HeadTargetSource | None = None
+    #: The grid whose stage-1 postures guide the legs (None: the kicking foot's; the stage-2
+    #: generator passes the grid it verifies).
+    posture_grid: ReachableGrid | None = None
 
     def __post_init__(self) -> None:
         self.support = other_foot(self.foot)
@@ -95,6 +102,7 @@ class KickController:
         self.stabilizer = BodyInclinationController(self.config.stabilizer)
         self._feedforward = ServoFeedforward(self.kin, self.support)
         self.sensing = Proprioception(self.kin, self.support)
+        self.cell_postures = CellPostures(self.kin, self.posture_grid or self._free_grid, self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self.u_stance = self.kin.actuated_from_q(stance)
         tk = tick_kinematics(self.kin, self.u_stance, self.support)
@@ -159,6 +167,7 @@ class KickController:
         tk = tick_kinematics(self.kin, self.u, self.support)
         self._tk = tk
         targets = self._phase_targets(t, tk, ball)
+        self._apply_cell_posture(tk, targets)
         self.single_support = targets.polygon is self.support_polygon
         if self.single_support:
             inclination, offset = self.stabilizer.update(com_meas, targets.com_xy, self.sensing.support_cop(reading))
@@ -245,7 +254,7 @@ class KickController:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step
         elif c.retraction_mode == "climb" and not self._tracking_argmax:
-            cell = climb_step(self.grid, tk.toe, p_f, v_h, c.delta, height)
+            cell = climb_step(self.grid, tk.toe, p_f, v_h, c.delta, height, max_distance=MAX_RETRACTION_DISTANCE)
             if cell is not None:
                 targets.toe = np.array([cell[0], cell[1], height])
         self._toe_history = [*self._toe_history[-9:], tk.toe.copy()]
@@ -258,7 +267,11 @@ class KickController:
                 self.retraction_handovers += 1
                 self._toe_history = []
                 settled = False
-        if not c.hold_retraction and elapsed >= c.retraction_min_time and (settled or elapsed >= c.retraction_max_time):
+        # The swing is planned for where the ball lies: while it rolls, the foot keeps adapting (it
+        # either comes to rest within reach, or leaves it and the kick breaks off as unreachable).
+        ball_at_rest = self.last_ball is None or float(np.linalg.norm(self.last_ball.velocity[:2])) < BALL_AT_REST
+        due = settled or elapsed >= c.retraction_max_time
+        if not c.hold_retraction and elapsed >= c.retraction_min_time and due and ball_at_rest:
             self._start_execution(t, tk)
         return targets
 
@@ -351,6 +364,22 @@ class KickController:
         if phase is Phase.WRAP_UP:
             self.wrapup.begin(t, self._tk, self.toe0)
         self.phases.append({"name": phase.value, "start_s": round(t, 4), "end_s": None})
+
+    def _apply_cell_posture(self, tk: TickKinematics, targets: Targets) -> None:
+        """On one leg (retraction, execution, wrap-up until the foot is down; ``config.cell_posture``)
+        the legs, the foot's yaw, the CoM height and the torso follow the stage-1 posture of the
+        cell ahead of the toe (:mod:`~wbc_kick.control.cell_posture`)."""
+        on_one_leg = self.phase in (Phase.RETRACTION, Phase.EXECUTION) or (
+            self.phase is Phase.WRAP_UP and self.wrapup.stage < 2)
+        guided = self.phase is Phase.RETRACTION
+        pose = self.cell_postures.ahead(tk.toe, targets.toe) if self.config.cell_posture and guided else None
+        if pose is None:
+            if not on_one_leg:
+                self.cell_postures.forget()
+            return
+        targets.posture_reference = np.where(LEGS, pose.posture, self.u_stance)
+        targets.posture_legs = self.config.weights.posture_cell
+        targets.foot_yaw, targets.com_height, targets.torso_attitude = pose.foot_yaw, pose.com_height, pose.torso
 
     def _foot_yaw(self, hit_direction: FloatArray) -> float:
         """Toe yaw target [rad]: along v_h, clipped to ``max_foot_yaw``."""

@@ -90,22 +90,33 @@ def clearance_constraint(tk: TickKinematics, toe_height_min: float) -> Constrain
 
 def reachable_box_constraint(tk: TickKinematics, grid: ReachableGrid | None) -> Constraint:
     """Keep the toe inside reachable cells: within the current cell's box, widened by one cell
-    towards each reachable face neighbour. A toe outside the reachable cells is held to the box
-    of the nearest one within REACHABLE_CAPTURE (it may only move back in). Inactive (±inf) when
-    ``grid`` is None or no reachable cell is that near."""
+    towards each passable face neighbour. A toe outside the passable cells is held to the box
+    of the nearest reachable one within REACHABLE_CAPTURE (it may only move back in). Inactive
+    (±inf) when ``grid`` is None or no reachable cell is that near.
+
+    Passable are the reachable cells and, in a grid with stage-1 postures, the cells stage 1 reached
+    (collision-free, within the joint limits) that stage 2 did not verify: stage 2 leaves isolated
+    "short" holes without a blocking joint, and the toe must be able to pass them on its way to a
+    verified cell."""
     G = tk.J_toe
     lower, upper = np.full(3, -INF), np.full(3, INF)
+    with_postures = grid is not None and grid.postures is not None
+
+    def open_cell(cell: tuple[int, ...]) -> bool:
+        assert grid is not None
+        return bool(grid.occupancy[cell] or (with_postures and grid.has_posture[cell]))
+
     index = grid.index_of(tk.toe) if grid is not None else None
-    if grid is not None and (index is None or not grid.occupancy[index]):
+    if grid is not None and (index is None or not open_cell(index)):
         index = grid.nearest_reachable(tk.toe, REACHABLE_CAPTURE)
-    if grid is not None and index is not None and grid.occupancy[index]:
+    if grid is not None and index is not None and open_cell(index):
         centre = grid.cell_center(index)
         half = 0.5 * grid.resolution
         for axis in range(3):
             for sign in (-1, 1):
                 neighbour = list(index)
                 neighbour[axis] += sign
-                inside = 0 <= neighbour[axis] < grid.shape[axis] and bool(grid.occupancy[tuple(neighbour)])
+                inside = 0 <= neighbour[axis] < grid.shape[axis] and open_cell(tuple(neighbour))
                 reach = half + (grid.resolution if inside else 0.0)
                 if sign < 0:
                     lower[axis] = centre[axis] - reach - tk.toe[axis]

@@ -41,6 +41,8 @@ class Targets:
         toe_height_min: lowest toe height [m] (−1: none).
         posture_legs: the legs' posture weight of this tick [1/rad²] (0: the configured default).
         posture_reference: the posture [rad] (25) this tick pulls towards (None: the one-leg stance).
+        com_height: the CoM height to keep [m] (None: the stand's).
+        torso_attitude: the torso attitude (3×3) the stabiliser's inclination applies on (None: upright).
     """
 
     toe: FloatArray
@@ -55,6 +57,8 @@ class Targets:
     toe_height_min: float = -1.0
     posture_legs: float = 0.0
     posture_reference: FloatArray | None = None
+    com_height: float | None = None
+    torso_attitude: FloatArray | None = None
 
 
 @dataclass

@@ -72,6 +72,10 @@ class TickQP:
         height to keep, ``plan`` the current kick plan (for the context), ``retracting`` whether p_r
         is the context's retraction point."""
         w = self.config.weights
+        if targets.torso_attitude is not None:  # the stabiliser's inclination on top of the cell's torso
+            torso_target = torso_target @ targets.torso_attitude
+        if targets.com_height is not None:
+            com_height = targets.com_height
         posture_reference = self.u_stance if targets.posture_reference is None else targets.posture_reference
         posture_weights = self.posture_weights
         if targets.posture_legs > 0.0:

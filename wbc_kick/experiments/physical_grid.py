@@ -8,6 +8,15 @@ measured CoM no further outside the support polygon than the controller's break-
 A cell is physically reachable when balance held and the reached point is within
 ``tolerance`` of the cell centre. After a fall the episode restarts from the stand pose.
 
+The controller's posture reference near each cell is that cell's stage-1 joint solution (the
+grid being verified carries them, ``KickConfig.cell_posture`` on; the kicks themselves run with it
+off, see there). Every visited cell gets a reason code
+(:data:`wbc_kick.reach.grid_file.CELL_REASONS`): ok, fell, com_margin,
+qp_failure, collision (the kicking leg's geoms touched the support leg's in MuJoCo) or short; a
+short cell also records the joint whose limit stopped the toe (``blocked_joint``: the joint at a
+limit whose toe-Jacobian column points most along the remaining toe error). Cells stage 1 rejected
+keep their stage-1 reason.
+
 Layers run in parallel processes (joblib) and each layer is deterministic, so the result does
 not depend on the number of processes.
 """
@@ -24,13 +33,15 @@ from numpy.typing import NDArray
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.sources import HeldToeTarget
+from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.errors import ConfigError
 from wbc_kick.model.stance import TOE_FRAME, other_foot, root_at_sole
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.grid_file import CELL_REASONS
 from wbc_kick.session.kick_session import KickSession
 from wbc_kick.session.setup import KickSetup
 
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 
 
 @dataclass(frozen=True)
@@ -68,14 +79,18 @@ def _serpentine(cells: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.vstack(out) if out else cells
 
 
-def _new_session(foot: str, spec: PhysicalGridSpec) -> tuple[KickSession, HeldToeTarget]:
+#: A joint this close to a limit [rad] counts as sitting on it.
+LIMIT_EPS = 1e-3
+
+
+def _new_session(grid: ReachableGrid, spec: PhysicalGridSpec) -> tuple[KickSession, HeldToeTarget]:
     """A session standing on the support foot, in retraction, its toe held where the target says
-    (the foot is placed cell by cell; no ball is planned for)."""
-    config = KickConfig(hold_retraction=True, retraction_mode="argmax")
-    setup = KickSetup(ball_xy=(0.6, 0.0), foot=foot, config=config, mismatch=spec.mismatch, seed=spec.seed,
+    (the foot is placed cell by cell; no ball is planned for), with the postures of ``grid``."""
+    config = KickConfig(hold_retraction=True, retraction_mode="argmax", cell_posture=True)
+    setup = KickSetup(ball_xy=(0.6, 0.0), foot=grid.foot, config=config, mismatch=spec.mismatch, seed=spec.seed,
                       grid_stage="kinematic")
     target = HeldToeTarget()
-    session = KickSession(setup, toe_source=target)
+    session = KickSession(setup, toe_source=target, posture_grid=grid)
     while session.phase != "retraction" and not session.finished:
         session.step()
     return session, target
@@ -87,33 +102,98 @@ def _measured_toe(session: KickSession) -> FloatArray:
     return np.asarray(c.kin.frame_position(q, TOE_FRAME[c.foot]))
 
 
-def verify_layer(grid: ReachableGrid, layer: int, spec: PhysicalGridSpec) -> tuple[int, NDArray[np.bool_], FloatArray]:
-    """Verify the reachable cells of one z-layer: (layer, ok (nx, ny), reached (nx, ny, 3))."""
+def _leg_geoms(session, foot: str) -> list[int]:  # type: ignore[no-untyped-def]
+    model = session.sim.model
+    prefixes = ("l_ankle", "LTibia", "LThigh") if foot == "left" else ("r_ankle", "RTibia", "RThigh")
+    return [g for g in range(model.ngeom) if (model.geom(g).name or "").startswith(prefixes)]
+
+
+def _legs_touch(session, kick_geoms: list[int], support_geoms: list[int]) -> bool:  # type: ignore[no-untyped-def]
+    """Whether a kicking-foot/shank geom touches or penetrates a support-leg geom (MuJoCo distance ≤ 0)."""
+    import mujoco
+
+    model, data = session.sim.model, session.sim.data
+    fromto = np.zeros(6)
+    return any(mujoco.mj_geomDistance(model, data, a, b, 0.01, fromto) <= 0.0
+               for a in kick_geoms for b in support_geoms)
+
+
+def _blocking_joint(controller, target: FloatArray) -> int:  # type: ignore[no-untyped-def]
+    """±(j + 1) for the joint j at its upper (+) / lower (−) limit whose toe-Jacobian column points
+    most along the remaining toe error (the controller's model), 0 if none is at a limit in that way."""
+    u = controller.u
+    tk = tick_kinematics(controller.kin, u, controller.support)
+    push = tk.J_toe.T @ (np.asarray(target) - tk.toe)  # d(‖error‖²)/dΔu ∝ −push: a joint wants Δu ∝ push
+    at_upper = (u >= controller.upper - LIMIT_EPS) & (push > 0)
+    at_lower = (u <= controller.lower + LIMIT_EPS) & (push < 0)
+    blocked = at_upper | at_lower
+    if not blocked.any():
+        return 0
+    j = int(np.argmax(np.where(blocked, np.abs(push), -1.0)))
+    return (j + 1) if at_upper[j] else -(j + 1)
+
+
+@dataclass(frozen=True)
+class LayerVerification:
+    """Stage-2 result of one z-layer (nx, ny): kept cells, reached points, reason codes, blocking joints."""
+
+    layer: int
+    ok: NDArray[np.bool_]
+    reached: FloatArray
+    reason: NDArray[np.uint8]
+    blocked_joint: NDArray[np.int8]
+
+
+def verify_layer(grid: ReachableGrid, layer: int, spec: PhysicalGridSpec) -> LayerVerification:
+    """Verify the reachable cells of one z-layer."""
     nx, ny, _ = grid.shape
     ok = np.zeros((nx, ny), dtype=bool)
     reached = np.full((nx, ny, 3), np.nan)
+    reason = np.full((nx, ny), CELL_REASONS.index("not_kinematic"), dtype=np.uint8)
+    if grid.reason is not None:
+        reason[:] = np.where(grid.occupancy[:, :, layer], reason, grid.reason[:, :, layer])
+    blocked = np.zeros((nx, ny), dtype=np.int8)
     cells = np.argwhere(grid.occupancy[:, :, layer])
     if not len(cells):
-        return layer, ok, reached
-    session, target = _new_session(grid.foot, spec)
+        return LayerVerification(layer, ok, reached, reason, blocked)
+    session, target = _new_session(grid, spec)
+    kick_geoms = [g for g in _leg_geoms(session, grid.foot) if "Thigh" not in (session.sim.model.geom(g).name or "")]
+    support_geoms = _leg_geoms(session, other_foot(grid.foot))
     for i, j in _serpentine(cells):
-        if session.fell or not session.controller.active:
-            session, target = _new_session(grid.foot, spec)
+        if session.fell or not session.controller.active or session.controller.abort_reason is not None:
+            session, target = _new_session(grid, spec)  # a broken-off episode would mark the next cells too
         centre = grid.cell_center((int(i), int(j), layer))
         target.move_to(centre)
-        balanced = True
+        fell = touched = False
         for _ in range(spec.dwell_ticks):
             session.step()
-            balanced &= not session.fell and session.controller.abort_reason is None
+            fell |= session.fell
+            touched |= _legs_touch(session, kick_geoms, support_geoms)
+        abort = session.controller.abort_reason
         point = _measured_toe(session)
         reached[i, j] = point
-        ok[i, j] = balanced and float(np.linalg.norm(point - centre)) <= spec.tolerance
-    return layer, ok, reached
+        short = float(np.linalg.norm(point - centre)) > spec.tolerance
+        if fell:
+            why = "fell"
+        elif abort is not None:
+            why = abort if abort in CELL_REASONS else "com_margin" if "com" in abort else "qp_failure"
+        elif touched:
+            why = "collision"
+        elif short:
+            why = "short"
+            blocked[i, j] = _blocking_joint(session.controller, centre)
+        else:
+            why = "ok"
+        reason[i, j] = CELL_REASONS.index(why)
+        ok[i, j] = why == "ok"
+    return LayerVerification(layer, ok, reached, reason, blocked)
 
 
 def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | None = None, jobs: int = -1,
-                           progress: bool = True) -> ReachableGrid:
-    """The stage-2 grid from a stage-1 grid (layers in parallel, with a progress bar)."""
+                           progress: bool = True, layers: list[int] | None = None) -> ReachableGrid:
+    """The stage-2 grid from a stage-1 grid (layers in parallel, with a progress bar).
+
+    ``layers``: verify only these z-layers (a partial grid for measurements; None = all)."""
     from joblib import Parallel, delayed
     from tqdm.auto import tqdm
 
@@ -122,17 +202,30 @@ def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | No
     spec = spec or PhysicalGridSpec()
     occupancy = np.zeros(kinematic.shape, dtype=bool)
     reached = np.full((*kinematic.shape, 3), np.nan)
-    layers = [k for k in range(kinematic.shape[2]) if kinematic.occupancy[:, :, k].any()]
-    results: Iterator[tuple[int, NDArray[np.bool_], FloatArray]] = Parallel(
-        n_jobs=jobs, return_as="generator_unordered")(delayed(verify_layer)(kinematic, k, spec) for k in layers)
-    for k, ok, points in tqdm(results, total=len(layers), desc=f"physical grid ({kinematic.foot})",
-                              disable=not progress):
-        occupancy[:, :, k] = ok
-        reached[:, :, k] = points
+    reason = np.full(kinematic.shape, CELL_REASONS.index("not_kinematic"), dtype=np.uint8)
+    if kinematic.reason is not None:
+        reason[:] = kinematic.reason
+    blocked = np.zeros(kinematic.shape, dtype=np.int8)
+    all_layers = range(kinematic.shape[2]) if layers is None else layers
+    todo = [k for k in all_layers if kinematic.occupancy[:, :, k].any()]
+    results: Iterator[LayerVerification] = Parallel(
+        n_jobs=jobs, return_as="generator_unordered")(delayed(verify_layer)(kinematic, k, spec) for k in todo)
+    for result in tqdm(results, total=len(todo), desc=f"physical grid ({kinematic.foot})", disable=not progress):
+        k = result.layer
+        occupancy[:, :, k] = result.ok
+        reached[:, :, k] = result.reached
+        reason[:, :, k] = result.reason
+        blocked[:, :, k] = result.blocked_joint
+    if layers is not None:  # a partial run: layers not verified are marked untested
+        for k in set(range(kinematic.shape[2])) - set(layers):
+            reason[:, :, k] = np.where(kinematic.occupancy[:, :, k], CELL_REASONS.index("untested"), reason[:, :, k])
     meta = {**kinematic.meta, "verified_from": "kinematic", "dwell_ticks": spec.dwell_ticks,
             "tolerance_m": spec.tolerance, "mismatch": spec.mismatch, "seed": spec.seed,
             "support_foot": other_foot(kinematic.foot),
             "kinematic_cells": kinematic.reachable_count}
+    if layers is not None:
+        meta["layers_verified"] = sorted(int(k) for k in layers)
     return ReachableGrid(occupancy=occupancy, origin=kinematic.origin, resolution=kinematic.resolution,
                          stage="physical", foot=kinematic.foot, model_hash=kinematic.model_hash,
-                         generator_version=GENERATOR_VERSION, reached=reached, meta=meta)
+                         generator_version=GENERATOR_VERSION, reached=reached, meta=meta,
+                         postures=kinematic.postures, reason=reason, blocked_joint=blocked)

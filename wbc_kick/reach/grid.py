@@ -11,7 +11,6 @@ on first use (``functools.cached_property``) and are read-only, so the control-l
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import os
@@ -27,20 +26,28 @@ from numpy.typing import ArrayLike, NDArray
 
 from wbc_kick.arrays import as_vector3
 from wbc_kick.errors import GridError, InvalidRequestError
-from wbc_kick.reach.grid_file import GRID_FORMAT, GRID_FORMAT_VERSION, parse_metadata, read_archive, write_archive
+from wbc_kick.reach.cell_data import (
+    blocked_joint_counts,
+    checked_codes,
+    checked_postures,
+    checked_reached,
+    mirrored_blocked_joints,
+    mirrored_postures,
+    neighbour_graph,
+    reason_counts,
+)
+from wbc_kick.reach.grid_file import (
+    GRID_FORMAT,
+    GRID_FORMAT_VERSION,
+    parse_metadata,
+    read_archive,
+    write_archive,
+)
 
 #: "kinematic": joint limits + self-collision (paper §III step 1); "physical": points actually reached (step 2).
 GRID_STAGES = ("kinematic", "physical")
 #: The kicking foot whose reachable space the grid holds.
 GRID_FEET = ("left", "right")
-# The 13 neighbour offsets whose first non-zero component is positive: with their negatives they are
-# the 26-neighbourhood, so each undirected edge is generated exactly once.
-_HALF_OFFSETS = tuple(
-    offset
-    for offset in itertools.product((-1, 0, 1), repeat=3)
-    if any(offset) and next(c for c in offset if c != 0) > 0
-)
-
 Index3 = tuple[int, int, int]
 
 
@@ -75,6 +82,12 @@ class ReachableGrid:
         model_hash: hash of the robot model the grid was generated for.
         generator_version: version of the generator that wrote it.
         reached: optional (nx, ny, nz, 3) physically reached point per cell [m], NaN where none.
+        postures: optional (nx, ny, nz, 25) joint solution per cell [rad] (the 25 actuated
+            coordinates of :data:`POSTURE_JOINTS`, stage 1's IK), NaN where none. The controller
+            uses it as its posture reference near the cell.
+        reason: optional (nx, ny, nz) uint8 code per cell, an index into :data:`CELL_REASONS`.
+        blocked_joint: optional (nx, ny, nz) int8: ±(j + 1) when joint j of :data:`POSTURE_JOINTS`
+            sat at its upper (+) / lower (−) limit and stopped the toe short of the cell, else 0.
         meta: JSON-serialisable extra information (e.g. which foot point the grid holds); deep-copied.
 
     Arrays are copied and stored read-only. Equality is identity.
@@ -89,6 +102,9 @@ class ReachableGrid:
     generator_version: str
     reached: NDArray[np.float64] | None = None
     meta: dict[str, Any] = field(default_factory=dict)
+    postures: NDArray[np.float32] | None = None
+    reason: NDArray[np.uint8] | None = None
+    blocked_joint: NDArray[np.int8] | None = None
 
     def __post_init__(self) -> None:
         occupancy = np.array(self.occupancy)
@@ -113,17 +129,10 @@ class ReachableGrid:
         for name in ("model_hash", "generator_version"):
             if not isinstance(getattr(self, name), str):
                 raise GridError(f"{name} must be a str, got {getattr(self, name)!r}")
-        reached = None
-        if self.reached is not None:
-            try:
-                reached = np.array(self.reached, dtype=np.float64)
-            except (TypeError, ValueError) as exc:
-                raise GridError("reached must be a float array of shape (nx, ny, nz, 3)") from exc
-            if reached.shape != (*occupancy.shape, 3):
-                raise GridError(f"reached must have shape {(*occupancy.shape, 3)}, got shape {reached.shape}")
-            if np.any(np.isinf(reached)):
-                raise GridError("reached must be finite or NaN (NaN = not reached), found inf")
-            reached = _read_only(reached)
+        reached = checked_reached(self.reached, occupancy.shape)
+        postures = checked_postures(self.postures, occupancy.shape)
+        codes = {"reason": checked_codes("reason", self.reason, occupancy.shape),
+                 "blocked_joint": checked_codes("blocked_joint", self.blocked_joint, occupancy.shape)}
         try:
             meta = json.loads(json.dumps(self.meta, allow_nan=False))
         except (TypeError, ValueError) as exc:
@@ -135,6 +144,9 @@ class ReachableGrid:
         object.__setattr__(self, "resolution", float(self.resolution))
         object.__setattr__(self, "reached", reached)
         object.__setattr__(self, "meta", meta)
+        object.__setattr__(self, "postures", postures)
+        object.__setattr__(self, "reason", codes["reason"])
+        object.__setattr__(self, "blocked_joint", codes["blocked_joint"])
 
     # ---------------------------------------------------------------- derived arrays (cached)
 
@@ -207,24 +219,7 @@ class ReachableGrid:
         Edge weights are the Euclidean centre distances res, res·√2, res·√3 [m]. Both directions are
         stored, so use ``scipy.sparse.csgraph`` routines with ``directed=True`` (no re-symmetrisation).
         """
-        occupancy, lookup = self.occupancy, self.flat_index
-        sources, targets, weights = [], [], []
-        for offset in _HALF_OFFSETS:  # 13 shifted views of the whole grid, vectorised over cells
-            source_view = tuple(slice(max(0, -o), n - max(0, o)) for o, n in zip(offset, self.shape, strict=True))
-            target_view = tuple(slice(max(0, o), n - max(0, -o)) for o, n in zip(offset, self.shape, strict=True))
-            both = occupancy[source_view] & occupancy[target_view]
-            a = lookup[source_view][both]
-            b = lookup[target_view][both]
-            sources += [a, b]
-            targets += [b, a]
-            weights.append(np.full(2 * a.size, self.resolution * math.sqrt(sum(o * o for o in offset))))
-        count = self.reachable_count
-        matrix = scipy.sparse.csr_matrix(
-            (np.concatenate(weights), (np.concatenate(sources), np.concatenate(targets))),
-            shape=(count, count),
-        )
-        matrix.sort_indices()
-        return matrix
+        return neighbour_graph(self.occupancy, self.flat_index, self.resolution, self.reachable_count)
 
     @cached_property
     def component_labels(self) -> NDArray[np.int32]:
@@ -272,6 +267,23 @@ class ReachableGrid:
         go to the first index in C order. None if no reachable centre is within ``max_distance``
         (None = unlimited).
         """
+        return self._nearest_in(self.occupancy, point, max_distance)
+
+    @cached_property
+    def has_posture(self) -> NDArray[np.bool_]:
+        """(nx, ny, nz): True where :attr:`postures` holds a joint solution (all False without postures)."""
+        if self.postures is None:
+            return _read_only(np.zeros(self.shape, dtype=bool))
+        return _read_only(np.all(np.isfinite(self.postures), axis=-1))
+
+    def nearest_posture(self, point: ArrayLike, max_distance: float) -> Index3 | None:
+        """Index of the cell with a stage-1 joint solution nearest ``point`` [m], within ``max_distance``.
+
+        Unlike :meth:`nearest_reachable` this also finds stage-1 cells that stage 2 did not keep.
+        """
+        return self._nearest_in(self.has_posture, point, max_distance)
+
+    def _nearest_in(self, mask: NDArray[np.bool_], point: ArrayLike, max_distance: float | None) -> Index3 | None:
         p = np.array(as_vector3(point))
         if max_distance is not None and not (math.isfinite(max_distance) and max_distance >= 0.0):
             raise InvalidRequestError(f"max_distance must be a finite number >= 0 m or None, got {max_distance!r}")
@@ -283,7 +295,7 @@ class ReachableGrid:
             low = np.clip(np.floor(scaled - max_distance / self.resolution), 0, shape).astype(np.int64)
             high = np.clip(np.ceil(scaled + max_distance / self.resolution) + 1, 0, shape).astype(np.int64)
         window = tuple(slice(int(a), int(b)) for a, b in zip(low, high, strict=True))
-        local = np.argwhere(self.occupancy[window])
+        local = np.argwhere(mask[window])
         if local.shape[0] == 0:
             return None
         cells = local + low
@@ -318,7 +330,19 @@ class ReachableGrid:
             generator_version=self.generator_version,
             reached=reached,
             meta=self.meta,
+            postures=mirrored_postures(self.postures),
+            reason=None if self.reason is None else self.reason[:, ::-1, :].copy(),
+            blocked_joint=mirrored_blocked_joints(self.blocked_joint),
         )
+
+    def posture_at(self, index: Index3) -> NDArray[np.float64] | None:
+        """Stage 1's joint solution (25 actuated coordinates) [rad] of cell ``index``, None if none."""
+        if self.postures is None:
+            return None
+        posture = self.postures[index]
+        if not np.all(np.isfinite(posture)):
+            return None
+        return posture.astype(np.float64)
 
     # ---------------------------------------------------------------- file format
 
@@ -343,8 +367,9 @@ class ReachableGrid:
             "occupancy": self.occupancy,
             "metadata": np.array(json.dumps(self.metadata(), allow_nan=False)),
         }
-        if self.reached is not None:
-            arrays["reached"] = self.reached
+        for name in ("reached", "postures", "reason", "blocked_joint"):
+            if getattr(self, name) is not None:
+                arrays[name] = getattr(self, name)
         return write_archive(path, arrays)
 
     @classmethod
@@ -357,9 +382,12 @@ class ReachableGrid:
                 another model is refused.
         """
         source = Path(path)
-        archive = read_archive(source, required=("occupancy", "metadata"), optional=("reached",))
-        occupancy, metadata_array, reached = archive["occupancy"], archive["metadata"], archive.get("reached")
+        archive = read_archive(source, required=("occupancy", "metadata"),
+                               optional=("reached", "postures", "reason", "blocked_joint"))
+        occupancy, metadata_array = archive["occupancy"], archive["metadata"]
+        optional = {name: archive.get(name) for name in ("reached", "postures", "reason", "blocked_joint")}
         metadata = parse_metadata(metadata_array, source)
+        reached = optional["reached"]
         shape = tuple(metadata["shape"])
         if occupancy.shape != shape:
             raise GridError(f"{source}: occupancy has shape {occupancy.shape} but the metadata says {shape}")
@@ -381,6 +409,9 @@ class ReachableGrid:
                 generator_version=metadata["generator_version"],
                 reached=reached,
                 meta=metadata["meta"],
+                postures=optional["postures"],
+                reason=optional["reason"],
+                blocked_joint=optional["blocked_joint"],
             )
         except (GridError, TypeError, ValueError) as exc:
             raise GridError(f"{source}: invalid grid contents: {exc}") from exc
@@ -411,5 +442,8 @@ class ReachableGrid:
             "model_hash": self.model_hash,
             "generator_version": self.generator_version,
             "has_reached": self.reached is not None,
+            "has_postures": self.postures is not None,
+            "reason_counts": reason_counts(self.reason),
+            "blocked_joint_counts": blocked_joint_counts(self.blocked_joint),
             "meta": self.meta,
         }

@@ -21,9 +21,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wbc_kick.errors import GridError
+from wbc_kick.model import nao_data as nd
 
 GRID_FORMAT = "wbc_kick.reachable_grid"
-GRID_FORMAT_VERSION = 1
+GRID_FORMAT_VERSION = 2
+#: Why a cell is (not) reachable, one code per cell in the ``reason`` array (uint8, index into this tuple).
+#: Stage 1: "beyond_reach" (farther than the leg can stretch), "no_ik_solution" (the IK did not
+#: converge within the joint limits from any start), "collision" (a converged posture came closer than
+#: the clearance to the support leg), "below_floor" (sole under the floor). Stage 2: "not_kinematic"
+#: (rejected in stage 1, not visited), "fell", "com_margin" (the controller's balance break-off),
+#: "qp_failure", "collision" (the kicking leg touched the support leg in MuJoCo), "short" (balance
+#: held but the measured toe stayed farther than the tolerance; ``blocked_joint`` names the joint limit
+#: that stopped it, if one did).
+CELL_REASONS = ("untested", "ok", "beyond_reach", "no_ik_solution", "collision", "below_floor",
+                "not_kinematic", "fell", "com_margin", "qp_failure", "short")
+#: The joints of ``postures`` (the 25 actuated coordinates, NAOqi names) and of ``blocked_joint``.
+POSTURE_JOINTS = nd.ACTUATED_JOINT_NAMES
 _METADATA_KEYS = (
     "format",
     "format_version",
@@ -90,6 +103,13 @@ def parse_metadata(metadata_array: NDArray[Any], source: Path) -> dict[str, Any]
         raise GridError(f"{source}: metadata is missing key(s) {missing}")
     if metadata["format"] != GRID_FORMAT:
         raise GridError(f"{source}: format is {metadata['format']!r}, expected {GRID_FORMAT!r}")
+    if metadata["format_version"] == 1:
+        stage, foot = metadata.get("stage", "STAGE"), metadata.get("foot", "FOOT")
+        raise GridError(
+            f"{source}: grid format_version 1 is no longer read (version {GRID_FORMAT_VERSION} adds the per-cell "
+            f"joint postures and failure reasons); regenerate it with "
+            f"`wbc-kick reachable generate --stage {stage} --foot {foot}`"
+        )
     if metadata["format_version"] != GRID_FORMAT_VERSION:
         raise GridError(
             f"{source}: unsupported grid format_version {metadata['format_version']!r}; "

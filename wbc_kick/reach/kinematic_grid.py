@@ -9,12 +9,10 @@ A cell is reachable when, standing on the other foot (support sole fixed at the 
 * damped least-squares IK of both legs (the coupled HipYawPitch as one coordinate, HipRoll,
   HipPitch, KneePitch, AnklePitch, AnkleRoll on each side) puts the kick point within
   ``position_tolerance`` (1 mm) of the cell centre, with the kicking sole parallel to the ground
-  (tilt ≤ ``tilt_tolerance``), its yaw drawn weakly towards the support sole's and at most
-  ``yaw_limit``, and the CoM above the support sole's centroid, so the posture is statically
-  balanced. The paper ignores the foot's rotation; we keep the sole flat, which is what a kick
-  along the ground needs, and nearly unyawed, which is how the controller holds it (the toe is
-  round: the kick direction comes from the contact point). A free yaw lets the IK swing the heel
-  into the support foot and leaves spurious holes beside it;
+  (tilt ≤ ``tilt_tolerance``), its yaw free but drawn weakly towards the support sole's (a
+  preference that keeps the solution unique, not a limit: real kicks turn the foot), and the CoM
+  above the support sole's centroid, so the posture is statically balanced. The paper ignores the
+  foot's rotation; we keep the sole flat, which is what a kick along the ground needs;
 * every joint is inside its limits (the IK clamps them);
 * the kicking foot and shank keep ``collision_margin`` from the support leg's foot, shank and
   thigh (coal distances between the model's collision primitives, through Pinocchio);
@@ -24,6 +22,12 @@ Each z-layer is solved in a fixed serpentine order, warm-starting each cell from
 solution of that layer (and falling back to fixed seeds), then the cells it missed that have two
 or more reachable face neighbours are retried from those neighbours' solutions, so the result
 does not depend on how layers are spread over processes.
+
+The grid keeps each reachable cell's joint solution (``postures``, the 25 actuated coordinates):
+the controller uses it as its posture reference near that cell, so that it reaches the cell with
+the posture the IK found instead of stalling against a joint limit the IK went around. Each cell
+also gets a reason code (:data:`wbc_kick.reach.grid_file.CELL_REASONS`: ok, beyond_reach,
+no_ik_solution, collision, below_floor).
 
 The bounds come from the kinematics: a box around the stance's kicking hip of half size = leg
 length + toe offset + the hip's own travel, cut at the floor. Cells beyond that reach are
@@ -64,12 +68,17 @@ from wbc_kick.model.stance import (
     support_centroid,
 )
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.grid_file import CELL_REASONS, POSTURE_JOINTS
 
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 #: Thigh + tibia [m] (§1.2): the hip-to-ankle distance with a straight knee.
 LEG_LENGTH = 0.100 + 0.1029
 #: How far the kicking hip may travel from its stance place when the support leg bends [m].
 HIP_TRAVEL = 0.06
+#: Weight of the kicking sole's pull towards the support sole's yaw in the IK: small enough that a cell
+#: needing a turned foot still converges (1e-2 acted as a yaw limit), large enough to keep the
+#: solution unique.
+YAW_PREFERENCE = 1e-4
 _LEG_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
 
 
@@ -83,7 +92,6 @@ class KinematicGridSpec:
         position_tolerance: IK convergence on the kick point [m].
         tilt_tolerance: sole tilt allowed [rad].
         collision_margin: least distance kicking foot/shank ↔ support leg [m].
-        yaw_limit: largest kicking-sole yaw relative to the support sole [rad].
         lowest_sole_height: lowest layer's sole height above the floor [m].
     """
 
@@ -92,12 +100,11 @@ class KinematicGridSpec:
     position_tolerance: float = 1e-3
     tilt_tolerance: float = math.radians(1.0)
     collision_margin: float = 0.005
-    yaw_limit: float = 0.15
     lowest_sole_height: float = 0.005
 
     def __post_init__(self) -> None:
         check_foot(self.foot)
-        for name in ("resolution", "position_tolerance", "tilt_tolerance", "collision_margin", "yaw_limit"):
+        for name in ("resolution", "position_tolerance", "tilt_tolerance", "collision_margin"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"{name} must be a finite number > 0, got {value!r}")
@@ -127,7 +134,7 @@ class _CellChecker:
             ComTask(np.array([centroid[0], centroid[1], 0.0]), weight=1.0),
             FrameTiltTask(SOLE_FRAME[spec.foot], np.array([0.0, 0.0, 1.0]), weight=1.0),
             PostureTask(self.stance),
-            FrameOrientationTask(SOLE_FRAME[spec.foot], np.eye(3), weight=1e-2),  # yaw preference
+            FrameOrientationTask(SOLE_FRAME[spec.foot], np.eye(3), weight=YAW_PREFERENCE),  # a preference, no limit
         ]
         self.tolerances = (1e-4, 1e-3, 2e-3, spec.tilt_tolerance, math.inf, math.inf, spec.position_tolerance)
         self.geometry = pin.buildGeomFromUrdf(self.kin.model, str(model_file("nao.urdf")), pin.GeometryType.COLLISION)
@@ -183,47 +190,67 @@ class _CellChecker:
 
         Tries ``warm`` first (if given), then the fixed seeds.
         """
+        return self.solve_with_reason(point, warm)[0]
+
+    def solve_with_reason(self, point: FloatArray, warm: FloatArray | None = None) -> tuple[FloatArray | None, str]:
+        """(configuration or None, reason): "ok", "beyond_reach", "no_ik_solution", "collision" or
+        "below_floor" (the last two: a converged start whose posture was rejected)."""
         if np.linalg.norm(point - self.toe_offset - self.hip) > LEG_LENGTH + HIP_TRAVEL:
-            return None
+            return None, "beyond_reach"
         tasks: list[Task] = [*self.fixed_tasks, FramePositionTask(TOE_FRAME[self.spec.foot], point)]
         seeds = self.seeds if warm is None else [warm, *self.seeds]
+        reason = "no_ik_solution"
         for seed in seeds:
             result = solve_ik(self.kin, seed, tasks, self.active, self.tolerances, max_iterations=20)
             if result.converged:
                 q = root_at_sole(self.kin, result.q, self.support)
-                if self._clear(q):
-                    return q
-        return None
+                verdict = self._verdict(q)
+                if verdict == "ok":
+                    return q, "ok"
+                reason = verdict if reason == "no_ik_solution" else reason
+        return None, reason
 
     def reachable(self, point: FloatArray) -> bool:
         """Whether the kick point can be at ``point`` [m] in Σ_sup, from the fixed seeds."""
         return self.solve(point) is not None
 
-    def _clear(self, q: FloatArray) -> bool:
+    def _verdict(self, q: FloatArray) -> str:
+        """"ok", "below_floor" or "collision" for a converged posture."""
         self.kin.forward(q)
         sole = self.kin.frame_placement(SOLE_FRAME[self.spec.foot])
         if sole.translation[2] < -1e-6:
-            return False
-        if abs(math.atan2(sole.rotation[1, 0], sole.rotation[0, 0])) > self.spec.yaw_limit:
-            return False
+            return "below_floor"
         pin.updateGeometryPlacements(self.kin.model, self.kin.data, self.geometry, self.geometry_data)
         pin.computeDistances(self.geometry, self.geometry_data)
         distances = [r.min_distance for r in self.geometry_data.distanceResults]
-        return min(distances, default=math.inf) >= self.spec.collision_margin
+        return "ok" if min(distances, default=math.inf) >= self.spec.collision_margin else "collision"
+
+
+@dataclass(frozen=True)
+class LayerResult:
+    """Stage-1 result of some z-layers: occupancy, joint solutions and reason codes, (nx, ny, len(layers), ...)."""
+
+    layers: list[int]
+    occupancy: NDArray[np.bool_]
+    postures: NDArray[np.float32]
+    reason: NDArray[np.uint8]
 
 
 def _check_layers(spec: KinematicGridSpec, origin: FloatArray, shape: tuple[int, int, int],
-                  layers: list[int]) -> tuple[list[int], NDArray[np.bool_]]:
+                  layers: list[int]) -> LayerResult:
     checker = _CellChecker(spec)
     nx, ny, _ = shape
     out = np.zeros((nx, ny, len(layers)), dtype=bool)
+    postures = np.full((nx, ny, len(layers), len(POSTURE_JOINTS)), np.nan, dtype=np.float32)
+    reasons = np.zeros((nx, ny, len(layers)), dtype=np.uint8)
     for n, k in enumerate(layers):
         warm = None
         solutions: dict[tuple[int, int], FloatArray] = {}
         for i in range(nx):
             for j in range(ny) if i % 2 == 0 else range(ny - 1, -1, -1):
-                q = checker.solve(origin + spec.resolution * np.array([i, j, k]), warm)
+                q, why = checker.solve_with_reason(origin + spec.resolution * np.array([i, j, k]), warm)
                 out[i, j, n] = q is not None
+                reasons[i, j, n] = CELL_REASONS.index(why)
                 if q is not None:
                     solutions[i, j] = warm = q
         # Near full stretch the IK's result depends on its start: a cell the serpentine missed is
@@ -231,12 +258,15 @@ def _check_layers(spec: KinematicGridSpec, origin: FloatArray, shape: tuple[int,
         for i, j in np.argwhere(~out[:, :, n]):
             neighbours = [solutions[c] for c in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)) if c in solutions]
             for start in neighbours if len(neighbours) >= 2 else []:
-                q = checker.solve(origin + spec.resolution * np.array([i, j, k]), start)
+                q, why = checker.solve_with_reason(origin + spec.resolution * np.array([i, j, k]), start)
                 if q is not None:
                     out[i, j, n] = True
+                    reasons[i, j, n] = CELL_REASONS.index("ok")
                     solutions[int(i), int(j)] = q
                     break
-    return layers, out
+        for (i, j), q in solutions.items():
+            postures[i, j, n] = checker.kin.actuated_from_q(q)
+    return LayerResult(layers, out, postures, reasons)
 
 
 def grid_layout(spec: KinematicGridSpec) -> tuple[FloatArray, tuple[int, int, int]]:
@@ -253,7 +283,7 @@ def check_cells(spec: KinematicGridSpec, points: FloatArray) -> NDArray[np.bool_
 def check_layers(spec: KinematicGridSpec, layers: list[int]) -> NDArray[np.bool_]:
     """Recompute whole z-layers exactly as :func:`generate_kinematic_grid` does, (nx, ny, len(layers))."""
     origin, shape = grid_layout(spec)
-    return _check_layers(spec, origin, shape, layers)[1]
+    return _check_layers(spec, origin, shape, layers).occupancy
 
 
 def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -1,
@@ -266,16 +296,18 @@ def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -
     origin, shape = grid_layout(spec)
     layers = [[k] for k in range(shape[2])]
     occupancy = np.zeros(shape, dtype=bool)
+    postures = np.full((*shape, len(POSTURE_JOINTS)), np.nan, dtype=np.float32)
+    reason = np.zeros(shape, dtype=np.uint8)
     tasks = (delayed(_check_layers)(spec, origin, shape, chunk) for chunk in layers)
-    results: Iterator[tuple[list[int], NDArray[np.bool_]]] = Parallel(
-        n_jobs=jobs, return_as="generator_unordered")(tasks)
-    for ks, block in tqdm(results, total=len(layers), desc=f"kinematic grid ({spec.foot})", disable=not progress):
-        occupancy[:, :, ks] = block
+    results: Iterator[LayerResult] = Parallel(n_jobs=jobs, return_as="generator_unordered")(tasks)
+    for block in tqdm(results, total=len(layers), desc=f"kinematic grid ({spec.foot})", disable=not progress):
+        occupancy[:, :, block.layers] = block.occupancy
+        postures[:, :, block.layers] = block.postures
+        reason[:, :, block.layers] = block.reason
     checker_meta = {
         "foot_point": f"{TOE_FRAME[spec.foot]}: centre of the round toe at mid foot height",
         "support_foot": other_foot(spec.foot),
-        "sole": "parallel to the ground, yaw towards 0 and within yaw_limit; CoM over the support sole's centroid",
-        "yaw_limit_rad": spec.yaw_limit,
+        "sole": "parallel to the ground, yaw free (weakly drawn towards 0); CoM over the support sole's centroid",
         "position_tolerance_m": spec.position_tolerance,
         "tilt_tolerance_rad": spec.tilt_tolerance,
         "collision_margin_m": spec.collision_margin,
@@ -283,4 +315,5 @@ def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -
     }
     return ReachableGrid(occupancy=occupancy, origin=origin, resolution=spec.resolution, stage="kinematic",
                          foot=spec.foot, model_hash=NaoKinematics().model_hash,
-                         generator_version=GENERATOR_VERSION, meta=checker_meta)
+                         generator_version=GENERATOR_VERSION, meta=checker_meta, postures=postures,
+                         reason=reason)

@@ -22,7 +22,7 @@ from wbc_kick.model.stance import FEET, other_foot
 from wbc_kick.reach.grid import GRID_STAGES, ReachableGrid
 from wbc_kick.reach.grid_path import ExecutionPath, no_path, shortest_path
 from wbc_kick.reach.request import KickGeometry, KickRequest, kick_geometry
-from wbc_kick.reach.retraction import DEFAULT_DELTA, RetractionResult, retraction_point
+from wbc_kick.reach.retraction import DEFAULT_DELTA, MAX_RETRACTION_DISTANCE, RetractionResult, retraction_point
 
 
 def grid_file(stage: str, foot: str) -> Path:
@@ -119,7 +119,8 @@ def plan_for_foot(request: KickRequest, foot: str, grid: ReachableGrid, ball_rad
                                 geometry.hit_direction)
     target = geometry.foot_target
     height = float(target[2]) if planar else None
-    retraction = retraction_point(grid, target, geometry.hit_direction, delta=delta, planar_height=height)
+    retraction = retraction_point(grid, target, geometry.hit_direction, delta=delta, planar_height=height,
+                                  max_distance=MAX_RETRACTION_DISTANCE)
     if not grid.contains(target) and grid.nearest_reachable(target, grid.resolution * math.sqrt(3)) is None:
         return KickPlan(foot, request, geometry, retraction, no_path("goal outside reachable space"), False,
                         "unreachable: foot target outside the grid")

@@ -40,6 +40,11 @@ from wbc_kick.reach.request import MIN_DIRECTION_NORM
 
 #: The paper's weight of alignment against distance (§IV.A).
 DEFAULT_DELTA = 1.0 - 1e-3
+#: Farthest retraction point from p_h [m]. With δ = 1 − 10⁻³ the argmax is the farthest of the
+#: best-aligned cells, and the physically verified grid reaches 47 cm in x: a swing from its back
+#: edge is 19 cm long and tips the capture point out of the support polygon at 2 m/s. NaoTH limits
+#: ‖p − p_kick‖ to 180 mm on the real robot; 150 mm is the swing of the old grids' default kick.
+MAX_RETRACTION_DISTANCE = 0.15
 #: Below this distance [m] a point counts as coinciding with p_h, where g is undefined.
 COINCIDENT_DISTANCE = 1e-12
 
@@ -174,6 +179,7 @@ def retraction_point(
     v_h: ArrayLike,
     delta: float = DEFAULT_DELTA,
     planar_height: float | None = None,
+    max_distance: float | None = None,
 ) -> RetractionResult:
     """p_r = argmax f_δ over the reachable cell centres of ``grid`` (eq 7); exact, no search heuristic.
 
@@ -184,6 +190,8 @@ def retraction_point(
         delta: δ ∈ [0, 1].
         planar_height: if given [m], only the z-layer whose cell centres are nearest this height
             (clipped to the grid) is searched — the paper's 2-D case with foot height = ball radius.
+        max_distance: only cells at most this far from p_h [m] are candidates (None: all, the
+            paper's eq 7; the planner passes :data:`MAX_RETRACTION_DISTANCE`).
 
     Ties go to the first cell in C order. Never raises for an empty grid or layer (it runs in the
     control loop): the result then has ``reachable=False`` and a reason.
@@ -242,7 +250,12 @@ def retraction_point(
         rows[0, position] = 1.0
         rows[1, position] = exact - b
     distance = np.sqrt(rows[0], out=rows[0])
+    too_far = distance > max_distance if max_distance is not None else None
     score = np.divide(rows[1], distance, out=rows[1])
+    if too_far is not None:
+        if bool(np.all(too_far)):
+            return _unreachable(f"no reachable cell within {max_distance:g} m of p_h")
+        score[too_far] = -np.inf
 
     best = int(np.argmax(score))
     best_id = best if ids is None else int(ids[best])
@@ -260,7 +273,8 @@ CLIMB_RADIUS_CELLS = 4
 
 
 def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA,
-               height: float | None = None, radius_cells: int = CLIMB_RADIUS_CELLS) -> NDArray[np.float64] | None:
+               height: float | None = None, radius_cells: int = CLIMB_RADIUS_CELLS,
+               max_distance: float | None = None) -> NDArray[np.float64] | None:
     """One cycle of the local retraction optimisation over the grid cells (the paper's per-cycle
     search, as NaoTH's hill-climb): from the reachable cell nearest the toe in the z-layer nearest
     ``height`` [m] (the toe's own height if None), the centre of the cell of highest f_δ among the
@@ -286,6 +300,9 @@ def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLi
     start = int(np.argmin(np.sum((centres[:, :2] - point[:2]) ** 2, axis=1)))
     near = np.flatnonzero(np.max(np.abs(cells - cells[start]), axis=1) <= radius_cells)
     scores = f_delta(centres[near], p_h, v_h, weight)
+    if max_distance is not None:  # the same candidates as the argmax (the start cell stays a fallback)
+        far = np.linalg.norm(centres[near] - np.array(as_vector3(p_h, "p_h")), axis=1) > max_distance
+        scores = np.where(far & (near != start), -np.inf, scores)
     best = int(np.argmax(scores))
     # Stay on the start cell unless a neighbour is strictly better (no drift between equal cells).
     own = int(np.flatnonzero(near == start)[0])

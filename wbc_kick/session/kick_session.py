@@ -34,6 +34,7 @@ from wbc_kick.model.stance import other_foot
 from wbc_kick.model.support import SupportPolygon, transform_footprint
 from wbc_kick.perception.camera_observer import CameraObserver
 from wbc_kick.perception.ground_truth import GroundTruthObserver
+from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.obstacle import START_CLEARANCE, Obstacle
 from wbc_kick.reach.planner import load_grids, plan_kick
 from wbc_kick.reach.request import KickRequest
@@ -72,7 +73,8 @@ class KickSession:
 
     def __init__(self, setup: KickSetup | None = None, observer: BallObserver | None = None,
                  video: Path | None = None, trajectory: Path | None = None,
-                 camera_video: Path | None = None, toe_source: ToeTargetSource | None = None) -> None:
+                 camera_video: Path | None = None, toe_source: ToeTargetSource | None = None,
+                 posture_grid: ReachableGrid | None = None) -> None:
         self.setup = setup or KickSetup()
         s = self.setup
         self.ball = get_ball(s.ball)
@@ -107,7 +109,7 @@ class KickSession:
         self.controller = KickController(
             kin=self.kin, grids=self.grids, formulation=formulations.create(s.formulation), config=s.config,
             ball_radius=self.ball.radius, foot=self.foot, direction=direction_vector(s.direction_deg),
-            dt=self.sim.config.control_dt, obstacle=self.obstacle, toe_source=toe_source,
+            dt=self.sim.config.control_dt, obstacle=self.obstacle, toe_source=toe_source, posture_grid=posture_grid,
             head_source=self.camera.head_target if self.camera is not None else None)
         self.direction_deg = s.direction_deg
         self.loop = ClosedLoop(self.sim, self._acquisition_command, track_margin=False)
