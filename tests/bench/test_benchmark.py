@@ -13,8 +13,12 @@ from wbc_kick.bench.setup import BenchConfig
 def test_benchmark_rows_for_both_formulations():
     report = run_benchmark(BenchConfig(formulations=("osqp", "daqp"), kicks=0, ticks=10, scaling=False,
                                        progress=False))
-    assert [r["formulation"] for r in report.rows] == ["osqp", "daqp"]
-    for row in report.rows:
+    assert [r["formulation"] for r in report.rows] == ["osqp", "daqp", "placo-native"]
+    native = report.row("placo-native")
+    assert native is not None and native["available"] and math.isfinite(native["tick_us_p50"]), native
+    assert [r["formulation"] for r in report.whole_tick] == ["osqp", "daqp"]
+    assert all(r["ticks"] > 0 and r["ratio_to_placo_native"] > 0 for r in report.whole_tick), report.whole_tick
+    for row in report.rows[:2]:
         name = row["formulation"]
         assert row["available"] and row["ticks"] == sum(report.config["recorded_ticks"]) >= 10, row
         for key in ("tick_us_p50", "tick_us_p99", "tick_us_max", "solve_us_p50"):

@@ -26,12 +26,13 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
 from wbc_kick.bench.closed_loop import KickOutcome, closed_loop
+from wbc_kick.bench.native import PLACO_NATIVE, PlacoNative, record_inputs, whole_tick, whole_tick_rows
 from wbc_kick.bench.replay import TickStats, median_iterations, record_kick, replay
 from wbc_kick.bench.scaling import active_constraint_scaling, argmax_scaling, casadi_scaling
 from wbc_kick.bench.setup import (
@@ -100,10 +101,12 @@ class BenchReport:
     scaling: dict[str, Any]
     tick_samples_us: dict[str, list[float]]
     wall_time_s: float
+    #: One row per formulation: its whole controller tick on replayed closed-loop kicks.
+    whole_tick: list[dict[str, Any]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return {"machine": self.machine, "config": self.config, "wall_time_s": self.wall_time_s,
-                "rows": self.rows, "scaling": self.scaling}
+                "rows": self.rows, "whole_tick": self.whole_tick, "scaling": self.scaling}
 
     def row(self, name: str) -> dict[str, Any] | None:
         return next((r for r in self.rows if r["formulation"] == name), None)
@@ -115,8 +118,13 @@ def run_benchmark(config: BenchConfig) -> BenchReport:
 
     started = time.perf_counter()
     instances, unavailable = create_formulations(config.names)
+    formulation_names = list(instances)
+    try:  # the peer: placo used natively, on the same recorded ticks
+        instances[PLACO_NATIVE] = PlacoNative()  # type: ignore[assignment]
+    except ImportError as exc:
+        unavailable[PLACO_NATIVE] = f"placo is not installed: {exc}"
     scenarios = config.kick_scenarios
-    closed_names = list(instances) if config.kicks > 0 else []
+    closed_names = [n for n in instances if n != PLACO_NATIVE] if config.kicks > 0 else []
     caps = CASADI_ITERATION_CAPS if config.scaling and "casadi" in instances else ()
     total = len(scenarios) + len(scenarios) * config.ticks * len(instances) + len(scenarios) * len(closed_names) + \
         (len(GRID_RESOLUTIONS_MM) if config.scaling else 0) + len(caps)
@@ -132,6 +140,10 @@ def run_benchmark(config: BenchConfig) -> BenchReport:
         stats = replay(instances, recorded, bar.update)
         bar.set_postfix_str("closed loop")
         outcomes = closed_loop(closed_names, scenarios[: config.kicks], bar.update)
+        bar.set_postfix_str("whole tick")
+        inputs = [record_inputs(scenario, RECORDING_FORMULATION) for scenario in scenarios]
+        bar.total = bar.total + sum(len(k.inputs) for k in inputs)
+        whole = whole_tick(formulation_names, inputs, bar.update)
         scaling: dict[str, Any] = {"tick_vs_active_constraints": active_constraint_scaling(stats)}
         if config.scaling:
             bar.set_postfix_str("argmax scaling")
@@ -140,10 +152,14 @@ def run_benchmark(config: BenchConfig) -> BenchReport:
             bar.set_postfix_str("casadi scaling")
             scaling["casadi_vs_iteration_cap"] = casadi_scaling(recorded, caps, bar.update) if caps else \
                 f"casadi scaling skipped: {unavailable.get('casadi', 'casadi not selected')}"
-    rows = [summary_row(name, stats.get(name), outcomes.get(name, []), unavailable.get(name)) for name in config.names]
+    names = [*config.names, PLACO_NATIVE]
+    rows = [summary_row(name, stats.get(name), outcomes.get(name, []), unavailable.get(name)) for name in names]
+    native = next((r for r in rows if r["formulation"] == PLACO_NATIVE), None)
+    whole_rows = whole_tick_rows(whole, native["tick_us_p50"] if native else None)
     config_dict = {**asdict(config), "formulations": list(config.names), "recording_formulation": RECORDING_FORMULATION,
                    "recorded_ticks": [len(kick) for kick in recorded],
                    "recorded_phases": dict(Counter(t.phase for kick in recorded for t in kick)),
                    "kick_scenarios": [s.label for s in scenarios[: config.kicks]]}
     samples = {name: [t * 1e6 for t in s.tick_s] for name, s in stats.items()}
-    return BenchReport(machine_info(), config_dict, rows, scaling, samples, time.perf_counter() - started)
+    return BenchReport(machine_info(), config_dict, rows, scaling, samples, time.perf_counter() - started,
+                       whole_rows)

@@ -153,6 +153,8 @@ def replay(instances: dict[str, Formulation], kicks: Sequence[Sequence[RecordedT
             active = active_rows(tick.problem, tick.x)
             for name in rotated(names, counter):
                 solution, wall = _safe_solve(instances[name], tick.problem)
+                if getattr(instances[name], "timed_inside", False):  # a peer that times its own calls
+                    wall = solution.build_time_s + solution.solve_time_s
                 stats[name].add(tick, solution, wall, active)
             counter += 1
             advance(len(names))

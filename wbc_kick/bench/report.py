@@ -78,6 +78,14 @@ def to_markdown(report: BenchReport) -> str:
         "if no kicks), kicks ok, and |direction error| and lateral deviation medians over the kicked kicks.", "",
         main_table(report), "",
     ]
+    if report.whole_tick:
+        lines += ["## Whole controller tick (KickController.tick, sensor reading → command; replayed closed-loop "
+                  "kicks, interleaved) vs placo-native (same run)", ""]
+        lines += _table(("formulation", "ticks", "p50 [µs]", "p90", "p99", "max", "p99 / p50", "p50 / placo-native"),
+                        ([r["formulation"], str(r["ticks"]), _fmt(r["tick_us_p50"]), _fmt(r["tick_us_p90"]),
+                          _fmt(r["tick_us_p99"]), _fmt(r["tick_us_max"], 0), _fmt(r["p99_over_p50"], 2),
+                          _fmt(r["ratio_to_placo_native"], 2)] for r in report.whole_tick))
+        lines.append("")
     phases = list(dict.fromkeys(p for r in report.rows if r["available"] for p in r["iterations_p50_by_phase"]))
     if phases:
         lines += ["## Iterations p50 per phase (replay; – where the solver reports none)", ""]
@@ -170,7 +178,8 @@ def save_report(report: BenchReport, json_path: Path | None = None, markdown_pat
     return written
 
 
-def tick_ratios(report: BenchReport, peers: Sequence[str] = ("osqp", "placo")) -> dict[str, dict[str, float]]:
+def tick_ratios(report: BenchReport, peers: Sequence[str] = ("osqp", "placo", "placo-native")
+                ) -> dict[str, dict[str, float]]:
     """formulation → peer → tick p50 / the peer's tick p50 (for the available peers)."""
     ratios: dict[str, dict[str, float]] = {}
     for row in report.rows:

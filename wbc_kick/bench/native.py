@@ -1,0 +1,190 @@
+"""Peers measured in the benchmark's own run: placo used natively, and the controller's whole tick.
+
+* ``placo-native``: placo 0.10.2 as a user would call it on ``models/nao/nao.urdf``, with its own
+  tasks equivalent to ours: the support sole as a hard frame task (at the identity: Σ_sup), the
+  kicking toe as a soft position task (the tick's toe target, clipped to the toe step), the hip
+  pair as a hard gear task (our one HipYawPitch coordinate), placo's CoM polygon constraint (hard,
+  the tick's polygon and margin), regularisation, joint and velocity limits. Tasks are built once
+  per support foot; a tick sets the recorded configuration, ``robot.update_kinematics()``, the
+  targets and ``solver.solve(True)`` — that is what is timed, on the same recorded ticks as the
+  formulations (replay).
+* ``whole-tick``: everything :meth:`KickController.tick` does (sensor reading → command: the phase
+  logic, the plan, kinematics, the QP build, the solve, the servo command), timed per call on
+  closed-loop kicks replayed from their recorded sensor readings and ball estimates, one
+  controller per formulation, interleaved tick by tick.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+import formulations
+from wbc_kick.arrays import FloatArray
+from wbc_kick.bench.setup import MAX_KICK_TICKS, KickScenario, rotated
+from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.tick import TickContext, clipped_toe_target
+from wbc_kick.model import nao_data as nd
+from wbc_kick.model.files import model_file
+from wbc_kick.model.stance import SOLE_FRAME, TOE_FRAME
+from wbc_kick.stats import percentiles_us
+
+#: Name of the native placo row.
+PLACO_NATIVE = "placo-native"
+
+
+class _NativeTasks:
+    """placo's robot, solver, tasks and constraints for one support foot."""
+
+    def __init__(self, context: TickContext, dt: float) -> None:
+        import placo
+
+        tk = context.kinematics
+        self.robot = placo.RobotWrapper(str(model_file("nao.urdf")), placo.Flags.ignore_collisions)
+        self.robot.state.q = tk.q
+        self.robot.update_kinematics()
+        solver = placo.KinematicsSolver(self.robot)
+        solver.dt = dt
+        solver.enable_joint_limits(True)
+        solver.enable_velocity_limits(True)
+        for name, lower, upper, step in zip(nd.ACTUATED_JOINT_NAMES, context.joint_lower, context.joint_upper,
+                                            context.max_step, strict=True):
+            for joint in ((name, nd.COUPLED_JOINT) if name == nd.COUPLING_MASTER else (name,)):
+                self.robot.set_joint_limits(joint, float(lower), float(upper))
+                self.robot.set_velocity_limit(joint, float(step) / dt)
+        solver.add_frame_task(SOLE_FRAME[tk.support], np.eye(4)).configure("support_sole", "hard", 1.0)
+        gear = solver.add_gear_task()
+        gear.set_gear(nd.COUPLED_JOINT, nd.COUPLING_MASTER, 1.0)
+        gear.configure("hip_yaw_pitch", "hard", 1.0)
+        self.toe = solver.add_position_task(TOE_FRAME[tk.kick], tk.toe.copy())
+        self.toe.configure("toe", "soft", 1.0)
+        solver.add_regularization_task(float(context.weights.regularisation))
+        self.polygon = solver.add_com_polygon_constraint(self._clockwise(context), float(context.com_margin))
+        self.polygon.configure("com_polygon", "hard", 1.0)
+        self.solver = solver
+        names = list(self.robot.model.names)
+        self.q_index = np.array([self.robot.model.joints[names.index(n)].idx_q for n in nd.ACTUATED_JOINT_NAMES])
+
+    @staticmethod
+    def _clockwise(context: TickContext) -> list[FloatArray]:
+        return [np.array(v, dtype=float) for v in context.polygon.vertices[::-1]]
+
+
+class PlacoNative:
+    """placo-native as a replay peer: ``solve`` times only placo's own calls (see the module doc)."""
+
+    name = PLACO_NATIVE
+    #: The replay takes this peer's tick time from the solution (placo's calls only).
+    timed_inside = True
+
+    def __init__(self, dt: float = 0.01) -> None:
+        import placo  # noqa: F401  (unavailable → the row says so)
+
+        self.dt = dt
+        self._tasks: dict[str, _NativeTasks] = {}
+
+    def reset(self) -> None:
+        """Nothing to reset: the state is set from the recording every tick."""
+
+    def solve(self, problem: TickProblem) -> TickSolution:
+        context = problem.context
+        if not isinstance(context, TickContext):
+            return checked_solution(problem, None, "error", 0.0, 0.0, None, "placo-native needs a TickContext")
+        tk = context.kinematics
+        tasks = self._tasks.get(tk.support)
+        if tasks is None:
+            tasks = self._tasks[tk.support] = _NativeTasks(context, self.dt)
+        target = clipped_toe_target(context)
+        polygon = tasks._clockwise(context)
+        try:
+            t0 = time.perf_counter()
+            tasks.robot.state.q = tk.q
+            tasks.robot.update_kinematics()
+            tasks.toe.target_world = target
+            tasks.polygon.polygon = polygon
+            tasks.solver.solve(True)
+            elapsed = time.perf_counter() - t0
+        except Exception as exc:  # an infeasible placo QP is a failed tick
+            return checked_solution(problem, None, "error", 0.0, 0.0, None, str(exc) or type(exc).__name__)
+        x = np.asarray(tasks.robot.state.q, dtype=float)[tasks.q_index] - tk.u
+        return checked_solution(problem, x, "solved", 0.0, elapsed, None, "placo-native solve")
+
+
+# ------------------------------------------------------------------ whole tick
+
+
+@dataclass(frozen=True, eq=False)
+class RecordedInputs:
+    """One closed-loop kick's controller inputs (sensor reading, ball estimate per tick) and how to
+    build a controller like the session's for any formulation."""
+
+    scenario: str
+    inputs: list[tuple[Any, Any]]
+    make_controller: Callable[[str], Any]
+
+
+def record_inputs(scenario: KickScenario, formulation: str = "osqp") -> RecordedInputs:
+    """Run ``scenario`` closed-loop with ``formulation``; keep every controller tick's inputs."""
+    from wbc_kick.control.controller import KickController
+    from wbc_kick.model.kinematics import NaoKinematics
+    from wbc_kick.session.kick_session import KickSession
+
+    session = KickSession(scenario.setup(formulation))
+    controller = session.controller
+    inputs: list[tuple[Any, Any]] = []
+    tick = controller.tick
+
+    def recording_tick(reading: Any, ball: Any) -> FloatArray:
+        inputs.append((copy.deepcopy(reading), copy.deepcopy(ball)))
+        return tick(reading, ball)
+
+    controller.tick = recording_tick  # type: ignore[method-assign]
+    for _ in range(MAX_KICK_TICKS):
+        if session.finished or not controller.active:
+            break
+        session.step()
+
+    def make_controller(name: str) -> Any:
+        return KickController(kin=NaoKinematics(), grids=session.grids, formulation=formulations.create(name),
+                              config=controller.config, ball_radius=controller.ball_radius, foot=controller.foot,
+                              direction=np.array(controller.direction, dtype=float), dt=controller.dt)
+
+    return RecordedInputs(scenario.label, inputs, make_controller)
+
+
+def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs],
+               advance: Callable[[int], object] = lambda n: None) -> dict[str, list[float]]:
+    """name → wall time [s] of every replayed ``KickController.tick`` call, interleaved tick by tick."""
+    samples: dict[str, list[float]] = {name: [] for name in names}
+    counter = 0
+    for kick in kicks:
+        controllers = {name: kick.make_controller(name) for name in names}
+        for reading, ball in kick.inputs:
+            for name in rotated(list(names), counter):
+                controller = controllers[name]
+                if not controller.active and controller.u is not None:
+                    continue
+                start = time.perf_counter()
+                controller.tick(reading, ball)
+                samples[name].append(time.perf_counter() - start)
+            counter += 1
+        advance(len(kick.inputs))
+    return samples
+
+
+def whole_tick_rows(samples: dict[str, list[float]], peer_p50_us: float | None) -> list[dict[str, Any]]:
+    """Report rows: p50/p90/p99/max [µs], p99/p50 and the p50 ratio to placo-native (same run)."""
+    rows = []
+    for name, times in samples.items():
+        p = percentiles_us(times)
+        p50, p99 = p["p50"], p["p99"]
+        rows.append({"formulation": name, "ticks": len(times), **{f"tick_us_{k}": v for k, v in p.items()},
+                     "p99_over_p50": p99 / p50 if p50 and p99 is not None else None,
+                     "ratio_to_placo_native": p50 / peer_p50_us if p50 is not None and peer_p50_us else None})
+    return rows
