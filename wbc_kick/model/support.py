@@ -46,6 +46,17 @@ class SupportPolygon:
         # hull.equations rows are [n, c] with n·p + c ≤ 0 inside, ‖n‖ = 1.
         return cls(vertices=vertices, A=hull.equations[:, :2].copy(), b=-hull.equations[:, 2].copy())
 
+    @classmethod
+    def from_convex_ccw(cls, vertices: FloatArray) -> SupportPolygon:
+        """The polygon of vertices (K, 2) [m] already convex and counter-clockwise (no hull: a
+        sole footprint mapped by a pose whose sole is not upside down); edge i runs from vertex i
+        to vertex i + 1, its unit outward normal is the edge direction turned clockwise."""
+        vertices = np.asarray(vertices, dtype=float)
+        edges = np.roll(vertices, -1, axis=0) - vertices
+        normals = np.column_stack([edges[:, 1], -edges[:, 0]])
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        return cls(vertices=vertices, A=normals, b=np.einsum("ij,ij->i", normals, vertices))
+
     def signed_distance(self, point: FloatArray) -> float:
         """Distance of ``point`` inside the polygon to its nearest edge [m]; negative outside.
 
@@ -69,8 +80,19 @@ class SupportPolygon:
         return np.array([cx, cy])
 
 
+_FOOTPRINTS = {side: np.column_stack([sole_footprint(side), np.zeros(len(sole_footprint(side)))])
+               for side in ("left", "right")}
+
+
 def transform_footprint(side: str, rotation: FloatArray, translation: FloatArray) -> FloatArray:
     """Footprint of one sole mapped by a sole pose (3×3 rotation, translation) to the xy-plane."""
-    fp = sole_footprint(side)
-    pts = np.column_stack([fp, np.zeros(len(fp))])
-    return (pts @ np.asarray(rotation).T + np.asarray(translation))[:, :2]
+    return (_FOOTPRINTS[side] @ np.asarray(rotation).T + np.asarray(translation))[:, :2]
+
+
+def sole_polygon(side: str, rotation: FloatArray, translation: FloatArray) -> SupportPolygon:
+    """The support polygon of one sole at a pose: the mapped footprint, without a hull while the
+    sole faces down (its projection is then still convex and counter-clockwise), else its hull."""
+    points = transform_footprint(side, rotation, translation)
+    if float(np.asarray(rotation)[2, 2]) > 1e-6:
+        return SupportPolygon.from_convex_ccw(points)
+    return SupportPolygon.from_points(points)

@@ -31,7 +31,7 @@ from wbc_kick.model.frames import STAND_HALF_WIDTH, support_from_world, transfor
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallObserver, SensorReading
 from wbc_kick.model.stance import other_foot
-from wbc_kick.model.support import SupportPolygon, transform_footprint
+from wbc_kick.model.support import SupportPolygon, sole_polygon, transform_footprint
 from wbc_kick.perception.camera_observer import CameraObserver
 from wbc_kick.perception.ground_truth import GroundTruthObserver
 from wbc_kick.reach.obstacle import START_CLEARANCE, Obstacle
@@ -273,7 +273,7 @@ class KickSession:
         self._last_com = com
         if self.controller.single_support:  # the support sole's polygon
             rotation, sole = self.sim.sole_pose(self.support)
-            polygon = SupportPolygon.from_points(transform_footprint(self.support, rotation, sole))
+            polygon = sole_polygon(self.support, rotation, sole)
             self.com_margin_min = min(self.com_margin_min, polygon.signed_distance(com[:2]))
             if com_velocity is not None:  # ξ = c + ċ/ω, ω = sqrt(g / CoM height above the sole)
                 omega = math.sqrt(GRAVITY / max(float(com[2] - sole[2]), 1e-3))
