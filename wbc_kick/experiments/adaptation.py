@@ -31,7 +31,7 @@ POSITIONS = ((0.16, 0.10), (0.20, 0.10), (0.17, 0.08), (0.16, 0.10))
 #: Directions of VI.B [deg]: straight ahead, then 45° to the right (paper Fig. 9), and back.
 DIRECTIONS = (0.0, -45.0, 0.0)
 #: VI.B ball (Σ_sup of the right support foot) [m]: in front of the left foot's inner edge, where the
-#: stage-1 grid reaches both 0° and −45°.
+#: physically verified grid reaches both 0° and −45° (+45° would put p_f over the support foot).
 DIRECTION_BALL = (0.16, 0.08)
 
 
@@ -112,11 +112,11 @@ def adapt_direction(setup: KickSetup | None = None, directions: Sequence[float] 
                     hold_s: float = 2.0) -> AdaptationTrace:
     """VI.B: the requested direction changes through ``directions`` [deg] with the ball at rest.
 
-    The ball lies at DIRECTION_BALL and the kick plans in the stage-1 grid: the physically
-    verified grid holds no ball place from which the left foot reaches both 0° and −45°.
+    The ball lies at DIRECTION_BALL; the kick plans in the set-up's grids (physically verified by
+    default: since the grid format 2 regeneration they reach both directions from there).
     """
     setup = setup or KickSetup(config=KickConfig())
-    setup = replace(setup, direction_deg=float(directions[0]), ball_xy=DIRECTION_BALL, grid_stage="kinematic")
+    setup = replace(setup, direction_deg=float(directions[0]), ball_xy=DIRECTION_BALL)
     return _run("adapt-direction", setup, directions, hold_s, lambda s, deg: s.set_direction(deg))
 
 

@@ -1,0 +1,147 @@
+"""Rerun the README's quick Results rows and write the Results table from the result files.
+
+    python benchmarks/regenerate.py            # default kicks (true ball, camera) and the power sweep, then the table
+    python benchmarks/regenerate.py --quick    # the true-ball default kick and a two-point power sweep, then the table
+    python benchmarks/regenerate.py --table-only
+
+The long rows (the nominal set, VI.C, the map) come from their own commands, which write their
+result files under ``benchmarks/results/``; this script only reads those. Every figure in the
+table is read from a file; none is typed. The table replaces the text between the
+``<!-- results:begin -->`` and ``<!-- results:end -->`` markers of README.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
+
+
+def _run_default_kicks(vision: tuple[str, ...]) -> None:
+    from wbc_kick.session.kick_session import run_kick
+    from wbc_kick.session.setup import KickSetup
+
+    for name in vision:
+        result = run_kick(KickSetup(vision=name))
+        path = RESULTS / f"default_kick_{name}.json"
+        command = "wbc-kick kick" + (" --vision truth" if name == "truth" else "")
+        path.write_text(json.dumps({"command": command, "result": result}, indent=2, allow_nan=False) + "\n")
+        print(f"wrote {path.relative_to(ROOT)}")
+
+
+def _run_power_sweep(powers: list[float]) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from power_sweep import power_sweep  # type: ignore[import-not-found]
+
+    path = RESULTS / "power_sweep.json"
+    listed = ",".join(f"{p:g}" for p in powers)
+    command = f"python benchmarks/power_sweep.py --powers {listed} --json {path.relative_to(ROOT)}"
+    path.write_text(json.dumps({"command": command, "vision": "truth", "rows": power_sweep(powers)}, indent=2,
+                               allow_nan=False) + "\n")
+    print(f"wrote {path.relative_to(ROOT)}")
+
+
+def _load(name: str) -> Any:
+    path = RESULTS / name
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _nominal_summary() -> dict[str, Any] | None:
+    """The summary block of ``nominal.md`` (written by benchmarks/nominal_set.py)."""
+    path = RESULTS / "nominal.md"
+    if not path.is_file():
+        return None
+    match = re.search(r"## Summary\s+```json\n(.*?)```", path.read_text(), re.S)
+    return json.loads(match.group(1)) if match else None
+
+
+def _kick_cell(result: dict[str, Any]) -> str:
+    r = result
+    cells = [f"{r['outcome']}", f"ball {r['ball_speed_mps']:.2f} m/s", f"rolls {r['ball_distance_m']:.2f} m",
+             f"direction error {r['direction_error_deg']:+.2f}°"]
+    if r.get("foot_speed_at_contact_mps") is not None:
+        cells.append(f"real toe {r['foot_speed_at_contact_mps']:.2f} m/s at contact")
+    if r.get("retraction_point_error_m") is not None:
+        cells.append(f"toe {100 * r['retraction_point_error_m']:.1f} cm from p_r when the swing starts")
+    if r.get("capture_point_margin_min_m") is not None:
+        cells.append(f"capture-point margin min {100 * r['capture_point_margin_min_m']:.1f} cm")
+    if r.get("ball_estimate_error_m"):
+        cells.append(f"ball estimate error median {1000 * r['ball_estimate_error_m']['median']:.1f} mm")
+    cells.append(f"real-time factor {r['realtime_factor']}×")
+    return ", ".join(cells)
+
+
+def table() -> str:
+    """The Results table from the files under benchmarks/results/ (rows whose file is missing are left out)."""
+    rows: list[tuple[str, str, str]] = []
+    for name, label in (("truth", "Default kick, true ball (power 1)"), ("camera", "Default kick, camera")):
+        data = _load(f"default_kick_{name}.json")
+        if data is not None:
+            rows.append((label, _kick_cell(data["result"]), f"`{data['command']}`"))
+    sweep = _load("power_sweep.json")
+    if sweep is not None:
+        cells = "; ".join(f"{r['power']:g}: {r['ball_speed_mps']:.2f} m/s, {r['ball_distance_m']:.2f} m, "
+                          f"{r['direction_error_deg']:+.1f}°" for r in sweep["rows"])
+        rows.append(("Power sweep, default kick (power: ball speed, roll, direction error)", cells,
+                     f"`{sweep['command']}`"))
+    nominal = _nominal_summary()
+    if nominal is not None:
+        rows.append(("Nominal set: 200 kicks drawn inside the reachable region, true ball",
+                     f"{nominal['kicked']} kicked, {nominal['missed']} missed, {nominal['aborted']} aborted, "
+                     f"**{nominal['fell']} fell**; direction error median {nominal['direction_error_deg_median']}°, "
+                     f"p90 {nominal['direction_error_deg_p90']}°",
+                     "`python benchmarks/nominal_set.py --kicks 200 --jobs 2`"))
+    accuracy = _load("accuracy.json")
+    if accuracy is not None:
+        s = accuracy["summary"]
+        rows.append(("VI.C accuracy: 50 kicks, camera + sensor noise + default mismatch",
+                     f"{s['kicked']} of {s['kicks']} kicked, {s['fell']} fell; lateral deviation over the first 2 m "
+                     f"median {100 * s['lateral_deviation_m_median']:.1f} cm, p90 "
+                     f"{100 * s['lateral_deviation_m_p90']:.1f} cm (paper 5 cm); direction error median "
+                     f"{s['direction_error_deg_median']}°, p90 {s['direction_error_deg_p90']}°; ball roll median "
+                     f"{s.get('ball_distance_m_median')} m, rolled 2 m: {s.get('rolled_2m_fraction')}",
+                     "`wbc-kick experiment accuracy --kicks 50 --jobs 2 --csv benchmarks/results/accuracy.csv "
+                     "--plot benchmarks/results/accuracy.png --json benchmarks/results/accuracy.json`"))
+    amap = _load("map.json")
+    if amap is not None:
+        s = amap["summary"]
+        rows.append(("Accuracy map: 18 balls × 7 directions (±45°), every request run, true ball",
+                     f"{s['kicked']}/{s['requests']} kicked, {s['fell']} fell, {s['missed']} missed, "
+                     f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']}°",
+                     "`wbc-kick experiment map --jobs 2 --csv benchmarks/results/map.csv "
+                     "--plot benchmarks/results/map.png --json benchmarks/results/map.json`"))
+    lines = ["| What | Figure | Command |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines)
+
+
+def write_readme(readme: Path = ROOT / "README.md") -> None:
+    text = readme.read_text()
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{readme}: no {BEGIN} … {END} markers")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    readme.write_text(f"{head}{BEGIN}\n{table()}\n{END}{tail}")
+    print(f"wrote the Results table of {readme.relative_to(ROOT)}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true", help="the true-ball default kick and a 2-point power sweep")
+    mode.add_argument("--table-only", action="store_true", help="only write the table from the result files")
+    args = parser.parse_args()
+    if not args.table_only:
+        _run_default_kicks(("truth",) if args.quick else ("truth", "camera"))
+        _run_power_sweep([0.5, 1.0] if args.quick else [0.25, 0.5, 0.75, 1.0])
+    write_readme()
+
+
+if __name__ == "__main__":
+    main()
