@@ -147,3 +147,29 @@ def test_push_is_validated_and_moves_the_robot():
         session.step()
     assert session.sim.com()[0] - before[0] > 0.002
     assert not np.any(session.sim.data.xfrc_applied)  # released after 50 ms
+
+
+def test_a_tick_that_raises_holds_the_command_and_breaks_off():
+    """Nothing raises inside the control loop: a failing tick (here: an injected bug in the phase
+    logic, once retraction runs) holds the last command, keeps the message and ends the kick."""
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    session = KickSession(KickSetup())
+    controller = session.controller
+    real = controller._phase_targets
+
+    def broken(t, tk, ball):  # type: ignore[no-untyped-def]
+        if controller.phase.value == "retraction":
+            raise OverflowError("injected")
+        return real(t, tk, ball)
+
+    controller._phase_targets = broken  # type: ignore[method-assign]
+    while session.phase != "retraction":
+        session.step()
+    held = controller.u.copy()
+    command = controller.tick(session.reading, controller.last_ball)
+    assert np.array_equal(command, held)
+    assert controller.abort_reason == "error" and controller.phase.value == "wrap-up"
+    result = session.run(max_ticks=50)
+    assert result["controller_error"] == "OverflowError: injected" and result["controller_tick_errors"] >= 1

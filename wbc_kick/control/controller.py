@@ -98,6 +98,9 @@ class KickController:
         self.abort_reason: str | None = None
         self.withdrawn = False
         self.qp_failures = 0
+        #: Ticks that raised inside the controller (each held the last command), and the last message.
+        self.tick_errors = 0
+        self.error_message: str | None = None
         self._consecutive_failures = 0
         self.stabilizer = BodyInclinationController(self.config.stabilizer)
         self._feedforward = ServoFeedforward(self.kin, self.support)
@@ -149,7 +152,18 @@ class KickController:
         self.withdrawn = True
 
     def tick(self, reading: SensorReading, ball: BallEstimate) -> FloatArray:
-        """One control tick: 25 servo targets [rad]."""
+        """One control tick: 25 servo targets [rad]. Never raises: a tick that fails (a bug, an
+        impossible number) holds the last command, keeps the message and breaks the kick off."""
+        try:
+            return self._tick(reading, ball)
+        except Exception as exc:  # nothing may raise inside the control loop
+            self.tick_errors += 1
+            self.error_message = f"{type(exc).__name__}: {exc}"
+            self._break_off("error")
+            held = self.u if self.u is not None else self.sensing.actuated(reading)
+            return np.asarray(held, dtype=float).copy()
+
+    def _tick(self, reading: SensorReading, ball: BallEstimate) -> FloatArray:
         t_start = time.perf_counter()
         if self.u is None:
             self.u = self.sensing.actuated(reading)
