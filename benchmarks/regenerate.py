@@ -78,6 +78,10 @@ def _kick_cell(result: dict[str, Any]) -> str:
     return ", ".join(cells)
 
 
+def _outcomes(summary: dict[str, Any]) -> str:
+    return ", ".join(f"{n} {name}" for name, n in summary["outcomes"].items())
+
+
 def table() -> str:
     """The Results table from the files under benchmarks/results/ (rows whose file is missing are left out)."""
     rows: list[tuple[str, str, str]] = []
@@ -117,6 +121,27 @@ def table() -> str:
                      f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']}°",
                      "`wbc-kick experiment map --jobs 2 --csv benchmarks/results/map.csv "
                      "--plot benchmarks/results/map.png --json benchmarks/results/map.json`"))
+    moving = _load("moving_ball.json")
+    if moving is not None:
+        s = moving["summary"]
+        rows.append(("Moving ball: 12 seeded balls rolling ≤ 0.2 m/s during the kick, power 1",
+                     f"{_outcomes(s)}, {s['fell']} fell; direction error median "
+                     f"{s['direction_error_deg_median']:.2f}°",
+                     "`python benchmarks/moving_ball.py --trials 12 --jobs 2`"))
+    obstacle = _load("obstacle.json")
+    if obstacle is not None:
+        s = obstacle["summary"]
+        rows.append(("Obstacle: 20 seeded places of an opponent's leg around the kicking foot",
+                     f"{_outcomes(s)}, **{s['touched']} touched**; clearance min "
+                     f"{100 * s['clearance_m_min']:.1f} cm, median {100 * s['clearance_m_median']:.1f} cm",
+                     "`python benchmarks/obstacle.py --trials 20 --jobs 2`"))
+    stabilizer = _load("stabilizer.json")
+    if stabilizer is not None:
+        settled = [(level["payload_kg"], level["median_com_margin_settled_m"]) for level in stabilizer["levels"]]
+        cells = "; ".join(f"{kg:g} kg: {1000 * m['on']:.1f} / {1000 * m['off']:.1f} mm" for kg, m in settled)
+        rows.append(("Stabiliser on / off, two feet → one leg, unmodelled torso payload (settled CoM margin, "
+                     "median of 5 seeds)", cells, "`wbc-kick experiment stabilizer --seeds 5 --plot "
+                     "benchmarks/results/stabilizer.png --json benchmarks/results/stabilizer.json`"))
     lines = ["| What | Figure | Command |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines)
 

@@ -44,11 +44,17 @@ def mask_obstacle(grid: ReachableGrid, obstacle: Obstacle, margin: float = OBSTA
     side = grid.foot
     outline = sole_footprint(side) - np.array([nd.TOE_CENTER_X, nd.TOE_CENTER_Y_LEFT * (1 if side == "left" else -1)])
     polygon = SupportPolygon.from_points(outline)
-    cells = np.argwhere(grid.occupancy)
+    # Every cell the toe may be in: the reachable ones and those it may pass (a stage-1 posture).
+    cells = np.argwhere(grid.occupancy | grid.has_posture)
     toes = grid.origin[:2] + grid.resolution * cells[:, :2]
     relative = np.array([obstacle.x, obstacle.y]) - toes  # the obstacle in each cell's foot frame
     inside_by = (polygon.b[:, None] - polygon.A @ relative.T).min(axis=0)
-    near = inside_by > -(obstacle.radius + margin)
+    near = tuple(cells[inside_by > -(obstacle.radius + margin)].T)
     occupancy = grid.occupancy.copy()
-    occupancy[tuple(cells[near].T)] = False
-    return replace(grid, occupancy=occupancy, meta={**grid.meta, "obstacle": [obstacle.x, obstacle.y, obstacle.radius]})
+    occupancy[near] = False
+    postures = None
+    if grid.postures is not None:  # a masked cell is no longer passable either
+        postures = np.array(grid.postures)
+        postures[near] = np.nan
+    return replace(grid, occupancy=occupancy, postures=postures,
+                   meta={**grid.meta, "obstacle": [obstacle.x, obstacle.y, obstacle.radius]})
