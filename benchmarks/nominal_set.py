@@ -5,7 +5,7 @@
 Ball positions (stand frame, in front of both feet) and directions (−45°…45°) are drawn
 uniformly; a draw is kept when the reference planner reaches it with some foot (the reachable
 region, as in ``sweep_kicks.py``) until ``--kicks`` are kept. Ground-truth ball, no sensor noise,
-no model mismatch, the default formulation. Writes ``<out>.csv`` (resumable: rerun to finish an
+no model mismatch, the default formulation. Writes ``<out>.csv`` (resumable with ``--resume``: rerun to finish an
 interrupted set) and ``<out>.md`` and prints the summary. The bar: 0 falls.
 """
 
@@ -34,9 +34,11 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=-1)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results/nominal"))
+    parser.add_argument("--resume", action="store_true",
+                        help="keep the rows of <out>.csv made by this code for these set-ups, run the rest")
     args = parser.parse_args()
     setups, draws = random_reachable_setups(args.kicks, args.seed, KickSetup(foot="auto"))
-    rows = run_sweep(setups, jobs=args.jobs, csv_path=args.out.with_suffix(".csv"))
+    rows = run_sweep(setups, jobs=args.jobs, csv_path=args.out.with_suffix(".csv"), resume=args.resume)
     kicked = [r for r in rows if r["outcome"] == "kicked"]
     errors = np.abs([r["direction_error_deg"] for r in kicked])
     lateral = np.array([r["lateral_deviation_max_m"] for r in kicked])

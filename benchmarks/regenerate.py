@@ -33,7 +33,7 @@ def _run_default_kicks(vision: tuple[str, ...]) -> None:
         path = RESULTS / f"default_kick_{name}.json"
         command = "wbc-kick kick" + (" --vision truth" if name == "truth" else "")
         path.write_text(json.dumps({"command": command, "result": result}, indent=2, allow_nan=False) + "\n")
-        print(f"wrote {path.relative_to(ROOT)}")
+        print(f"wrote {path}")
 
 
 def _run_power_sweep(powers: list[float]) -> None:
@@ -42,10 +42,10 @@ def _run_power_sweep(powers: list[float]) -> None:
 
     path = RESULTS / "power_sweep.json"
     listed = ",".join(f"{p:g}" for p in powers)
-    command = f"python benchmarks/power_sweep.py --powers {listed} --json {path.relative_to(ROOT)}"
+    command = f"python benchmarks/power_sweep.py --powers {listed} --json benchmarks/results/power_sweep.json"
     path.write_text(json.dumps({"command": command, "vision": "truth", "rows": power_sweep(powers)}, indent=2,
                                allow_nan=False) + "\n")
-    print(f"wrote {path.relative_to(ROOT)}")
+    print(f"wrote {path}")
 
 
 def _load(name: str) -> Any:
@@ -153,7 +153,7 @@ def write_readme(readme: Path = ROOT / "README.md") -> None:
     head, rest = text.split(BEGIN, 1)
     _, tail = rest.split(END, 1)
     readme.write_text(f"{head}{BEGIN}\n{table()}\n{END}{tail}")
-    print(f"wrote the Results table of {readme.relative_to(ROOT)}")
+    print(f"wrote the Results table of {readme}")
 
 
 def main() -> None:

@@ -24,3 +24,21 @@ def test_the_readme_table_is_the_one_the_result_files_give():
     assert f"{regenerate.BEGIN}\n{table}\n{regenerate.END}" in readme, "README's table is stale: run regenerate.py"
     amap = json.loads((ROOT / "benchmarks" / "results" / "map.json").read_text())["summary"]
     assert f"{amap['kicked']}/{amap['requests']} kicked, {amap['fell']} fell" in table
+
+
+def test_quick_regeneration_simulates_and_rewrites_the_quick_rows(tmp_path, monkeypatch):
+    """``regenerate.py --quick`` in a scratch folder: it kicks again (true-ball default kick and a
+    two-point power sweep), writes the result files and the table from them."""
+    regenerate = _regenerate()
+    monkeypatch.setattr(regenerate, "RESULTS", tmp_path)
+    readme = tmp_path / "README.md"
+    readme.write_text(f"intro\n{regenerate.BEGIN}\nold\n{regenerate.END}\nrest\n")
+    regenerate._run_default_kicks(("truth",))
+    regenerate._run_power_sweep([0.5, 1.0])
+    regenerate.write_readme(readme)
+    kick = json.loads((tmp_path / "default_kick_truth.json").read_text())["result"]
+    sweep = json.loads((tmp_path / "power_sweep.json").read_text())["rows"]
+    text = readme.read_text()
+    assert "old" not in text and text.startswith("intro\n") and text.endswith("rest\n")
+    assert f"ball {kick['ball_speed_mps']:.2f} m/s" in text
+    assert [r["power"] for r in sweep] == [0.5, 1.0] and sweep[0]["ball_speed_mps"] < sweep[1]["ball_speed_mps"]

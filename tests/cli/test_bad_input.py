@@ -223,14 +223,15 @@ def test_resume_from_a_csv_drops_a_truncated_line_refuses_garbage_and_bad_cells(
         assert len(read_rows(csv_path)) == 2
     ran.clear()
     with pytest.warns(UserWarning, match="truncated last line"):
-        rows = run_sweep(setups, jobs=1, progress=False, csv_path=csv_path, backend="threading", row=row)
+        rows = run_sweep(setups, jobs=1, progress=False, csv_path=csv_path, backend="threading", row=row,
+                         resume=True)
     assert ran == [(0.18, 0.10)] and len(rows) == 3
     assert len(read_rows(csv_path)) == 3 and csv_path.read_text().endswith("\n")
 
     foreign = tmp_path / "foreign.csv"
     foreign.write_text("name,score\nbob,3\n")
     with pytest.raises(ConfigError, match=r"foreign.csv' is not a sweep CSV"):
-        run_sweep(setups, jobs=1, progress=False, csv_path=foreign, backend="threading", row=row)
+        run_sweep(setups, jobs=1, progress=False, csv_path=foreign, backend="threading", row=row, resume=True)
     garbage = tmp_path / "garbage.csv"
     garbage.write_bytes(b"\x00\xff\xfe garbage\n")
     with pytest.raises(ConfigError, match=r"garbage\.csv"):

@@ -77,10 +77,28 @@ def test_an_interrupted_sweep_resumes(tmp_path):
 
     first = run_sweep(SETUPS[:2], jobs=1, progress=False, csv_path=csv_path, row=counting_row)
     assert len(first) == 2 and len(read_rows(csv_path)) == 2
-    rows = run_sweep(SETUPS, jobs=1, progress=False, csv_path=csv_path, row=counting_row)
+    rows = run_sweep(SETUPS, jobs=1, progress=False, csv_path=csv_path, row=counting_row, resume=True)
     assert len(calls) == 3  # only the missing trial ran again
     assert [r["trial"] for r in rows] == [trial_id(s) for s in SETUPS]
     assert len(read_rows(csv_path)) == 3
+    fresh = run_sweep(SETUPS[:1], jobs=1, progress=False, csv_path=csv_path, row=counting_row)
+    assert len(calls) == 4 and len(fresh) == 1 and len(read_rows(csv_path)) == 1  # not resumed: a new file
+
+
+def test_a_row_made_by_other_code_is_not_resumed(tmp_path, monkeypatch):
+    from wbc_kick.experiments import sweep
+
+    csv_path = tmp_path / "trials.csv"
+    run_sweep(SETUPS[:1], jobs=1, progress=False, csv_path=csv_path, row=fake_row)
+    monkeypatch.setattr(sweep, "code_version", lambda: "another-code")
+    calls: list[str] = []
+
+    def counting_row(setup):
+        calls.append(trial_id(setup))
+        return fake_row(setup)
+
+    run_sweep(SETUPS[:1], jobs=1, progress=False, csv_path=csv_path, row=counting_row, resume=True)
+    assert len(calls) == 1  # the old row does not match the new code: the kick ran again
 
 
 def test_dask_backend_against_a_local_cluster():

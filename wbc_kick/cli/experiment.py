@@ -37,8 +37,8 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
 
     base = KickSetup(foot="auto", vision=args.vision, noise=NoiseConfig.realistic(), mismatch=args.mismatch,
                      formulation=args.formulation)
-    report = run_accuracy(args.kicks, jobs=args.jobs, seed=args.seed, csv_path=args.csv, backend=args.backend,
-                          scheduler=args.scheduler, base=base)
+    report = run_accuracy(args.kicks, jobs=args.jobs, seed=args.seed, csv_path=args.resume or args.csv,
+                          backend=args.backend, scheduler=args.scheduler, base=base, resume=args.resume is not None)
     if args.plot is not None:
         save_accuracy_figure(report, args.plot)
     if args.json is not None:
@@ -52,7 +52,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
     from wbc_kick.session.setup import KickSetup
 
     report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation),
-                              jobs=args.jobs, csv_path=args.csv)
+                              jobs=args.jobs, csv_path=args.resume or args.csv, resume=args.resume is not None)
     if args.plot is not None:
         save_accuracy_map(report, args.plot)
     if args.json is not None:
@@ -108,8 +108,10 @@ def register(sub: Any) -> None:
     acc.add_argument("--jobs", type=jobs_count, default=1, help="parallel trials (joblib processes)")
     acc.add_argument("--backend", choices=BACKENDS, default="loky", help="joblib backend (dask: a Dask cluster)")
     acc.add_argument("--scheduler", help="Dask scheduler address for --backend dask")
-    acc.add_argument("--csv", type=output_file(".csv"),
-                     help="append trial rows here as they finish; rerun to resume")
+    rows = acc.add_mutually_exclusive_group()
+    rows.add_argument("--csv", type=output_file(".csv"), help="write the trial rows here as they finish (a new file)")
+    rows.add_argument("--resume", type=output_file(".csv"), metavar="CSV",
+                      help="resume from this CSV: keep its rows made by this code for these set-ups, run the rest")
     acc.add_argument("--vision", choices=("camera", "truth"), default="camera")
     acc.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
     acc.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
@@ -119,8 +121,10 @@ def register(sub: Any) -> None:
     acc.set_defaults(handler=_cmd_accuracy)
     amap = esub.add_parser("map", help="success, direction error and ĝ over ball positions × directions")
     amap.add_argument("--jobs", type=jobs_count, default=1, help="parallel trials (joblib processes)")
-    amap.add_argument("--csv", type=output_file(".csv"),
-                      help="append trial rows here as they finish; rerun to resume")
+    rows = amap.add_mutually_exclusive_group()
+    rows.add_argument("--csv", type=output_file(".csv"), help="write the trial rows here as they finish (a new file)")
+    rows.add_argument("--resume", type=output_file(".csv"), metavar="CSV",
+                      help="resume from this CSV: keep its rows made by this code for these set-ups, run the rest")
     amap.add_argument("--vision", choices=("camera", "truth"), default="truth")
     amap.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
     amap.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="the three heatmaps (.png/.svg/.pdf)")

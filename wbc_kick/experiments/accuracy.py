@@ -68,9 +68,11 @@ def _truthy(value: Any) -> bool:
 
 def run_accuracy(kicks: int = 50, jobs: int = 1, seed: int = 0, csv_path: Path | None = None,
                  backend: str = "loky", scheduler: str | None = None, base: KickSetup | None = None,
-                 progress: bool = True) -> dict[str, Any]:
-    """Run the accuracy experiment; ``{"summary": ..., "kicks": [rows]}``."""
+                 progress: bool = True, resume: bool = False) -> dict[str, Any]:
+    """Run the accuracy experiment; ``{"summary": ..., "kicks": [rows]}`` (``csv_path``/``resume``:
+    :func:`~wbc_kick.experiments.sweep.run_sweep`)."""
     rows = run_sweep(accuracy_setups(kicks, seed, base), jobs=jobs, progress=progress, csv_path=csv_path,
+                     resume=resume,
                      backend=backend, scheduler=scheduler, row=accuracy_row)
     return {"summary": summarise_accuracy(rows), "kicks": rows}
 

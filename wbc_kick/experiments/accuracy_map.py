@@ -21,10 +21,12 @@ OUTCOME_CODE = {"kicked": 3, "missed": 2, "aborted": 1, "fell": 0}
 
 def run_accuracy_map(balls: Sequence[tuple[float, float]] = MAP_BALLS, directions: Sequence[float] = MAP_DIRECTIONS,
                      base: KickSetup | None = None, jobs: int = 1, csv_path: Path | None = None,
-                     progress: bool = True) -> dict[str, Any]:
-    """Run balls × directions; ``{"balls", "directions", "rows", "summary"}``."""
+                     progress: bool = True, resume: bool = False) -> dict[str, Any]:
+    """Run balls × directions; ``{"balls", "directions", "rows", "summary"}`` (``csv_path``/``resume``:
+    :func:`~wbc_kick.experiments.sweep.run_sweep`)."""
     base = base or KickSetup(foot="auto")
-    rows = run_sweep(grid_setups(balls, directions, base), jobs=jobs, progress=progress, csv_path=csv_path)
+    rows = run_sweep(grid_setups(balls, directions, base), jobs=jobs, progress=progress, csv_path=csv_path,
+                     resume=resume)
     kicked = [r for r in rows if r["outcome"] == "kicked"]
     summary = {"requests": len(rows), "kicked": len(kicked), "fell": sum(bool(r["fell"]) for r in rows),
                "aborted": sum(r["outcome"] == "aborted" for r in rows),

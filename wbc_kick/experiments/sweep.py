@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import datetime
+import functools
 import hashlib
 import io
 import itertools
@@ -35,9 +36,28 @@ BACKENDS = ("loky", "threading", "dask")
 Row = dict[str, Any]
 
 
+@functools.cache
+def code_version() -> str:
+    """What the results of a kick depend on besides its set-up: the package version, the model
+    files and reachable grids (their bytes), and the source of ``wbc_kick`` and ``formulations``."""
+    import formulations
+    import wbc_kick
+    from wbc_kick.model.files import models_dir
+
+    digest = hashlib.sha1(wbc_kick.__version__.encode())
+    roots = [Path(wbc_kick.__file__).parent, Path(formulations.__file__).parent]
+    files = sorted(f for root in roots for f in root.rglob("*.py"))
+    files += sorted((models_dir() / "nao").rglob("*.*"))
+    for path in files:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
 def trial_id(setup: KickSetup) -> str:
-    """A stable id of a set-up (hash of all its fields): the key a resumed sweep skips by."""
-    text = json.dumps(asdict(setup), sort_keys=True, default=str)
+    """A stable id of a set-up (hash of all its fields, the config's included) and of the
+    :func:`code_version`: the key a resumed sweep skips by. A row made by other code never matches."""
+    text = json.dumps(asdict(setup), sort_keys=True, default=str) + code_version()
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
@@ -169,12 +189,13 @@ def _parse_cell(path: Path, line: int, column: str, value: str) -> Any:
 
 def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True, csv_path: Path | None = None,
               backend: str = "loky", scheduler: str | None = None,
-              row: Callable[[KickSetup], Row] = kick_row) -> list[Row]:
+              row: Callable[[KickSetup], Row] = kick_row, resume: bool = False) -> list[Row]:
     """Run every set-up; rows in the order of ``setups``.
 
-    With ``csv_path`` the rows already in that file are kept (matched by :func:`trial_id`) and the
-    others are appended one by one as they finish. ``backend`` "dask" sends the trials to the
-    Dask cluster at ``scheduler`` (e.g. "tcp://127.0.0.1:8786") through joblib's Dask backend.
+    With ``csv_path`` the rows are written there one by one as they finish (a new file). With
+    ``resume`` too, the rows already in that file are kept when they match (:func:`trial_id`: the
+    same set-up run by the same code) and only the others are run and appended. ``backend`` "dask"
+    sends the trials to the Dask cluster at ``scheduler`` (e.g. "tcp://127.0.0.1:8786") through joblib's Dask backend.
     """
     from joblib import Parallel, delayed, parallel_config
     from tqdm.auto import tqdm
@@ -186,8 +207,13 @@ def run_sweep(setups: Sequence[KickSetup], jobs: int = -1, progress: bool = True
 
         scheduler = check_scheduler_address(scheduler)
     done: dict[str, Row] = {}
+    if resume and csv_path is None:
+        raise ConfigError("resume needs the CSV file to resume from")
     if csv_path is not None and csv_path.is_file():
-        done = {str(r["trial"]): r for r in read_rows(csv_path, repair=True)}
+        if resume:
+            done = {str(r["trial"]): r for r in read_rows(csv_path, repair=True)}
+        else:
+            csv_path.unlink()  # a fresh run: the figures must come from this code
     ids = [trial_id(s) for s in setups]
     todo = [(i, s) for i, s in zip(ids, setups, strict=True) if i not in done]
     client = None
