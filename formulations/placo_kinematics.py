@@ -68,26 +68,33 @@ class PlacoSettings:
                 raise ConfigError(f"placo {name} must be a finite number > 0, got {value!r}")
 
 
+def placo_robot(context: TickContext, dt: float) -> tuple[Any, Any]:
+    """placo's robot of ``nao.urdf`` at the tick's rooted configuration and a ``KinematicsSolver``
+    with the context's joint limits [rad] and velocity limits (step / ``dt`` [rad/s]), both HipYawPitch
+    joints included (shared by this formulation and the benchmark's native placo peer)."""
+    robot = placo.RobotWrapper(str(model_file("nao.urdf")), placo.Flags.ignore_collisions)
+    robot.state.q = context.kinematics.q
+    robot.update_kinematics()
+    solver = placo.KinematicsSolver(robot)
+    solver.dt = dt
+    solver.enable_joint_limits(True)
+    solver.enable_velocity_limits(True)
+    for name, lower, upper, step in zip(nd.ACTUATED_JOINT_NAMES, context.joint_lower, context.joint_upper,
+                                        context.max_step, strict=True):
+        for joint in ((name, nd.COUPLED_JOINT) if name == nd.COUPLING_MASTER else (name,)):
+            robot.set_joint_limits(joint, float(lower), float(upper))
+            robot.set_velocity_limit(joint, float(step) / dt)
+    return robot, solver
+
+
 class _PlacoTasks:
     """The persistent PlaCo robot, solver, tasks and constraints of one support foot."""
 
     def __init__(self, kin: NaoKinematics, support: str, kick: str, context: TickContext, dt: float) -> None:
-        self.robot = placo.RobotWrapper(str(model_file("nao.urdf")), placo.Flags.ignore_collisions)
+        self.robot, solver = placo_robot(context, dt)
         if list(self.robot.model.names) != list(kin.model.names):
             raise RuntimeError("placo's model of nao.urdf orders its joints unlike NaoKinematics")
         self.support = support
-        self.robot.state.q = context.kinematics.q
-        self.robot.update_kinematics()
-        solver = placo.KinematicsSolver(self.robot)
-        solver.dt = dt
-        solver.enable_joint_limits(True)
-        solver.enable_velocity_limits(True)
-        for name, lower, upper, step in zip(nd.ACTUATED_JOINT_NAMES, context.joint_lower, context.joint_upper,
-                                            context.max_step, strict=True):
-            names = (name, nd.COUPLED_JOINT) if name == nd.COUPLING_MASTER else (name,)
-            for joint in names:
-                self.robot.set_joint_limits(joint, float(lower), float(upper))
-                self.robot.set_velocity_limit(joint, float(step) / dt)
         self.limits = {n: (float(lo), float(hi)) for n, lo, hi in
                        zip(nd.ACTUATED_JOINT_NAMES, context.joint_lower, context.joint_upper, strict=True)}
         self.steps = [float(step) for step in context.max_step]

@@ -31,7 +31,6 @@ from wbc_kick.control.formulation import TickSolution, checked_solution
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.tick import TickContext, clipped_toe_target
 from wbc_kick.model import nao_data as nd
-from wbc_kick.model.files import model_file
 from wbc_kick.model.stance import SOLE_FRAME, TOE_FRAME
 from wbc_kick.stats import percentiles_us
 
@@ -43,21 +42,10 @@ class _NativeTasks:
     """placo's robot, solver, tasks and constraints for one support foot."""
 
     def __init__(self, context: TickContext, dt: float) -> None:
-        import placo
+        from formulations.placo_kinematics import placo_robot  # placo is imported only when this row runs
 
         tk = context.kinematics
-        self.robot = placo.RobotWrapper(str(model_file("nao.urdf")), placo.Flags.ignore_collisions)
-        self.robot.state.q = tk.q
-        self.robot.update_kinematics()
-        solver = placo.KinematicsSolver(self.robot)
-        solver.dt = dt
-        solver.enable_joint_limits(True)
-        solver.enable_velocity_limits(True)
-        for name, lower, upper, step in zip(nd.ACTUATED_JOINT_NAMES, context.joint_lower, context.joint_upper,
-                                            context.max_step, strict=True):
-            for joint in ((name, nd.COUPLED_JOINT) if name == nd.COUPLING_MASTER else (name,)):
-                self.robot.set_joint_limits(joint, float(lower), float(upper))
-                self.robot.set_velocity_limit(joint, float(step) / dt)
+        self.robot, solver = placo_robot(context, dt)
         solver.add_frame_task(SOLE_FRAME[tk.support], np.eye(4)).configure("support_sole", "hard", 1.0)
         gear = solver.add_gear_task()
         gear.set_gear(nd.COUPLED_JOINT, nd.COUPLING_MASTER, 1.0)
