@@ -17,7 +17,8 @@ from wbc_kick.errors import GridError
 from wbc_kick.reach.grid_file import CELL_REASONS, POSTURE_JOINTS
 
 
-def _read_only(array: NDArray[Any]) -> NDArray[Any]:
+def read_only(array: NDArray[Any]) -> NDArray[Any]:
+    """``array``, made read-only (the grid's arrays are shared by every caller)."""
     array.flags.writeable = False
     return array
 
@@ -53,35 +54,29 @@ def neighbour_graph(occupancy: NDArray[np.bool_], lookup: NDArray[np.int64], res
     return matrix
 
 
-def checked_reached(value: Any, shape: tuple[int, ...]) -> NDArray[np.float64] | None:
-    """``value`` as a read-only (nx, ny, nz, 3) array of reached toe points [m] (NaN = not reached), or None."""
+def _checked_floats(value: Any, shape: tuple[int, ...], name: str, dtype: Any, missing: str) -> NDArray[Any] | None:
+    """``value`` as a read-only float array of ``shape`` (NaN = ``missing``), or None."""
     if value is None:
         return None
     try:
-        reached = np.array(value, dtype=np.float64)
+        array = np.array(value, dtype=dtype)
     except (TypeError, ValueError) as exc:
-        raise GridError("reached must be a float array of shape (nx, ny, nz, 3)") from exc
-    if reached.shape != (*shape, 3):
-        raise GridError(f"reached must have shape {(*shape, 3)}, got shape {reached.shape}")
-    if np.any(np.isinf(reached)):
-        raise GridError("reached must be finite or NaN (NaN = not reached), found inf")
-    return _read_only(reached)
+        raise GridError(f"{name} must be a float array of shape (nx, ny, nz, {shape[-1]})") from exc
+    if array.shape != shape:
+        raise GridError(f"{name} must have shape {shape}, got shape {array.shape}")
+    if np.any(np.isinf(array)):
+        raise GridError(f"{name} must be finite or NaN (NaN = {missing}), found inf")
+    return read_only(array)
+
+
+def checked_reached(value: Any, shape: tuple[int, ...]) -> NDArray[np.float64] | None:
+    """``value`` as a read-only (nx, ny, nz, 3) array of reached toe points [m] (NaN = not reached), or None."""
+    return _checked_floats(value, (*shape, 3), "reached", np.float64, "not reached")
 
 
 def checked_postures(value: Any, shape: tuple[int, ...]) -> NDArray[np.float32] | None:
     """``value`` as a read-only (nx, ny, nz, 25) float32 array [rad] (NaN = no solution), or None."""
-    if value is None:
-        return None
-    try:
-        postures = np.array(value, dtype=np.float32)
-    except (TypeError, ValueError) as exc:
-        raise GridError("postures must be a float array of shape (nx, ny, nz, 25)") from exc
-    expected = (*shape, len(POSTURE_JOINTS))
-    if postures.shape != expected:
-        raise GridError(f"postures must have shape {expected}, got shape {postures.shape}")
-    if np.any(np.isinf(postures)):
-        raise GridError("postures must be finite or NaN (NaN = no solution), found inf")
-    return _read_only(postures)
+    return _checked_floats(value, (*shape, len(POSTURE_JOINTS)), "postures", np.float32, "no solution")
 
 
 def checked_codes(name: str, value: Any, shape: tuple[int, ...]) -> NDArray[Any] | None:
@@ -94,7 +89,7 @@ def checked_codes(name: str, value: Any, shape: tuple[int, ...]) -> NDArray[Any]
         raise GridError(f"{name} must be an integer array of shape {shape}, got {array.dtype} {array.shape}")
     if array.size and (int(np.abs(array).max()) > top or (dtype is np.uint8 and int(array.min()) < 0)):
         raise GridError(f"{name} codes must be within {'0' if dtype is np.uint8 else -top}..{top}")
-    return _read_only(array.astype(dtype))
+    return read_only(array.astype(dtype))
 
 
 def reason_counts(reason: NDArray[Any] | None) -> dict[str, int] | None:

@@ -34,6 +34,7 @@ from wbc_kick.reach.cell_data import (
     mirrored_blocked_joints,
     mirrored_postures,
     neighbour_graph,
+    read_only,
     reason_counts,
 )
 from wbc_kick.reach.grid_file import (
@@ -49,11 +50,6 @@ GRID_STAGES = ("kinematic", "physical")
 #: The kicking foot whose reachable space the grid holds.
 GRID_FEET = ("left", "right")
 Index3 = tuple[int, int, int]
-
-
-def _read_only(array: NDArray[Any]) -> NDArray[Any]:
-    array.flags.writeable = False
-    return array
 
 
 @dataclass(frozen=True)
@@ -139,8 +135,8 @@ class ReachableGrid:
             raise GridError(f"meta must be a JSON-serialisable dict, got {self.meta!r}: {exc}") from exc
         if not isinstance(meta, dict):
             raise GridError(f"meta must be a dict, got {type(self.meta).__name__}")
-        object.__setattr__(self, "occupancy", _read_only(occupancy))
-        object.__setattr__(self, "origin", _read_only(origin))
+        object.__setattr__(self, "occupancy", read_only(occupancy))
+        object.__setattr__(self, "origin", read_only(origin))
         object.__setattr__(self, "resolution", float(self.resolution))
         object.__setattr__(self, "reached", reached)
         object.__setattr__(self, "meta", meta)
@@ -160,17 +156,17 @@ class ReachableGrid:
     def bounds(self) -> NDArray[np.float64]:
         """(3, 2) [m]: min and max cell-centre coordinate along x, y, z (of all cells, reachable or not)."""
         last = self.origin + self.resolution * (np.array(self.shape, dtype=np.float64) - 1.0)
-        return _read_only(np.stack([self.origin, last], axis=1))
+        return read_only(np.stack([self.origin, last], axis=1))
 
     @cached_property
     def reachable_indices(self) -> NDArray[np.int64]:
         """(N, 3) integer indices of the reachable cells, in C order (k fastest)."""
-        return _read_only(np.argwhere(self.occupancy).astype(np.int64))
+        return read_only(np.argwhere(self.occupancy).astype(np.int64))
 
     @cached_property
     def reachable_points(self) -> NDArray[np.float64]:
         """(N, 3) centres of the reachable cells [m], same order as :attr:`reachable_indices`."""
-        return _read_only(self.origin + self.resolution * self.reachable_indices.astype(np.float64))
+        return read_only(self.origin + self.resolution * self.reachable_indices.astype(np.float64))
 
     @cached_property
     def reachable_count(self) -> int:
@@ -182,7 +178,7 @@ class ReachableGrid:
         """(nx, ny, nz) lookup: position of cell (i, j, k) in :attr:`reachable_points`, −1 if unreachable."""
         lookup = np.full(self.shape, -1, dtype=np.int64)
         lookup[self.occupancy] = np.arange(self.reachable_count, dtype=np.int64)
-        return _read_only(lookup)
+        return read_only(lookup)
 
     @cached_property
     def quadratic_features(self) -> NDArray[np.float64]:
@@ -196,7 +192,7 @@ class ReachableGrid:
         features[:3] = points.T
         features[3] = np.einsum("ij,ij->i", points, points)
         features[4] = 1.0
-        return _read_only(features)
+        return read_only(features)
 
     @cached_property
     def z_slices(self) -> tuple[GridSlice, ...]:
@@ -207,8 +203,8 @@ class ReachableGrid:
         bounds = np.searchsorted(layer_of[order], np.arange(self.shape[2] + 1))
         slices = []
         for k in range(self.shape[2]):  # one iteration per layer, not per cell
-            ids = _read_only(order[bounds[k] : bounds[k + 1]].astype(np.int64))
-            features = _read_only(np.ascontiguousarray(self.quadratic_features[:, ids]))
+            ids = read_only(order[bounds[k] : bounds[k + 1]].astype(np.int64))
+            features = read_only(np.ascontiguousarray(self.quadratic_features[:, ids]))
             slices.append(GridSlice(features=features, ids=ids))
         return tuple(slices)
 
@@ -225,7 +221,7 @@ class ReachableGrid:
     def component_labels(self) -> NDArray[np.int32]:
         """(N,) connected-component label of each reachable cell in :attr:`graph` (equal label = a path exists)."""
         _, labels = scipy.sparse.csgraph.connected_components(self.graph, directed=False)
-        return _read_only(labels.astype(np.int32))
+        return read_only(labels.astype(np.int32))
 
     # ---------------------------------------------------------------- point queries
 
@@ -273,8 +269,8 @@ class ReachableGrid:
     def has_posture(self) -> NDArray[np.bool_]:
         """(nx, ny, nz): True where :attr:`postures` holds a joint solution (all False without postures)."""
         if self.postures is None:
-            return _read_only(np.zeros(self.shape, dtype=bool))
-        return _read_only(np.all(np.isfinite(self.postures), axis=-1))
+            return read_only(np.zeros(self.shape, dtype=bool))
+        return read_only(np.all(np.isfinite(self.postures), axis=-1))
 
     def nearest_posture(self, point: ArrayLike, max_distance: float) -> Index3 | None:
         """Index of the cell with a stage-1 joint solution nearest ``point`` [m], within ``max_distance``.
