@@ -29,6 +29,10 @@ class GridError(WbcKickError):
     """A reachable-space grid file is missing, corrupt or made for another model."""
 
 
+class KickModelError(WbcKickError):
+    """A kick model file is missing, corrupt or fitted for another model, foot or format version."""
+
+
 class UnknownNameError(WbcKickError, KeyError):
     """A name (joint, frame, ball, formulation, ...) is not one of the valid choices."""
 

@@ -158,3 +158,22 @@ def test_moving_ball_and_obstacle_experiments_end_to_end():
     blocked = obstacle_experiment(trials=1)
     assert blocked["summary"]["trials"] == 1 and blocked["summary"]["touched"] == 0
     json.dumps([rolling, blocked])
+
+
+def test_the_kick_model_training_set_is_disjoint_from_the_evaluation_sets():
+    from wbc_kick.errors import ConfigError
+    from wbc_kick.experiments.kick_model_fit import assert_disjoint, fit_from_rows, training_setups
+
+    with pytest.raises(ConfigError, match="evaluation sets"):
+        training_setups(5, seed=0)
+    evaluation = [KickSetup(ball_xy=(0.17, 0.05), direction_deg=10.0)]
+    with pytest.raises(ConfigError, match="repeats an evaluation request"):
+        assert_disjoint([KickSetup(ball_xy=(0.1702, 0.05), direction_deg=10.2)], evaluation)
+    assert_disjoint([KickSetup(ball_xy=(0.18, 0.05), direction_deg=10.0)], evaluation)
+    # Rows that did not kick are left out of the fit.
+    rows = [{"outcome": "kicked", "error_mirrored_deg": 1.0 + k % 3, "direction_rad": 0.01 * k,
+             "lateral_offset_m": 0.001 * (k % 7), "along_m": 0.1 + 0.001 * k, "target_x_m": 0.1 + 0.0005 * (k % 5),
+             "target_y_m": 0.1 - 0.0003 * (k % 11)} for k in range(30)]
+    rows.append({**rows[0], "outcome": "missed", "error_mirrored_deg": None})
+    model = fit_from_rows(rows, {"seed": 3})
+    assert model.training["kicks"] == 30 and model.training["trials"] == 31

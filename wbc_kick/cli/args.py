@@ -87,6 +87,17 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
 seed_int = int_at_least(0)
 
 
+def kick_model_choice(text: str) -> str | Path | None:
+    """An argparse type for ``--kick-model``: "default" (the committed model, if any), "none" (no
+    model: the swing along the request) or an existing model file."""
+    if text in ("default", "none"):
+        return None if text == "none" else text
+    path = Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"expected 'default', 'none' or an existing kick model file, got {text!r}")
+    return path
+
+
 def jobs_count(text: str) -> int:
     """Worker processes: -1 (all cores) or an integer ≥ 1."""
     try:

@@ -12,6 +12,7 @@ from wbc_kick.cli.args import (
     float_list,
     int_at_least,
     jobs_count,
+    kick_model_choice,
     output_file,
     seed_int,
 )
@@ -36,7 +37,7 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
     from wbc_kick.sim.world import NoiseConfig
 
     base = KickSetup(foot="auto", vision=args.vision, noise=NoiseConfig.realistic(), mismatch=args.mismatch,
-                     formulation=args.formulation)
+                     formulation=args.formulation, kick_model=args.kick_model)
     report = run_accuracy(args.kicks, jobs=args.jobs, seed=args.seed, csv_path=args.resume or args.csv,
                           backend=args.backend, scheduler=args.scheduler, base=base, resume=args.resume is not None)
     if args.plot is not None:
@@ -51,7 +52,8 @@ def _cmd_map(args: argparse.Namespace) -> int:
     from wbc_kick.experiments.accuracy_map import public, run_accuracy_map, save_accuracy_map
     from wbc_kick.session.setup import KickSetup
 
-    report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation),
+    report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation,
+                                                    kick_model=args.kick_model),
                               jobs=args.jobs, csv_path=args.resume or args.csv, resume=args.resume is not None)
     if args.plot is not None:
         save_accuracy_map(report, args.plot)
@@ -115,6 +117,8 @@ def register(sub: Any) -> None:
     acc.add_argument("--vision", choices=("camera", "truth"), default="camera")
     acc.add_argument("--mismatch", choices=sorted(MISMATCH_PRESETS), default="default")
     acc.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
+    acc.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
+                        help="the kick model that aims the swing (none: no correction)")
     acc.add_argument("--seed", type=seed_int, default=0)
     acc.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES))
     acc.add_argument("--json", type=output_file(".json"), help="the summary and every kick (with its ball trace)")
@@ -127,6 +131,8 @@ def register(sub: Any) -> None:
                       help="resume from this CSV: keep its rows made by this code for these set-ups, run the rest")
     amap.add_argument("--vision", choices=("camera", "truth"), default="truth")
     amap.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
+    amap.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
+                        help="the kick model that aims the swing (none: no correction)")
     amap.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="the three heatmaps (.png/.svg/.pdf)")
     amap.add_argument("--json", type=output_file(".json"), help="the summary and every request")
     amap.set_defaults(handler=_cmd_map)

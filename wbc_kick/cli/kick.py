@@ -13,6 +13,7 @@ from wbc_kick.cli.args import (
     finite_float,
     float_list,
     float_within,
+    kick_model_choice,
     output_file,
     seed_int,
 )
@@ -34,7 +35,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
                       ball=args.ball_model, vision=args.vision, grid_stage=args.grid,
-                      obstacle=None if args.obstacle is None else Obstacle(*args.obstacle))
+                      obstacle=None if args.obstacle is None else Obstacle(*args.obstacle), kick_model=args.kick_model)
     session = KickSession(setup, video=args.video, trajectory=args.trajectory, camera_video=args.camera_video)
     result = session.run()
     if args.plot is not None:
@@ -77,6 +78,8 @@ def register(sub: Any) -> None:
     kick.add_argument("--obstacle", type=float_list, help="an opponent's leg: a cylinder X,Y,RADIUS [m] on the floor")
     kick.add_argument("--grid", choices=("physical", "kinematic"), default="physical",
                       help="which committed reachable grids the kick plans in (default: physically verified)")
+    kick.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
+                      help="the kick model that aims the swing (default: the committed one; none: no correction)")
     kick.add_argument("--seed", type=seed_int, default=0, help="seed of the sensor noise and mismatch (≥ 0)")
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     kick.add_argument("--video", type=output_file(*VIDEO_SUFFIXES), help="write an mp4/gif of the kick")

@@ -11,7 +11,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from wbc_kick.cli import bench, experiment, kick, reachable, robot
+from wbc_kick.cli import bench, experiment, kick, kickmodel, reachable, robot
 from wbc_kick.cli.args import Handler, join_negative_values
 from wbc_kick.errors import WbcKickError
 
@@ -30,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     reachable.register(sub)
     kick.register(sub)
     experiment.register(sub)
+    kickmodel.register(sub)
     bench.register(sub)
     return parser
 

@@ -79,6 +79,8 @@ class KickConfig:
     Attributes:
         delta: δ of f_δ (paper: 1 − 1e-3).
         g_hat_min: break off when ĝ(p_r) is below this (the kick would miss its direction).
+        precision_max_deg: with a kick model, break off (``low_precision``) when the swing about to
+            start has a predicted precision σ̂ above this [deg]; inf (default): never.
         com_margin: the CoM rows keep the CoM this far inside the support polygon [m].
         capture_point_margin: the QP's capture-point rows keep ξ = c + ċ/ω this far inside the
             support polygon [m] (dynamic balance, :func:`~wbc_kick.control.limits.capture_point_constraint`).
@@ -134,6 +136,7 @@ class KickConfig:
 
     delta: float = DEFAULT_DELTA
     g_hat_min: float = 0.9
+    precision_max_deg: float = math.inf
     com_margin: float = 0.015
     capture_point_margin: float = 0.005
     com_margin_lost: float = 0.005
@@ -171,6 +174,9 @@ class KickConfig:
             raise ConfigError(f"delta must be within [0, 1], got {self.delta!r}")
         if not (math.isfinite(self.g_hat_min) and 0.0 <= self.g_hat_min <= 1.0):
             raise ConfigError(f"g_hat_min must be within [0, 1], got {self.g_hat_min!r}")
+        if math.isnan(self.precision_max_deg) or self.precision_max_deg <= 0.0:
+            raise ConfigError(f"precision_max_deg must be > 0 deg (inf: never break off), "
+                              f"got {self.precision_max_deg!r}")
         if not (math.isfinite(self.power) and 0.0 < self.power <= 1.0):
             raise ConfigError(f"power must be within (0, 1], got {self.power!r}")
         if self.retraction_mode not in ("climb", "ascent", "argmax"):

@@ -41,10 +41,12 @@ from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallEstimate, SensorReading
 from wbc_kick.model.stance import other_foot, single_support_stance
 from wbc_kick.model.support import SupportPolygon, sole_footprint
+from wbc_kick.reach.aim import AimedKick, aim_kick
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
 from wbc_kick.reach.planner import KickPlan, plan_for_foot
-from wbc_kick.reach.request import KickRequest
+from wbc_kick.reach.request import KickGeometry, KickRequest
 from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta, f_delta_gradient, g_hat
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
@@ -86,6 +88,8 @@ class KickController:
     #: The grid whose stage-1 postures guide the legs (None: the kicking foot's; the stage-2
     #: generator passes the grid it verifies).
     posture_grid: ReachableGrid | None = None
+    #: Aims the swing so the predicted ball direction is the requested one (None: v_h = v_b).
+    kick_model: KickModel | None = None
 
     def __post_init__(self) -> None:
         self.support = other_foot(self.foot)
@@ -127,6 +131,8 @@ class KickController:
         self.retraction_handovers = 0
         #: The commanded toe [m, Σ_sup] when execution started (None before).
         self.execution_start_toe: FloatArray | None = None
+        #: The swing's command from the kick model (None without a model or before execution).
+        self.aim: AimedKick | None = None
         self.last_ball: BallEstimate | None = None
         self._now = 0.0
         self._tk: TickKinematics | None = None
@@ -291,18 +297,33 @@ class KickController:
 
     def _start_execution(self, t: float, tk: TickKinematics) -> None:
         assert self.plan is not None
+        geometry = self.swing_geometry(tk.toe)
+        if self.aim is not None and self.aim.precision_deg > self.config.precision_max_deg:
+            return self._break_off("low_precision")  # the kick model expects this swing to miss its direction
         self.execution_start_toe = tk.toe.copy()
-        self.route = execution_route(self.grid, tk.toe, self.plan.geometry, self.config,
+        self.route = execution_route(self.grid, tk.toe, geometry, self.config,
                                      shorten_follow_through=self.obstacle is not None)
         self._arrival: float | None = None
         self._enter(Phase.EXECUTION, t)
+
+    def swing_geometry(self, toe: FloatArray) -> KickGeometry:
+        """The swing's p_f and v_h: the plan's, or with a kick model the aimed ones (the commanded
+        direction whose predicted ball direction is the request, :func:`~wbc_kick.reach.aim.aim_kick`)."""
+        assert self.plan is not None
+        if self.kick_model is None:
+            return self.plan.geometry
+        near = self.grid.resolution * math.sqrt(3.0)
+        self.aim = aim_kick(self.kick_model, self.plan.request, toe, self.foot, self.ball_radius,
+                            reachable=lambda p_f: self.grid.nearest_reachable(p_f, near) is not None,
+                            toe_lift=self.config.toe_lift)
+        return self.aim.geometry
 
     def _execution(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
         """Move the toe along the grid's shortest path to p_f and through the ball."""
         assert self.route is not None and self.plan is not None
         c = self.config
         target = self.route.advance(self.dt)
-        v_h = self.plan.geometry.hit_direction
+        v_h = (self.aim.geometry if self.aim is not None else self.plan.geometry).hit_direction
         yaw = self._foot_yaw(v_h)
         arrived = self.route.finished and np.linalg.norm(tk.toe - self.route.points[-1]) < 0.015
         if arrived and self._arrival is None:

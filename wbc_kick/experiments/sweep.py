@@ -30,7 +30,7 @@ from wbc_kick.session.setup import KickSetup
 COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "formulation", "seed", "outcome", "abort_reason",
            "fell", "g_hat", "direction_error_deg", "lateral_deviation_max_m", "rolled_2m", "ball_distance_m",
            "ball_speed_mps", "foot_speed_at_contact_mps", "com_margin_min_m", "qp_failures", "tick_us_p50",
-           "tick_us_p99")
+           "tick_us_p99", "direction_commanded_deg", "precision_predicted_deg", "kick_model")
 BACKENDS = ("loky", "threading", "dask")
 
 Row = dict[str, Any]
@@ -121,7 +121,8 @@ def result_row(setup: KickSetup, result: dict[str, Any]) -> Row:
     """The CSV row of one kick's result dictionary."""
     row = {"trial": trial_id(setup), "ball_x": setup.ball_xy[0], "ball_y": setup.ball_xy[1],
            "direction_deg": setup.direction_deg, "tick_us_p50": result["tick_us"]["p50"],
-           "tick_us_p99": result["tick_us"]["p99"]}
+           "tick_us_p99": result["tick_us"]["p99"],
+           "kick_model": (result.get("kick_model") or {}).get("id", "")}
     row.update({k: result.get(k) for k in COLUMNS if k not in row})
     return row
 
@@ -132,7 +133,7 @@ def kick_row(setup: KickSetup) -> Row:
 
 
 #: Columns of a sweep row that hold text; "fell" holds True/False; every other column a number.
-TEXT_COLUMNS = ("trial", "outcome", "abort_reason", "foot", "formulation")
+TEXT_COLUMNS = ("trial", "outcome", "abort_reason", "foot", "formulation", "kick_model")
 
 
 def read_rows(path: Path, repair: bool = False) -> list[Row]:

@@ -35,6 +35,7 @@ from wbc_kick.model.support import SupportPolygon, sole_polygon, transform_footp
 from wbc_kick.perception.camera_observer import CameraObserver
 from wbc_kick.perception.ground_truth import GroundTruthObserver
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.kick_model import resolve_kick_model
 from wbc_kick.reach.obstacle import START_CLEARANCE, Obstacle
 from wbc_kick.reach.planner import load_grids, plan_kick
 from wbc_kick.reach.request import KickRequest
@@ -106,11 +107,12 @@ class KickSession:
         self.camera_video = camera_video
         self._camera_frames: list[Any] = []
         self.estimate_errors: list[float] = []
+        self.kick_model = resolve_kick_model(s.kick_model, self.foot)
         self.controller = KickController(
             kin=self.kin, grids=self.grids, formulation=formulations.create(s.formulation), config=s.config,
             ball_radius=self.ball.radius, foot=self.foot, direction=direction_vector(s.direction_deg),
             dt=self.sim.config.control_dt, obstacle=self.obstacle, toe_source=toe_source, posture_grid=posture_grid,
-            head_source=self.camera.head_target if self.camera is not None else None)
+            head_source=self.camera.head_target if self.camera is not None else None, kick_model=self.kick_model)
         self.direction_deg = s.direction_deg
         self.loop = ClosedLoop(self.sim, self._acquisition_command, track_margin=False)
         self.reading: SensorReading = self.loop.reading

@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from wbc_kick.geometry import direction_degrees
+from wbc_kick.reach.kick_model import FEATURES, swing_features
 from wbc_kick.session.metrics import ball_outcome
 from wbc_kick.stats import percentiles
 
@@ -61,6 +63,7 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "ball_speed_mps": _round(outcome_ball.speed_after_contact_mps),
         "foot_speed_at_contact_mps": _round(session.foot_speed_at_contact()),
         **_retraction_distances(session),
+        **_swing_result(session),
         "com_margin_min_m": _round(session.com_margin_min) if math.isfinite(session.com_margin_min) else None,
         "capture_point_margin_min_m": _round(session.capture_point_margin_min),
         "qp_failures": c.qp_failures,
@@ -91,6 +94,26 @@ def _retraction_distances(session: KickSession) -> dict[str, float | None]:
     return {"retraction_distance_m": _round(float(np.linalg.norm(p_f - toe))),
             "retraction_point_distance_m": _round(float(np.linalg.norm(p_f - p_r))),
             "retraction_point_error_m": _round(float(np.linalg.norm(toe - p_r)))}
+
+
+def _swing_result(session: KickSession) -> dict[str, Any]:
+    """The kick model's part: which model aimed (None: none), the commanded direction θ_c, the
+    predicted ball direction and precision σ̂ [deg], and the swing's features (what the model reads)."""
+    c = session.controller
+    model = session.kick_model
+    record: dict[str, Any] = {"kick_model": None if model is None else model.identity,
+                              "direction_commanded_deg": None, "direction_predicted_deg": None,
+                              "precision_predicted_deg": None, "swing_features": None}
+    if c.execution_start_toe is None or c.plan is None:
+        return record
+    geometry = c.aim.geometry if c.aim is not None else c.plan.geometry
+    features = swing_features(c.execution_start_toe, geometry, c.foot)
+    record["direction_commanded_deg"] = _round(direction_degrees(geometry.hit_direction))
+    record["swing_features"] = {name: _round(float(v)) for name, v in zip(FEATURES, features, strict=True)}
+    if c.aim is not None:
+        record["direction_predicted_deg"] = _round(c.aim.predicted_deg)
+        record["precision_predicted_deg"] = _round(c.aim.precision_deg)
+    return record
 
 
 def _vision_result(session: KickSession) -> dict[str, Any]:

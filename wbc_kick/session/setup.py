@@ -5,18 +5,20 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 import formulations
 from wbc_kick.control.config import KickConfig
-from wbc_kick.errors import ConfigError, InvalidRequestError, UnknownNameError
+from wbc_kick.errors import ConfigError, InvalidRequestError, KickModelError, UnknownNameError
 from wbc_kick.model.balls import get_ball
 from wbc_kick.model.frames import STAND_HALF_WIDTH
 from wbc_kick.model.support import SupportPolygon, sole_footprint
 from wbc_kick.perception.camera import CameraConfig
 from wbc_kick.reach.grid import GRID_STAGES
+from wbc_kick.reach.kick_model import DEFAULT_KICK_MODEL
 from wbc_kick.reach.obstacle import Obstacle
 from wbc_kick.sim.mismatch import MismatchConfig, mismatch_preset
 from wbc_kick.sim.world import NoiseConfig
@@ -52,6 +54,8 @@ class KickSetup:
         vision: "camera" (the robot's camera sees the ball) or "truth" (the simulator's ball).
         camera: camera settings when vision is "camera".
         obstacle: an opponent's leg standing on the floor, in the frame of ``ball_xy``, or None.
+        kick_model: the kick model that aims the swing: "default" (the committed one, none if
+            there is none), a file path, or None (the swing along the requested direction).
     """
 
     ball_xy: tuple[float, float] = DEFAULT_BALL_XY
@@ -67,6 +71,7 @@ class KickSetup:
     vision: str = "truth"
     camera: CameraConfig = field(default_factory=CameraConfig)
     obstacle: Obstacle | None = None
+    kick_model: str | Path | None = DEFAULT_KICK_MODEL
 
     def __post_init__(self) -> None:
         if isinstance(self.ball_xy, (str, bytes)) or np.ndim(self.ball_xy) != 1 or len(self.ball_xy) != 2:
@@ -104,6 +109,11 @@ class KickSetup:
         if self.obstacle is not None and max(abs(self.obstacle.x), abs(self.obstacle.y)) > FIELD_HALF_SIZE:
             raise InvalidRequestError(f"the obstacle at ({self.obstacle.x:g}, {self.obstacle.y:g}) m is outside "
                                       f"the field: |x| and |y| must be at most {FIELD_HALF_SIZE:g} m")
+        if self.kick_model is not None and not isinstance(self.kick_model, (str, Path)):
+            raise ConfigError(f"kick_model must be 'default', a file path or None, got {self.kick_model!r}")
+        if self.kick_model not in (None, DEFAULT_KICK_MODEL) and not Path(self.kick_model).is_file():
+            raise KickModelError(f"kick_model file {self.kick_model} does not exist; use 'default', None or "
+                                 f"a file made by `wbc-kick kickmodel fit`")
         inside_by = robot_footprint(self.foot).signed_distance(np.array(ball_xy)) + radius
         if inside_by > 0.0:
             raise InvalidRequestError(

@@ -1,0 +1,130 @@
+"""The kick model: features, fit, file checks, and the aiming that inverts it (a tiny synthetic model)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from wbc_kick.errors import KickModelError
+from wbc_kick.geometry import direction_vector
+from wbc_kick.model.files import model_hash
+from wbc_kick.reach import kick_model as km
+from wbc_kick.reach.aim import aim_kick
+from wbc_kick.reach.kick_model import FEATURES, KickModel, fit_kick_model, resolve_kick_model, swing_features
+from wbc_kick.reach.request import KickRequest, kick_geometry
+
+RADIUS = 0.0325
+
+
+def _training(n: int = 120, seed: int = 0, law=lambda x: 2.0 + 10.0 * x[:, 0] - 300.0 * x[:, 1]):
+    rng = np.random.default_rng(seed)
+    x = np.column_stack([rng.uniform(-0.8, 0.8, n), rng.uniform(-0.05, 0.05, n), rng.uniform(0.02, 0.15, n),
+                         rng.uniform(0.07, 0.17, n), rng.uniform(0.0, 0.2, n)])
+    return x, law(x)
+
+
+def _model(law=None, **kw) -> KickModel:
+    x, e = _training(law=law) if law is not None else _training()
+    return fit_kick_model(x, e, training={"seed": 1}, **kw)
+
+
+def test_features_are_mirrored_for_the_right_foot():
+    left = kick_geometry(KickRequest.planar(0.16, 0.10, 20.0, RADIUS), RADIUS)
+    right = kick_geometry(KickRequest.planar(0.16, -0.10, -20.0, RADIUS), RADIUS)
+    toe_left, toe_right = np.array([0.02, 0.12, 0.04]), np.array([0.02, -0.12, 0.04])
+    assert swing_features(toe_left, left, "left") == pytest.approx(swing_features(toe_right, right, "right"))
+    direction, _, _, x, y = swing_features(toe_left, left, "left")
+    assert direction == pytest.approx(math.radians(20.0))
+    assert y == pytest.approx(left.foot_target[1]) and x == pytest.approx(left.foot_target[0])
+    # A toe straight behind p_f along v_h: no lateral offset, its distance along the line.
+    behind = left.foot_target - 0.1 * left.hit_direction
+    assert swing_features(behind, left, "left")[1:3] == pytest.approx([0.0, 0.1])
+    with pytest.raises(KickModelError, match="foot"):
+        swing_features(toe_left, left, "middle")
+
+
+def test_the_fit_recovers_a_smooth_law_and_reports_held_out_residuals():
+    model = _model()
+    x, e = _training(40, seed=5)
+    assert model.error_deg(x) == pytest.approx(e, abs=0.5)
+    assert model.training["loo_residual_median_deg"] < 0.5
+    assert model.training["kicks"] == 120 and model.training["seed"] == 1
+    assert np.all(model.spread_deg(x) >= km.MIN_SPREAD_DEG)
+    with pytest.raises(KickModelError, match="at least"):
+        fit_kick_model(x[:5], e[:5])
+
+
+def test_the_file_round_trips_and_foreign_files_are_refused(tmp_path):
+    model = _model()
+    path = tmp_path / "kick_model.json"
+    model.save(path)
+    loaded = KickModel.load(path, foot="right")
+    x, _ = _training(10, seed=2)
+    assert loaded.error_deg(x) == pytest.approx(model.error_deg(x))
+    assert loaded.identity == model.identity
+    with pytest.raises(KickModelError, match="fitted on model"):
+        KickModel.load(path, expected_model_hash="another")
+    data = json.loads(path.read_text())
+    for change, message in (({"version": 99}, "format version"), ({"feet": ["left"]}, "not the 'right' foot"),
+                            ({"mean": [0.0]}, "mean"), ({"format": "grid"}, "not a wbc_kick kick model")):
+        path.write_text(json.dumps({**data, **change}))
+        with pytest.raises(KickModelError, match=message):
+            KickModel.load(path, foot="right")
+    path.write_text("{not json")
+    with pytest.raises(KickModelError, match="not readable"):
+        KickModel.load(path)
+    with pytest.raises(KickModelError, match="kickmodel fit"):
+        KickModel.load(tmp_path / "none.json")
+
+
+def test_resolving_the_set_up_choice(tmp_path, monkeypatch):
+    assert resolve_kick_model(None, "left") is None
+    monkeypatch.setattr(km, "default_kick_model_file", lambda: tmp_path / "missing.json")
+    assert resolve_kick_model("default", "left") is None  # no committed model: no correction
+    path = tmp_path / "model.json"
+    _model().save(path)
+    monkeypatch.setattr(km, "default_kick_model_file", lambda: path)
+    assert resolve_kick_model("default", "left") is not None
+    assert resolve_kick_model(path, "right").model_hash == model_hash()
+
+
+def _request(direction_deg: float) -> KickRequest:
+    return KickRequest(np.array([0.16, 0.10, RADIUS]), direction_vector(direction_deg), "left")
+
+
+def test_aiming_inverts_a_constant_turn():
+    # The ball always leaves 5° to the left of v_h: to send it to 10°, command 5°.
+    model = _model(law=lambda x: np.full(len(x), 5.0))
+    toe = np.array([-0.05, 0.10, 0.04])
+    aimed = aim_kick(model, _request(10.0), toe, "left", RADIUS, reachable=lambda p: True)
+    assert aimed.corrected and aimed.commanded_deg == pytest.approx(5.0, abs=0.3)
+    assert aimed.predicted_deg == pytest.approx(10.0, abs=0.3)
+    assert math.degrees(math.atan2(aimed.geometry.hit_direction[1], aimed.geometry.hit_direction[0])) == \
+        pytest.approx(aimed.commanded_deg)
+    # The ball point stays: p_f turns about p_b.
+    assert np.linalg.norm(aimed.geometry.foot_target[:2] - _request(10.0).ball_position[:2]) == \
+        pytest.approx(RADIUS + km_foot_radius(), abs=1e-9)
+    # Mirrored for the right foot: the ball leaves 5° to the right, so command 5° more to the left.
+    right = KickRequest(np.array([0.16, -0.10, RADIUS]), direction_vector(-10.0), "right")
+    aimed_right = aim_kick(model, right, toe * np.array([1, -1, 1]), "right", RADIUS, reachable=lambda p: True)
+    assert aimed_right.commanded_deg == pytest.approx(-5.0, abs=0.3)
+
+
+def km_foot_radius() -> float:
+    from wbc_kick.model.nao_data import FOOT_FRONT_RADIUS
+
+    return FOOT_FRONT_RADIUS
+
+
+def test_aiming_keeps_the_request_where_it_cannot_help():
+    model = _model(law=lambda x: np.full(len(x), 5.0))
+    toe = np.array([-0.05, 0.10, 0.04])
+    blocked = aim_kick(model, _request(10.0), toe, "left", RADIUS, reachable=lambda p: False)
+    assert not blocked.corrected and blocked.commanded_deg == pytest.approx(10.0)
+    # A toe far outside the training range: the model is not trusted there.
+    outside = aim_kick(model, _request(10.0), np.array([-0.9, 0.9, 0.04]), "left", RADIUS, reachable=lambda p: True)
+    assert not outside.corrected
+    assert len(FEATURES) == 5

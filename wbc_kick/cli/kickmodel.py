@@ -1,0 +1,55 @@
+"""``wbc-kick kickmodel fit|info``: the kick model that aims the swing (:mod:`wbc_kick.reach.kick_model`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from wbc_kick.cli.args import int_at_least, jobs_count, output_file
+
+
+def _cmd_fit(args: argparse.Namespace) -> int:
+    from wbc_kick.experiments.kick_model_fit import fit_kick_model_from_simulation
+    from wbc_kick.reach.kick_model import default_kick_model_file
+
+    out = args.out if args.out is not None else default_kick_model_file()
+    model = fit_kick_model_from_simulation(args.kicks, seed=args.seed, jobs=args.jobs, csv_path=args.csv)
+    command = f"wbc-kick kickmodel fit --kicks {args.kicks} --seed {args.seed}"
+    model = replace(model, training={**model.training, "command": command})
+    model.save(out)
+    print(json.dumps({"file": str(out), **model.training}, indent=2))
+    return 0
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    from wbc_kick.reach.kick_model import KickModel, default_kick_model_file
+
+    path = args.path if args.path is not None else default_kick_model_file()
+    model = KickModel.load(path)
+    info = {"file": str(path), "version": model.version, "model_hash": model.model_hash, "feet": list(model.feet),
+            **model.identity, "training": dict(model.training)}
+    print(json.dumps(info, indent=2))
+    return 0
+
+
+def register(sub: Any) -> None:
+    """Add the ``kickmodel`` subcommand to the ``wbc-kick`` parser."""
+    from wbc_kick.experiments.kick_model_fit import TRAINING_SEED
+
+    parser = sub.add_parser("kickmodel", help="fit or inspect the kick model that aims the swing")
+    actions = parser.add_subparsers(dest="kickmodel_command", required=True, metavar="ACTION")
+    fit = actions.add_parser("fit", help="simulate the training kicks (parallel, progress bar) and fit the model")
+    fit.add_argument("--kicks", type=int_at_least(21), default=300, help="training kicks (default 300, at least 21)")
+    fit.add_argument("--seed", type=int_at_least(1), default=TRAINING_SEED,
+                     help=f"training set seed (default {TRAINING_SEED}; 0 draws the evaluation sets)")
+    fit.add_argument("--jobs", type=jobs_count, default=-1, help="worker processes (default: all cores)")
+    fit.add_argument("--out", type=output_file(".json"),
+                     help="model file (default: the committed models/nao/kick_model.json)")
+    fit.add_argument("--csv", type=output_file(".csv"), help="also write the training kicks here")
+    fit.set_defaults(handler=_cmd_fit)
+    info = actions.add_parser("info", help="print a kick model's metadata and training figures")
+    info.add_argument("path", type=Path, nargs="?", help="model file (default: the committed one)")
+    info.set_defaults(handler=_cmd_info)

@@ -1,0 +1,103 @@
+"""Fitting the kick model (``wbc-kick kickmodel fit``) from simulated kicks of a training set.
+
+The training set is drawn like the nominal set (balls x 0.14–0.22 m, y −0.10–0.10 m in the stand
+frame, directions −45°…45°, true ball, nominal robot, foot auto) but from its own seed, and is
+checked to be disjoint from every evaluation set: the nominal set and VI.C draw from seed 0, the
+sweeps and the map lie on lattices. The kicks run without a kick model (θ_c = θ*), in parallel
+(joblib) with a progress bar; each kicked one gives the swing's features and e = θ_out − θ_c
+(mirrored for the right foot, :mod:`wbc_kick.reach.kick_model`).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from wbc_kick.errors import ConfigError
+from wbc_kick.experiments.sweep import Row, random_reachable_setups, run_sweep, trial_id
+from wbc_kick.reach.kick_model import FEATURES, KickModel, fit_kick_model
+from wbc_kick.session.setup import KickSetup
+
+#: Seed of the committed model's training set.
+TRAINING_SEED = 2026
+#: Seeds the evaluation sets draw from (the nominal set and VI.C); a training set may not use them.
+EVALUATION_SEEDS = (0,)
+#: Two requests closer than this in ball place [m] and direction [deg] count as the same.
+SAME_BALL_M, SAME_DIRECTION_DEG = 1e-3, 0.5
+TRAINING_COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "outcome", "direction_commanded_deg",
+                    "direction_actual_deg", "error_mirrored_deg", *FEATURES)
+
+
+def training_setups(kicks: int, seed: int = TRAINING_SEED) -> list[KickSetup]:
+    """``kicks`` seeded training set-ups (module doc), checked disjoint from the evaluation sets."""
+    if seed in EVALUATION_SEEDS:
+        raise ConfigError(f"seed {seed} draws the evaluation sets; pick another training seed "
+                          f"(not one of {EVALUATION_SEEDS})")
+    base = KickSetup(foot="auto", kick_model=None)
+    setups = random_reachable_setups(kicks, seed, base)[0]
+    evaluation = random_reachable_setups(200, EVALUATION_SEEDS[0], base)[0]
+    assert_disjoint(setups, evaluation)
+    return setups
+
+
+def assert_disjoint(training: list[KickSetup], evaluation: list[KickSetup]) -> None:
+    """ConfigError if a training request repeats an evaluation request (same place and direction)."""
+    if not training or not evaluation:
+        return
+    ball = np.array([s.ball_xy for s in evaluation])
+    direction = np.array([s.direction_deg for s in evaluation])
+    for s in training:
+        same = (np.linalg.norm(ball - np.array(s.ball_xy), axis=1) < SAME_BALL_M) & (
+            np.abs(direction - s.direction_deg) < SAME_DIRECTION_DEG)
+        if same.any():
+            raise ConfigError(f"training request {s.ball_xy}, {s.direction_deg:.2f}° repeats an evaluation request")
+
+
+def training_row(setup: KickSetup) -> Row:
+    """One training kick (run here; the worker's entry point)."""
+    from wbc_kick.session.kick_session import run_kick
+
+    result = run_kick(setup)
+    row: dict[str, Any] = {"trial": trial_id(setup), "ball_x": setup.ball_xy[0], "ball_y": setup.ball_xy[1],
+                           "direction_deg": setup.direction_deg, "foot": result["foot"],
+                           "outcome": result["outcome"], "direction_commanded_deg": result["direction_commanded_deg"],
+                           "direction_actual_deg": result["direction_actual_deg"], "error_mirrored_deg": None}
+    features = result["swing_features"] or {}
+    row.update({name: features.get(name) for name in FEATURES})
+    commanded, actual = result["direction_commanded_deg"], result["direction_actual_deg"]
+    if result["outcome"] == "kicked" and commanded is not None and actual is not None:
+        side = 1.0 if result["foot"] == "left" else -1.0
+        row["error_mirrored_deg"] = side * (actual - commanded)
+    return row
+
+
+def fit_from_rows(rows: list[Row], training: dict[str, Any] | None = None) -> KickModel:
+    """The kick model of the kicked training rows."""
+    usable = [r for r in rows if r["outcome"] == "kicked" and r["error_mirrored_deg"] is not None
+              and all(r[name] is not None and math.isfinite(float(r[name])) for name in FEATURES)]
+    features = np.array([[float(r[name]) for name in FEATURES] for r in usable]).reshape(-1, len(FEATURES))
+    errors = np.array([float(r["error_mirrored_deg"]) for r in usable])
+    info = {**(training or {}), "trials": len(rows)}
+    return fit_kick_model(features, errors, training=info)
+
+
+def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: int = -1, progress: bool = True,
+                                   csv_path: Path | None = None, base: KickSetup | None = None) -> KickModel:
+    """Run the training set and fit the model; the rows go to ``csv_path`` if given."""
+    setups = training_setups(kicks, seed)
+    if base is not None:
+        setups = [replace(base, ball_xy=s.ball_xy, direction_deg=s.direction_deg, seed=s.seed, kick_model=None)
+                  for s in setups]
+    rows = run_sweep(setups, jobs=jobs, progress=progress, row=training_row)
+    if csv_path is not None:
+        csv_path.parent.mkdir(parents=True, exist_ok=True)
+        with csv_path.open("w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=TRAINING_COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
+    return fit_from_rows(rows, {"seed": seed, "requested_kicks": kicks})
