@@ -6,8 +6,9 @@
 
 The long rows (the nominal set, VI.C, the map) come from their own commands, which write their
 result files under ``benchmarks/results/``; this script only reads those. Every figure in the
-table is read from a file; none is typed. The table replaces the text between the
-``<!-- results:begin -->`` and ``<!-- results:end -->`` markers of README.md.
+tables is read from a file; none is typed. The tables replace the text between the
+``<!-- results:begin -->`` and ``<!-- results:end -->`` markers of README.md (the Results table)
+and of benchmarks/results/README.md (the experiments table, :mod:`experiments_table`).
 """
 
 from __future__ import annotations
@@ -146,14 +147,23 @@ def table() -> str:
     return "\n".join(lines)
 
 
-def write_readme(readme: Path = ROOT / "README.md") -> None:
+def write_readme(readme: Path = ROOT / "README.md", text_of: Any = None) -> None:
+    """Replace what stands between the markers of ``readme`` with ``text_of()`` (default :func:`table`)."""
     text = readme.read_text()
     if BEGIN not in text or END not in text:
         raise SystemExit(f"{readme}: no {BEGIN} … {END} markers")
     head, rest = text.split(BEGIN, 1)
     _, tail = rest.split(END, 1)
-    readme.write_text(f"{head}{BEGIN}\n{table()}\n{END}{tail}")
-    print(f"wrote the Results table of {readme}")
+    readme.write_text(f"{head}{BEGIN}\n{(text_of or table)()}\n{END}{tail}")
+    print(f"wrote the generated table of {readme}")
+
+
+def write_experiments_readme(readme: Path | None = None) -> None:
+    """The experiments table of benchmarks/results/README.md, from the same result files."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from experiments_table import experiments_table  # type: ignore[import-not-found]
+
+    write_readme(readme or RESULTS / "README.md", lambda: experiments_table(RESULTS))
 
 
 def main() -> None:
@@ -166,6 +176,7 @@ def main() -> None:
         _run_default_kicks(("truth",) if args.quick else ("truth", "camera"))
         _run_power_sweep([0.5, 1.0] if args.quick else [0.25, 0.5, 0.75, 1.0])
     write_readme()
+    write_experiments_readme()
 
 
 if __name__ == "__main__":

@@ -42,3 +42,22 @@ def test_quick_regeneration_simulates_and_rewrites_the_quick_rows(tmp_path, monk
     assert "old" not in text and text.startswith("intro\n") and text.endswith("rest\n")
     assert f"ball {kick['ball_speed_mps']:.2f} m/s" in text
     assert [r["power"] for r in sweep] == [0.5, 1.0] and sweep[0]["ball_speed_mps"] < sweep[1]["ball_speed_mps"]
+
+
+def test_the_experiments_table_is_the_one_the_result_files_give():
+    """benchmarks/results/README.md's figures are generated too (#17.9): no hand-typed table."""
+    regenerate = _regenerate()
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from experiments_table import STALE, experiments_table
+
+    results = ROOT / "benchmarks" / "results"
+    table = experiments_table(results)
+    readme = (results / "README.md").read_text()
+    assert f"{regenerate.BEGIN}\n{table}\n{regenerate.END}" in readme, "experiments table stale: run regenerate.py"
+    outside = readme.split(regenerate.BEGIN)[0] + readme.split(regenerate.END)[1]
+    assert "|" not in outside, "a hand-typed table outside the generated part"
+    accuracy = json.loads((results / "accuracy.json").read_text())["summary"]
+    assert f"median **{100 * accuracy['lateral_deviation_m_median']:.1f} cm**" in table
+    assert all((results / name).is_file() for name in STALE), "STALE names a file that is gone"

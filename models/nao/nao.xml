@@ -12,6 +12,9 @@
       <default class="visual_sole">
         <geom contype="0" conaffinity="0" group="2" density="0" rgba="0.25 0.25 0.28 1" />
       </default>
+      <default class="look">
+        <geom contype="0" conaffinity="0" group="4" density="0" mass="0" />
+      </default>
       <default class="collision">
         <geom group="3" contype="1" conaffinity="1" density="0" rgba="0.5 0.5 0.9 0.3" />
       </default>
@@ -32,6 +35,10 @@
       <inertial pos="-0.00413 0 0.04342" mass="1.04956" fullinertia="0.00308361 0.0028835 0.0015924 1.43116e-05 -3.30211e-05 -2.70793e-05" />
       <geom class="collision" type="box" size="0.05 0.06 0.095" pos="0 0 0.02" name="torso_collision0" />
       <geom class="visual" type="box" size="0.05 0.06 0.095" pos="0 0 0.02" />
+      <geom class="look" type="ellipsoid" rgba="0.94 0.94 0.95 1" size="0.055 0.068 0.072" pos="0.004 0 0.04" />
+      <geom class="look" type="ellipsoid" rgba="0.55 0.56 0.60 1" size="0.045 0.058 0.04" pos="0 0 -0.04" />
+      <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.01 0.036 0.028" pos="0.054 0 0.05" />
+      <geom class="look" type="capsule" rgba="0.55 0.56 0.60 1" size="0.018" fromto="0 0 0.1 0 0 0.125" />
       <site class="frame" name="imu_gyro" pos="-0.008 0.006 0.029" quat="1 0 0 0" />
       <site class="frame" name="imu_accel" pos="-0.008 0.00606 0.027" quat="1 0 0 0" />
       <body name="Neck" pos="0 0 0.1265">
@@ -42,6 +49,11 @@
           <joint name="HeadPitch" axis="0 1 0" range="-0.672 0.5149" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
           <geom class="collision" type="sphere" size="0.062" pos="0 0 0.055" name="Head_collision0" />
           <geom class="visual" type="sphere" size="0.062" pos="0 0 0.055" />
+          <geom class="look" type="ellipsoid" rgba="0.94 0.94 0.95 1" size="0.056 0.058 0.052" pos="0 0 0.06" />
+          <geom class="look" type="ellipsoid" rgba="0.18 0.19 0.22 1" size="0.02 0.046 0.022" pos="0.04 0 0.062" />
+          <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.045 0.02 0.008" pos="0 0 0.11" />
+          <geom class="look" type="cylinder" rgba="0.55 0.56 0.60 1" size="0.032" fromto="0 0.05 0.058 0 0.066 0.058" />
+          <geom class="look" type="cylinder" rgba="0.55 0.56 0.60 1" size="0.032" fromto="0 -0.05 0.058 0 -0.066 0.058" />
           <site class="frame" name="CameraTop_frame" pos="0.05871 0 0.06364" quat="0.999945172 0 0.0104715586 0" />
           <camera name="CameraTop" pos="0.05871 0 0.06364" fovy="47.64" xyaxes="0 -1 0 0.020941969 0 0.999780693" />
           <site class="frame" name="CameraBottom_frame" pos="0.05071 0 0.01774" quat="0.940584757 0 0.339558999 0" />
@@ -51,11 +63,14 @@
       <body name="LShoulder" pos="0 0.098 0.1">
         <inertial pos="-0.00165 -0.02663 0.00014" mass="0.09304" fullinertia="1.83025e-05 1.39005e-05 2.01862e-05 2.06011e-06 1.88776e-09 -3.66592e-07" />
         <joint name="LShoulderPitch" axis="0 1 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
+        <geom class="look" type="sphere" rgba="0.94 0.94 0.95 1" size="0.034" pos="0 0 0" />
         <body name="LBicep" pos="0 0 0">
           <inertial pos="0.02455 0.00563 0.0033" mass="0.15777" fullinertia="8.7181e-05 0.000274712 0.000241812 -2.53381e-05 -1.4213e-05 4.71439e-07" />
           <joint name="LShoulderRoll" axis="0 0 1" range="-0.314159 1.32645" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
           <geom class="collision" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 0.0333530588 0.0805214069" name="LBicep_collision0" />
           <geom class="visual" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 0.0333530588 0.0805214069" />
+          <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.026" fromto="0.012 0 0 0.09 0.012 0" />
+          <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.03 0.012 0.018" pos="0.05 0.022 0" />
           <body name="LElbow" pos="0.105 0.015 0">
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.59588e-06 2.66179e-05 2.76294e-05 4.21e-09 2.92241e-07 -1.84e-09" />
             <joint name="LElbowYaw" axis="1 0 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
@@ -64,11 +79,14 @@
               <joint name="LElbowRoll" axis="0 0 1" range="-1.54462 -0.034907" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
               <geom class="collision" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" name="LForeArm_collision0" />
               <geom class="visual" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" />
+              <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.024" pos="0 0 0" />
+              <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.023" fromto="0.008 0 0 0.05 0 0" />
               <body name="l_wrist" pos="0.05595 0 0">
                 <inertial pos="0.03434 -0.00088 0.00308" mass="0.18533" fullinertia="6.86477e-05 0.000135756 0.000133228 1.15465e-07 -2.87254e-06 2.67539e-06" />
                 <joint name="LWristYaw" axis="1 0 0" range="-1.8238 1.8238" armature="1.53682326e-05" actuatorfrcrange="-0.4075 0.4075" />
                 <geom class="collision" type="box" size="0.04 0.025 0.025" pos="0.04 0 0" name="l_wrist_collision0" />
                 <geom class="visual" type="box" size="0.04 0.025 0.025" pos="0.04 0 0" />
+                <geom class="look" type="ellipsoid" rgba="0.55 0.56 0.60 1" size="0.036 0.018 0.026" pos="0.04 0 -0.004" />
                 <body name="l_gripper" pos="0.05775 0 -0.01231">
                   <inertial pos="0 0 0" mass="2e-06" fullinertia="1.1e-09 1.1e-09 1.1e-09 0 0 0" />
                   <joint name="LHand" axis="1 0 0" range="0 1" armature="2.6266752e-06" actuatorfrcrange="-0.292 0.292" />
@@ -86,16 +104,22 @@
           <joint name="LHipRoll" axis="1 0 0" range="-0.379472 0.790477" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
           <geom class="collision" type="sphere" size="0.055" pos="0 0 -0.01" name="LHip_collision0" />
           <geom class="visual" type="sphere" size="0.055" pos="0 0 -0.01" />
+          <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.038" pos="0 0 -0.004" />
           <body name="LThigh" pos="0 0 0">
             <inertial pos="0.00138 0.00221 -0.05373" mass="0.38968" fullinertia="0.000509844 0.000465358 0.000301098 2.11296e-06 5.64129e-05 -7.91029e-06" />
             <joint name="LHipPitch" axis="0 1 0" range="-1.535889 0.48409" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
             <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" name="LThigh_collision0" />
             <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" />
+            <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.036" fromto="0.002 0 -0.012 -0.006 0 -0.082" />
+            <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.012 0.024 0.03" pos="0.03 0 -0.05" />
             <body name="LTibia" pos="0 0 -0.1">
               <inertial pos="0.00453 0.00225 -0.04936" mass="0.30142" fullinertia="0.000446171 0.000388084 0.000185516 3.70584e-06 -3.09008e-05 6.01953e-06" />
               <joint name="LKneePitch" axis="0 1 0" range="-0.092346 2.112528" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
               <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" name="LTibia_collision0" />
               <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" />
+              <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.03" pos="0 0 0" />
+              <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.032" fromto="0.004 0 -0.018 -0.004 0 -0.088" />
+              <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.01 0.022 0.018" pos="0.032 0 -0.012" />
               <body name="LAnklePitch" pos="0 0 -0.1029">
                 <inertial pos="0.00045 0.00029 0.00685" mass="0.13416" fullinertia="3.22034e-05 6.7943e-05 5.48269e-05 -8.83212e-09 4.27549e-06 2.84849e-07" />
                 <joint name="LAnklePitch" axis="0 1 0" range="-1.189516 0.922747" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
@@ -106,6 +130,9 @@
                   <geom class="visual_sole" type="box" size="0.055 0.0444 0.015" pos="0 0.005625 -0.03011" />
                   <geom class="sole" type="cylinder" size="0.0444 0.015" pos="0.055 0.005625 -0.03011" name="l_ankle_sole1" />
                   <geom class="visual_sole" type="cylinder" size="0.0444 0.015" pos="0.055 0.005625 -0.03011" />
+                  <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.026" pos="0 0 -0.004" />
+                  <geom class="look" type="ellipsoid" rgba="0.94 0.94 0.95 1" size="0.0772 0.042 0.016" pos="0.0222 0.005625 -0.01711" />
+                  <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.03 0.03 0.008" pos="0.0522 0.005625 -0.00511" />
                   <site class="frame" name="l_sole" pos="0 0 -0.04511" quat="1 0 0 0" />
                   <site class="frame" name="l_toe" pos="0.055 0.005625 -0.03011" quat="1 0 0 0" />
                   <site class="fsr" name="LFsrFL" pos="0.07025 0.0299 -0.04511" size="0.05 0.03 0.005" />
@@ -126,16 +153,22 @@
           <joint name="RHipRoll" axis="1 0 0" range="-0.790477 0.379472" armature="0.016208676" actuatorfrcrange="-11.97 11.97" />
           <geom class="collision" type="sphere" size="0.055" pos="0 0 -0.01" name="RHip_collision0" />
           <geom class="visual" type="sphere" size="0.055" pos="0 0 -0.01" />
+          <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.038" pos="0 0 -0.004" />
           <body name="RThigh" pos="0 0 0">
             <inertial pos="0.00138 -0.00221 -0.05373" mass="0.38968" fullinertia="0.000510607 0.0004665 0.000301333 -2.02799e-06 5.69893e-05 7.09563e-06" />
             <joint name="RHipPitch" axis="0 1 0" range="-1.535889 0.48409" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
             <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" name="RThigh_collision0" />
             <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.05" quat="0.996194698 0 -0.0871557427 0" />
+            <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.036" fromto="0.002 0 -0.012 -0.006 0 -0.082" />
+            <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.012 0.024 0.03" pos="0.03 0 -0.05" />
             <body name="RTibia" pos="0 0 -0.1">
               <inertial pos="0.00453 -0.00225 -0.04936" mass="0.30142" fullinertia="0.000446921 0.000387711 0.000183741 -3.96872e-06 -3.94009e-05 -5.00034e-06" />
               <joint name="RKneePitch" axis="0 1 0" range="-0.103083 2.120198" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
               <geom class="collision" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" name="RTibia_collision0" />
               <geom class="visual" type="box" size="0.035 0.035 0.045" pos="0 0 -0.051375" quat="0.996194698 0 0.0871557427 0" />
+              <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.03" pos="0 0 0" />
+              <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.032" fromto="0.004 0 -0.018 -0.004 0 -0.088" />
+              <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.01 0.022 0.018" pos="0.032 0 -0.012" />
               <body name="RAnklePitch" pos="0 0 -0.1029">
                 <inertial pos="0.00045 -0.00029 0.00685" mass="0.13416" fullinertia="3.22017e-05 6.79885e-05 5.48747e-05 4.68321e-08 4.28821e-06 -2.71089e-07" />
                 <joint name="RAnklePitch" axis="0 1 0" range="-1.186448 0.932056" armature="0.006848689" actuatorfrcrange="-7.78 7.78" />
@@ -146,6 +179,9 @@
                   <geom class="visual_sole" type="box" size="0.055 0.0444 0.015" pos="0 -0.005625 -0.03011" />
                   <geom class="sole" type="cylinder" size="0.0444 0.015" pos="0.055 -0.005625 -0.03011" name="r_ankle_sole1" />
                   <geom class="visual_sole" type="cylinder" size="0.0444 0.015" pos="0.055 -0.005625 -0.03011" />
+                  <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.026" pos="0 0 -0.004" />
+                  <geom class="look" type="ellipsoid" rgba="0.94 0.94 0.95 1" size="0.0772 0.042 0.016" pos="0.0222 -0.005625 -0.01711" />
+                  <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.03 0.03 0.008" pos="0.0522 -0.005625 -0.00511" />
                   <site class="frame" name="r_sole" pos="0 0 -0.04511" quat="1 0 0 0" />
                   <site class="frame" name="r_toe" pos="0.055 -0.005625 -0.03011" quat="1 0 0 0" />
                   <site class="fsr" name="RFsrFL" pos="0.07025 0.0231 -0.04511" size="0.05 0.03 0.005" />
@@ -161,11 +197,14 @@
       <body name="RShoulder" pos="0 -0.098 0.1">
         <inertial pos="-0.00165 0.02663 0.00014" mass="0.09304" fullinertia="1.83025e-05 1.39005e-05 2.01862e-05 -2.06011e-06 1.88776e-09 3.66592e-07" />
         <joint name="RShoulderPitch" axis="0 1 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
+        <geom class="look" type="sphere" rgba="0.94 0.94 0.95 1" size="0.034" pos="0 0 0" />
         <body name="RBicep" pos="0 0 0">
           <inertial pos="0.02455 -0.00563 0.0033" mass="0.15777" fullinertia="0.000103401 0.00027077 0.000254529 5.48849e-05 -1.32643e-05 9.16707e-06" />
           <joint name="RShoulderRoll" axis="0 0 1" range="-1.32645 0.314159" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
           <geom class="collision" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 -0.0333530588 -0.0805214069" name="RBicep_collision0" />
           <geom class="visual" type="box" size="0.07 0.025 0.025" pos="0.025 0 0" quat="0.920363892 0.381227206 -0.0333530588 -0.0805214069" />
+          <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.026" fromto="0.012 0 0 0.09 -0.012 0" />
+          <geom class="look" type="ellipsoid" rgba="0.12 0.38 0.85 1" size="0.03 0.012 0.018" pos="0.05 -0.022 0" />
           <body name="RElbow" pos="0.105 -0.015 0">
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.59588e-06 2.66179e-05 2.76294e-05 4.21e-09 2.92241e-07 -1.84e-09" />
             <joint name="RElbowYaw" axis="1 0 0" range="-2.0857 2.0857" armature="0.00194197227" actuatorfrcrange="-2.27 2.27" />
@@ -174,11 +213,14 @@
               <joint name="RElbowRoll" axis="0 0 1" range="0.034907 1.54462" armature="0.00258044448" actuatorfrcrange="-2.61 2.61" />
               <geom class="collision" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" name="RForeArm_collision0" />
               <geom class="visual" type="box" size="0.0275 0.0235 0.0235" pos="0.027 0 0.005" quat="0.923879533 0.382683432 0 0" />
+              <geom class="look" type="sphere" rgba="0.55 0.56 0.60 1" size="0.024" pos="0 0 0" />
+              <geom class="look" type="capsule" rgba="0.94 0.94 0.95 1" size="0.023" fromto="0.008 0 0 0.05 0 0" />
               <body name="r_wrist" pos="0.05595 0 0">
                 <inertial pos="0.03434 0.00088 0.00308" mass="0.18533" fullinertia="6.86477e-05 0.000135756 0.000133228 1.13165e-05 -2.87254e-06 3.68003e-06" />
                 <joint name="RWristYaw" axis="1 0 0" range="-1.8238 1.8238" armature="1.53682326e-05" actuatorfrcrange="-0.4075 0.4075" />
                 <geom class="collision" type="box" size="0.04 0.025 0.025" pos="0.04 0 0" name="r_wrist_collision0" />
                 <geom class="visual" type="box" size="0.04 0.025 0.025" pos="0.04 0 0" />
+                <geom class="look" type="ellipsoid" rgba="0.55 0.56 0.60 1" size="0.036 0.018 0.026" pos="0.04 0 -0.004" />
                 <body name="r_gripper" pos="0.05775 0 -0.01213">
                   <inertial pos="0 0 0" mass="2e-06" fullinertia="1.1e-09 1.1e-09 1.1e-09 0 0 0" />
                   <joint name="RHand" axis="1 0 0" range="0 1" armature="2.6266752e-06" actuatorfrcrange="-0.292 0.292" />

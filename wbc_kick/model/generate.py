@@ -23,6 +23,7 @@ import numpy as np
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.balls import BALLS, DEFAULT_BALL, Ball
 from wbc_kick.model.files import SCENE_FILES
+from wbc_kick.model.nao_look import LOOK, LOOK_GROUP
 
 GENERATOR_VERSION = "1"
 #: Physics timestep of the scenes [s] (the harness may lower it, never raise it above 2 ms).
@@ -166,6 +167,15 @@ def _mj_link_content(body: ET.Element, link: nd.Link) -> None:
         cls = "sole" if shape.role == "sole" else "collision"
         _mj_geom(body, shape, cls, name=f"{name}_{cls}{k}")
         _mj_geom(body, shape, "visual_sole" if shape.role == "sole" else "visual")
+    for look in LOOK:  # the NAO look for videos (no contact, no mass: see nao_look)
+        if look.link != name:
+            continue
+        attrs = {"class": "look", "type": look.kind, "rgba": look.rgba}
+        if look.fromto is not None:
+            attrs.update(size=_f(look.size[0]), fromto=_v(look.fromto))
+        else:
+            attrs.update(size=_v(look.size), pos=_v(look.pos))
+        ET.SubElement(body, "geom", attrs)
     for fr in nd.FRAMES:
         if fr.parent != name:
             continue
@@ -197,6 +207,8 @@ def mjcf_robot_string() -> str:
     ET.SubElement(vis, "geom", contype="0", conaffinity="0", group="2", density="0", rgba=_COLOURS["default"])
     vsole = ET.SubElement(default, "default", {"class": "visual_sole"})
     ET.SubElement(vsole, "geom", contype="0", conaffinity="0", group="2", density="0", rgba=_COLOURS["sole"])
+    look = ET.SubElement(default, "default", {"class": "look"})
+    ET.SubElement(look, "geom", contype="0", conaffinity="0", group=str(LOOK_GROUP), density="0", mass="0")
     col = ET.SubElement(default, "default", {"class": "collision"})
     ET.SubElement(col, "geom", group="3", contype="1", conaffinity="1", density="0", rgba="0.5 0.5 0.9 0.3")
     sole = ET.SubElement(default, "default", {"class": "sole"})

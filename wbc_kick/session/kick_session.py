@@ -38,6 +38,7 @@ from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.obstacle import START_CLEARANCE, Obstacle
 from wbc_kick.reach.planner import load_grids, plan_kick
 from wbc_kick.reach.request import KickRequest
+from wbc_kick.session.decorations import kick_video
 from wbc_kick.session.result import kick_result
 from wbc_kick.session.setup import (
     ACQUISITION_TIME,
@@ -49,7 +50,7 @@ from wbc_kick.session.setup import (
 )
 from wbc_kick.sim.loop import ClosedLoop
 from wbc_kick.sim.mismatch import apply_mismatch, mismatch_preset
-from wbc_kick.sim.recording import TrajectoryRecorder, VideoRecorder
+from wbc_kick.sim.recording import TrajectoryRecorder
 from wbc_kick.sim.world import SimConfig, Simulation
 
 _HEAD = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
@@ -118,7 +119,7 @@ class KickSession:
         # From the first controller tick on: the kick, recorded.
         self.loop.controller = self._control
         self.loop.recorder = TrajectoryRecorder() if trajectory is not None else None
-        self.loop.video = VideoRecorder(self.sim, video) if video is not None else None
+        self.loop.video = None if video is None else kick_video(self, video)
         self.com_margin_min = math.inf
         #: Least signed distance of the real capture point to the support sole's polygon [m].
         self.capture_point_margin_min = math.inf

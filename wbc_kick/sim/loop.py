@@ -18,7 +18,8 @@ import numpy as np
 from wbc_kick.arrays import FloatArray
 from wbc_kick.errors import ConfigError
 from wbc_kick.model.sensors import Controller, SensorReading
-from wbc_kick.sim.recording import TrajectoryRecorder, VideoRecorder
+from wbc_kick.sim.recording import TrajectoryRecorder
+from wbc_kick.sim.video import VideoRecorder
 from wbc_kick.sim.world import Simulation
 
 

@@ -1,9 +1,8 @@
-"""Trajectory recording (npz / csv) and headless video of a simulation."""
+"""Trajectory recording (npz / csv) of a simulation; the video recorder lives in :mod:`wbc_kick.sim.video`."""
 
 from __future__ import annotations
 
 import csv
-import os
 from pathlib import Path
 from typing import Any
 
@@ -13,9 +12,12 @@ from wbc_kick.arrays import FloatArray
 from wbc_kick.errors import ConfigError
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.sensors import FSR_NAMES, SensorReading
+from wbc_kick.sim.video import VIDEO_SUFFIXES, VideoRecorder
 from wbc_kick.sim.world import Simulation
 
-VIDEO_SUFFIXES = (".mp4", ".gif")
+#: Re-exported: the video recorder used to live here.
+__all__ = ["VIDEO_SUFFIXES", "TrajectoryRecorder", "VideoRecorder"]
+
 
 
 class TrajectoryRecorder:
@@ -89,49 +91,3 @@ class TrajectoryRecorder:
                 writer.writerow(cols)
                 writer.writerows(zip(*(c.tolist() for c in cols.values()), strict=True))
         return path
-
-
-class VideoRecorder:
-    """Renders the scene offscreen (``MUJOCO_GL=egl``) at ``fps`` and writes an mp4/gif.
-
-    The free camera follows the robot's torso from the front-left.
-    """
-
-    def __init__(self, sim: Simulation, path: Path, fps: int = 30, width: int = 640, height: int = 480) -> None:
-        import mujoco
-
-        self.path = Path(path)
-        if self.path.suffix not in VIDEO_SUFFIXES:
-            raise ConfigError(f"video file must end in one of {VIDEO_SUFFIXES}, got {self.path.name!r}")
-        if fps <= 0 or width <= 0 or height <= 0:
-            raise ConfigError(f"video fps, width and height must be > 0, got {fps}, {width}, {height}")
-        os.environ.setdefault("MUJOCO_GL", "egl")
-        self.sim = sim
-        self.fps = fps
-        self.renderer = mujoco.Renderer(sim.model, height=height, width=width)
-        self.camera = mujoco.MjvCamera()
-        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        self.camera.distance, self.camera.azimuth, self.camera.elevation = 1.3, 135.0, -15.0
-        self.frames: list[Any] = []
-        self._next_time = 0.0
-
-    def maybe_capture(self) -> None:
-        """Capture a frame when the simulated time has reached the next frame time."""
-        if self.sim.time + 1e-9 < self._next_time:
-            return
-        self.camera.lookat[:] = self.sim.torso_pose()[1] * (1.0, 1.0, 0.0) + (0.0, 0.0, 0.22)
-        self.renderer.update_scene(self.sim.data, camera=self.camera)
-        self.frames.append(self.renderer.render().copy())
-        self._next_time += 1.0 / self.fps
-
-    def close(self) -> Path:
-        """Write the video file and free the renderer."""
-        import imageio.v2 as imageio
-
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        if self.path.suffix == ".gif":
-            imageio.mimsave(self.path, self.frames, duration=1.0 / self.fps)
-        else:
-            imageio.mimsave(self.path, self.frames, fps=self.fps, codec="libx264", quality=7, macro_block_size=8)
-        self.renderer.close()
-        return self.path

@@ -9,7 +9,8 @@ import numpy as np
 
 from wbc_kick.model.sensors import SensorReading
 from wbc_kick.sim.loop import ClosedLoop
-from wbc_kick.sim.recording import TrajectoryRecorder, VideoRecorder
+from wbc_kick.sim.recording import TrajectoryRecorder
+from wbc_kick.sim.video import VideoRecorder
 from wbc_kick.sim.world import SimConfig, Simulation
 
 
