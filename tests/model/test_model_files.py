@@ -78,8 +78,9 @@ def test_visual_and_collision_classes():
     classes = {d.get("class") for d in root.iter("default")}
     assert {"visual", "collision", "sole"} <= classes
     geoms = list(root.find("worldbody").iter("geom"))
-    assert all(g.get("class") in {"visual", "visual_sole", "collision", "sole"} for g in geoms)
-    assert all(g.get("type") in {"box", "sphere", "cylinder", "capsule"} for g in geoms)  # primitives only
+    assert all(g.get("class") in {"visual", "visual_sole", "look", "collision", "sole"} for g in geoms)
+    # primitives only (the NAO look adds ellipsoids; no mesh)
+    assert all(g.get("type") in {"box", "sphere", "cylinder", "capsule", "ellipsoid"} for g in geoms)
 
 
 def test_only_soles_touch_the_ground_in_the_stand_keyframe(scene):

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
+
+import mujoco
 import numpy as np
 
 from wbc_kick.session.decorations import DIRECTION_LINE_LENGTH, KickOverlay, kick_azimuth
 from wbc_kick.session.kick_session import KickSession
 from wbc_kick.session.setup import KickSetup
-from wbc_kick.sim.video import DIRECTION_RGBA, RETRACTION_RGBA, TOE_PATH_RGBA, VideoRecorder
+from wbc_kick.session.viewer import show_in_viewer
+from wbc_kick.sim.video import DIRECTION_RGBA, RETRACTION_RGBA, TOE_PATH_RGBA, VideoRecorder, add_decorations
 
 
 def test_the_overlay_draws_the_controller_state_into_the_video(tmp_path):
@@ -39,4 +43,23 @@ def test_the_overlay_draws_the_controller_state_into_the_video(tmp_path):
     for rgba in (DIRECTION_RGBA, RETRACTION_RGBA, TOE_PATH_RGBA):  # the line, p_r, the toe path
         assert tuple(np.round(np.float32(rgba), 3)) in colours
     assert len(video.frames) >= 2 and video.frames[-1].shape == (48, 64, 3)
+    # The viewer (--viewer) draws the same decorations into its user scene.
+    viewer = _FakeViewer(mujoco.MjvScene(session.sim.model, maxgeom=500))
+    show_in_viewer(viewer, session, KickOverlay(session), None, 0.01)
+    assert viewer.user_scn.ngeom == add_decorations(mujoco.MjvScene(session.sim.model, maxgeom=500), decorations)
+    assert "phase: execution" in viewer.texts[2]
     session.close()
+
+
+class _FakeViewer:
+    """What show_in_viewer uses of mujoco.viewer's handle (no display in CI)."""
+
+    def __init__(self, scene: mujoco.MjvScene) -> None:
+        self.user_scn = scene
+        self.texts: tuple = ()
+
+    def lock(self) -> contextlib.AbstractContextManager:
+        return contextlib.nullcontext()
+
+    def set_texts(self, texts: tuple) -> None:
+        self.texts = texts

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 from typing import Any
 
 from wbc_kick.cli.args import (
@@ -35,8 +37,15 @@ def _cmd_kick(args: argparse.Namespace) -> int:
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
                       ball=args.ball_model, vision=args.vision, grid_stage=args.grid,
                       obstacle=None if args.obstacle is None else Obstacle(*args.obstacle))
+    if args.viewer and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
+        raise ConfigError("--viewer needs a display (DISPLAY is not set); use --video PATH for headless video")
     session = KickSession(setup, video=args.video, trajectory=args.trajectory, camera_video=args.camera_video)
-    result = session.run()
+    if args.viewer:
+        from wbc_kick.session.viewer import run_in_viewer
+
+        result = run_in_viewer(session)
+    else:
+        result = session.run()
     if args.plot is not None:
         from wbc_kick.plots.kick import save_kick_figure
 
@@ -80,6 +89,8 @@ def register(sub: Any) -> None:
     kick.add_argument("--seed", type=seed_int, default=0, help="seed of the sensor noise and mismatch (≥ 0)")
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     kick.add_argument("--video", type=output_file(*VIDEO_SUFFIXES), help="write an mp4/gif of the kick")
+    kick.add_argument("--viewer", action="store_true",
+                      help="watch the kick in the interactive MuJoCo viewer with the video's overlay (needs a display)")
     kick.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="write the traces figure (.png/.svg/.pdf)")
     kick.add_argument("--trajectory", type=output_file(*TRAJECTORY_SUFFIXES),
                       help="write the trajectory (.npz or .csv)")

@@ -39,10 +39,12 @@ def _viewer(config: Any, duration: float) -> int:
 
     import mujoco.viewer
 
+    from wbc_kick.sim.video import look_options
     from wbc_kick.sim.world import Simulation
 
     sim = Simulation(config)
     with mujoco.viewer.launch_passive(sim.model, sim.data) as viewer:
+        look_options(viewer.opt)  # the NAO look, as in the video
         end = time.time() + duration
         while viewer.is_running() and time.time() < end:
             sim.step(sim.target)

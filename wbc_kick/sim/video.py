@@ -168,8 +168,9 @@ class FollowCamera:
         forward, right, up = self._axes()
         need = self.base_distance
         for p in points:
-            d = np.asarray(p) - lookat
-            need = max(need, self.margin * max(abs(d @ right) / self._tan_h, abs(d @ up) / self._tan_v) - d @ forward)
+            d = np.asarray(p, dtype=float) - lookat
+            across = max(abs(float(d @ right)) / self._tan_h, abs(float(d @ up)) / self._tan_v)
+            need = max(need, self.margin * across - float(d @ forward))
         return float(need)
 
     def update(self, torso: FloatArray, focus: Sequence[FloatArray], dt: float) -> None:
