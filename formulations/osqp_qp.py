@@ -3,6 +3,11 @@
 The workspace is set up on the first tick; every later tick only ``update``s the numbers of
 P, q, A, l, u (the sparsity pattern is kept dense and fixed) and warm-starts from the last
 solution. A change of the problem's shape (it does not happen within a kick) re-creates it.
+
+The per-tick updates and the solve call OSQP's compiled solver directly (``OSQP._solver``, the
+workspace the Python wrapper itself drives): the wrapper's ``update``/``solve`` add bookkeeping for
+derivatives and a namespace of every info field, which cost as much as the C update itself at this
+problem size. The numbers passed are the ones the wrapper would pass (bounds clamped to ±OSQP_INFTY).
 """
 
 from __future__ import annotations
@@ -62,6 +67,7 @@ class OsqpFormulation:
         self._shape: tuple[int, int] | None = None
         self.setups = 0
         self._upper: tuple[np.ndarray, np.ndarray] | None = None
+        self._infinity = 1e30
 
     def reset(self) -> None:
         self._solver = None
@@ -76,23 +82,29 @@ class OsqpFormulation:
                                    l=problem.lower, u=problem.upper, **self.settings)
                 self._shape = (problem.m, problem.n)
                 self._upper = _upper_pattern(problem.n)
+                self._infinity = float(self._solver.constant("OSQP_INFTY"))
                 self.setups += 1
             else:
                 assert self._upper is not None
-                self._solver.update(q=problem.c, l=problem.lower, u=problem.upper,
-                                    Px=problem.H[self._upper], Ax=problem.A.ravel(order="F"))
+                workspace = self._solver._solver
+                workspace.update_data_vec(q=problem.c, l=np.maximum(problem.lower, -self._infinity),
+                                          u=np.minimum(problem.upper, self._infinity))
+                workspace.update_data_mat(P_x=problem.H[self._upper], P_i=None,
+                                          A_x=problem.A.ravel(order="F"), A_i=None)
             t1 = time.perf_counter()
-            result = self._solver.solve(raise_error=False)
+            workspace = self._solver._solver
+            workspace.solve()
+            info = workspace.info
             t2 = time.perf_counter()
         except Exception as exc:  # an internal solver error is a failed tick, not a crash
             self.reset()
             return checked_solution(problem, None, "error", time.perf_counter() - t0, 0.0, None, str(exc))
-        status = _STATUS.get(result.info.status, "error")
+        status = _STATUS.get(info.status, "error")
         if status not in USABLE:
             self.reset()  # a failed solve leaves a poor warm start: begin the next tick afresh
-        x = result.x if status in USABLE else None
-        return checked_solution(problem, x, status, t1 - t0, t2 - t1, int(result.info.iter), result.info.status,
-                                primal_residual=float(result.info.prim_res))
+        x = workspace.solution.x if status in USABLE else None
+        return checked_solution(problem, x, status, t1 - t0, t2 - t1, int(info.iter), info.status,
+                                primal_residual=float(info.prim_res))
 
 
 def create(**settings: object) -> OsqpFormulation:

@@ -406,7 +406,7 @@ class KickController:
         assert self.u is not None
         if not self.config.servo_feedforward:
             return self.u.copy()
-        return np.clip(self.u + self._feedforward.offset(tk.q, self.sensing.support_share(reading)),
+        return np.clip(self.u + self._feedforward.offset(tk.q, self.sensing.support_share(reading), tk.J_support),
                        self.lower, self.upper)
 
     def _record(self, t: float, tk: TickKinematics, targets: Targets, com_meas: FloatArray,

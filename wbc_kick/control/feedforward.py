@@ -31,16 +31,20 @@ from wbc_kick.model.stance import SOLE_FRAME
 MAX_OFFSET = 0.12
 
 
-def single_support_torques(kin: NaoKinematics, q: FloatArray, support: str, data: pin.Data | None = None) -> FloatArray:
+def single_support_torques(kin: NaoKinematics, q: FloatArray, support: str, data: pin.Data | None = None,
+                           J_sole: FloatArray | None = None) -> FloatArray:
     """Static motor torques [N·m] (25, actuated order) that hold ``q`` standing on ``support``.
 
     The base of ``q`` must be rooted with the support sole flat (gravity along −z of Σ_sup).
+    ``J_sole``: the support sole's 6×nv Jacobian at ``q`` (LOCAL_WORLD_ALIGNED) where the caller
+    already has it (the tick's kinematics), else it is computed here.
     """
     data = data if data is not None else kin.model.createData()
     gravity = pin.computeGeneralizedGravity(kin.model, data, q)
-    pin.computeJointJacobians(kin.model, data, q)
-    pin.updateFramePlacements(kin.model, data)
-    J_sole = pin.getFrameJacobian(kin.model, data, kin.frame_id(SOLE_FRAME[support]), pin.LOCAL_WORLD_ALIGNED)
+    if J_sole is None:
+        pin.computeJointJacobians(kin.model, data, q)
+        pin.updateFramePlacements(kin.model, data)
+        J_sole = pin.getFrameJacobian(kin.model, data, kin.frame_id(SOLE_FRAME[support]), pin.LOCAL_WORLD_ALIGNED)
     wrench = np.linalg.solve(J_sole[:, :6].T, gravity[:6])
     return np.asarray(kin.selection.T @ (gravity - J_sole.T @ wrench))
 
@@ -54,11 +58,12 @@ class ServoFeedforward:
         self._data = kin.model.createData()
         self.kp = np.array([j.kp for j in nd.ACTUATED_JOINTS])
 
-    def offset(self, q_rooted: FloatArray, support_share: float) -> FloatArray:
+    def offset(self, q_rooted: FloatArray, support_share: float, J_sole: FloatArray | None = None) -> FloatArray:
         """Offset [rad] (25) at the rooted configuration ``q_rooted``; ``support_share`` ∈ [0, 1] is
-        the fraction of the weight on the support sole."""
+        the fraction of the weight on the support sole; ``J_sole`` the support sole's Jacobian at
+        ``q_rooted`` if the caller has it (:func:`single_support_torques`)."""
         share = float(np.clip(support_share, 0.0, 1.0))
         if share == 0.0:
             return np.zeros(len(self.kp))
-        torque = single_support_torques(self.kin, q_rooted, self.support, self._data)
+        torque = single_support_torques(self.kin, q_rooted, self.support, self._data, J_sole)
         return np.clip(share * torque / self.kp, -MAX_OFFSET, MAX_OFFSET)

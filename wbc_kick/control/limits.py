@@ -23,17 +23,26 @@ REACHABLE_CAPTURE = 0.05
 COM_RECOVERY_STEP = 0.002
 
 
-def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float) -> Constraint:
+def polygon_rows(tk: TickKinematics, polygon: SupportPolygon) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(A, A J_com,xy, A c_xy) of the polygon's first POLYGON_ROWS half-planes: the CoM and the
+    capture-point rows share them (computed once per tick by the caller that builds both)."""
+    A = polygon.A[:POLYGON_ROWS]
+    return A, A @ tk.J_com[:2], A @ tk.com[:2]
+
+
+def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float,
+                           rows: tuple[FloatArray, FloatArray, FloatArray] | None = None) -> Constraint:
     """CoM ground projection inside the polygon shrunk by ``margin``: A (c + J Δu) ≤ b − margin.
 
     A row the CoM already violates asks for at most COM_RECOVERY_STEP of recovery per tick, so
-    the rows stay feasible when a phase switches to a smaller polygon.
+    the rows stay feasible when a phase switches to a smaller polygon. ``rows``: this tick's
+    :func:`polygon_rows`, if already computed.
     """
-    A = polygon.A[:POLYGON_ROWS]
+    A, AJ, Ac = rows if rows is not None else polygon_rows(tk, polygon)
     G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
     upper = np.full(POLYGON_ROWS, INF)
-    G[: len(A)] = A @ tk.J_com[:2]
-    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - A @ tk.com[:2], -COM_RECOVERY_STEP)
+    G[: len(A)] = AJ
+    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - Ac, -COM_RECOVERY_STEP)
     return Constraint("com_polygon", G, np.full(POLYGON_ROWS, -INF), upper)
 
 
@@ -55,32 +64,36 @@ def capture_point(tk: TickKinematics, du: FloatArray, dt: float) -> FloatArray:
     return np.asarray(tk.com[:2] + k * (tk.J_com[:2] @ du))
 
 
-def capture_point_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float, dt: float) -> Constraint:
+def capture_point_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float, dt: float,
+                             rows: tuple[FloatArray, FloatArray, FloatArray] | None = None) -> Constraint:
     """Dynamic balance: the capture point ξ = c + ċ/ω (ω = sqrt(g/z_c), ċ ≈ J_com Δu / dt) inside
     the polygon shrunk by ``margin`` [m]: A (c + k J_com Δu) ≤ b − margin, k = 1 + 1/(ω dt).
 
     It limits the CoM's speed towards an edge to ω × its distance from it (the quasi-static
     ``com_polygon`` rows only keep the position). Rows the CoM already violates ask for at most
     COM_RECOVERY_STEP of capture-point recovery per tick (always feasible with the CoM rows).
+    ``rows``: this tick's :func:`polygon_rows`, if already computed.
     """
     _, k = capture_point_gain(tk, dt)
-    A = polygon.A[:POLYGON_ROWS]
+    A, AJ, Ac = rows if rows is not None else polygon_rows(tk, polygon)
     G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
     upper = np.full(POLYGON_ROWS, INF)
-    G[: len(A)] = k * (A @ tk.J_com[:2])
-    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - A @ tk.com[:2], -COM_RECOVERY_STEP)
+    G[: len(A)] = k * AJ
+    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - Ac, -COM_RECOVERY_STEP)
     return Constraint("capture_point", G, np.full(POLYGON_ROWS, -INF), upper)
 
 
-def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: FloatArray) -> Constraint:
+def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: FloatArray,
+                 identity: FloatArray | None = None) -> Constraint:
     """Position limits and velocity limits × dt: max(l − u, −v dt) ≤ Δu ≤ min(h − u, v dt).
 
     If u is already outside a limit, the bound moves it back at most one velocity step.
+    ``identity``: the rows' n×n identity where the caller keeps one (it never changes).
     """
     lo = np.maximum(lower - u, -max_step)
     hi = np.minimum(upper - u, max_step)
     lo = np.minimum(lo, hi)
-    return Constraint("joint_limits", np.eye(len(u)), lo, hi)
+    return Constraint("joint_limits", np.eye(len(u)) if identity is None else identity, lo, hi)
 
 
 def clearance_constraint(tk: TickKinematics, toe_height_min: float) -> Constraint:

@@ -17,6 +17,7 @@ from wbc_kick.control.limits import (
     clearance_constraint,
     com_polygon_constraint,
     joint_bounds,
+    polygon_rows,
     reachable_box_constraint,
 )
 from wbc_kick.control.phase import Targets
@@ -65,6 +66,20 @@ class TickQP:
         self.upper_body = np.array([n.startswith(UPPER_BODY_PREFIXES) for n in nd.ACTUATED_JOINT_NAMES])
         self.posture_weights = np.where(self.upper_body, w.posture_upper, w.posture_legs)
         self.head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
+        # Pieces that are the same every tick (or change only with the cell posture's leg weight)
+        # are built once instead of per tick; they are only read (assemble sums into a new H).
+        n = len(u_stance)
+        self._identity = np.eye(n)
+        self._regularisation = regularisation(n, w.regularisation)
+        self._posture_hessians: dict[float, tuple[FloatArray, FloatArray]] = {
+            0.0: (self.posture_weights, 2.0 * np.diag(self.posture_weights))}
+
+    def _posture_weights(self, legs: float) -> tuple[FloatArray, FloatArray]:
+        """(weights, 2 diag(weights)) of the posture task with leg weight ``legs`` (0: the configured)."""
+        if legs not in self._posture_hessians:
+            weights = np.where(self.upper_body, self.config.weights.posture_upper, legs)
+            self._posture_hessians[legs] = (weights, 2.0 * np.diag(weights))
+        return self._posture_hessians[legs]
 
     def build(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray, com_height: float,
               plan: KickPlan | None, retracting: bool) -> TickProblem:
@@ -77,9 +92,8 @@ class TickQP:
         if targets.com_height is not None:
             com_height = targets.com_height
         posture_reference = self.u_stance if targets.posture_reference is None else targets.posture_reference
-        posture_weights = self.posture_weights
-        if targets.posture_legs > 0.0:
-            posture_weights = np.where(self.upper_body, w.posture_upper, targets.posture_legs)
+        legs = targets.posture_legs if targets.posture_legs > 0.0 else 0.0
+        posture_weights, posture_hessian = self._posture_weights(legs)
         if self.head_source is not None:
             posture_reference = posture_reference.copy()
             posture_reference[self.head] = self.head_source()
@@ -87,9 +101,9 @@ class TickQP:
             foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
             torso_objective(tk, torso_target, w.torso),
             com_objective(tk, targets.com_xy, com_height, w.com, w.com_height),
-            posture_objective(tk.u, posture_reference, posture_weights),
+            posture_objective(tk.u, posture_reference, posture_weights, posture_hessian),
             yaw_momentum_objective(tk, w.yaw_momentum, self.dt),
-            regularisation(len(tk.u), w.regularisation),
+            self._regularisation if len(tk.u) == len(self._identity) else regularisation(len(tk.u), w.regularisation),
         ]
         foot_weight = targets.foot_weight or w.foot
         if targets.ascent_gradient is not None:
@@ -104,10 +118,11 @@ class TickQP:
         else:
             objectives.append(foot_position_objective(tk, targets.toe, foot_weight, targets.toe_step))
             toe_target = targets.toe
+        rows = polygon_rows(tk, targets.polygon)
         constraints = [
-            joint_bounds(tk.u, self.lower, self.upper, self.max_step),
-            com_polygon_constraint(tk, targets.polygon, self.config.com_margin),
-            capture_point_constraint(tk, targets.polygon, self.config.capture_point_margin, self.dt),
+            joint_bounds(tk.u, self.lower, self.upper, self.max_step, self._identity),
+            com_polygon_constraint(tk, targets.polygon, self.config.com_margin, rows),
+            capture_point_constraint(tk, targets.polygon, self.config.capture_point_margin, self.dt, rows),
             clearance_constraint(tk, targets.toe_height_min),
             reachable_box_constraint(tk, targets.grid),
         ]

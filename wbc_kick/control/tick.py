@@ -41,6 +41,9 @@ class TickKinematics:
     J_com: FloatArray
     #: The centroidal angular momentum about the vertical [kg·m²/s] is J_yaw_momentum u̇ (1×25, kg·m²).
     J_yaw_momentum: FloatArray
+    #: The support sole's 6×nv Jacobian at q (LOCAL_WORLD_ALIGNED, in v), which the servo
+    #: feed-forward reuses instead of a second Jacobian pass; None where it was not kept.
+    J_support: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -111,9 +114,11 @@ def toe_weights(context: TickContext) -> FloatArray:
     return np.array([xy, xy, context.foot_weight])
 
 
-def rooted_basis(kin: NaoKinematics, support: str) -> FloatArray:
-    """B (nv × 25): joint-space Δu → generalized velocity with the support sole fixed."""
-    J_s = kin.frame_jacobian(SOLE_FRAME[support])
+def rooted_basis(kin: NaoKinematics, support: str, J_s: FloatArray | None = None) -> FloatArray:
+    """B (nv × 25): joint-space Δu → generalized velocity with the support sole fixed (``J_s``: the
+    support sole's Jacobian, if already taken after :meth:`~wbc_kick.model.kinematics.NaoKinematics.forward`)."""
+    if J_s is None:
+        J_s = kin.frame_jacobian(SOLE_FRAME[support])
     JS = J_s @ kin.selection
     xi = -np.linalg.solve(J_s[:, :6], JS)
     basis = kin.selection.copy()
@@ -125,7 +130,8 @@ def tick_kinematics(kin: NaoKinematics, u: FloatArray, support: str) -> TickKine
     """Root u at the support sole, run FK/Jacobians/CoM once, and extract every task quantity."""
     q = root_at_sole(kin, kin.q_from_actuated(u), support)
     kin.forward(q)
-    B = rooted_basis(kin, support)
+    J_support = kin.frame_jacobian(SOLE_FRAME[support])
+    B = rooted_basis(kin, support, J_support)
     kick = other_foot(support)
     toe = kin.frame_placement(TOE_FRAME[kick])
     sole = kin.frame_placement(SOLE_FRAME[kick])
@@ -138,5 +144,5 @@ def tick_kinematics(kin: NaoKinematics, u: FloatArray, support: str) -> TickKine
         J_kick_angular=kin.frame_jacobian(SOLE_FRAME[kick])[3:] @ B,
         torso_rotation=torso.rotation.copy(), J_torso_angular=J_torso[3:] @ B,
         com=kin.data.com[0].copy(), J_com=kin.data.Jcom @ B,
-        J_yaw_momentum=pin.computeCentroidalMap(kin.model, kin.data, q)[5:6] @ B,
+        J_yaw_momentum=pin.computeCentroidalMap(kin.model, kin.data, q)[5:6] @ B, J_support=J_support,
     )

@@ -39,13 +39,21 @@ def check_foot(foot: str) -> None:
         raise UnknownNameError("foot", foot, FEET)
 
 
+#: The free flyer's (x, y, z, quaternion) at identity.
+_BASE_AT_IDENTITY = pin.SE3ToXYZQUAT(pin.SE3.Identity())
+_BASE_AT_IDENTITY.flags.writeable = False
+
+
 def root_at_sole(kin: NaoKinematics, q: FloatArray, support: str) -> FloatArray:
     """``q`` with its base moved so that the ``support`` sole is the world origin (identity)."""
     check_foot(support)
     q = q.copy()
-    q[:7] = pin.SE3ToXYZQUAT(pin.SE3.Identity())
-    pin.framesForwardKinematics(kin.model, kin.data, q)
-    sole_in_torso = kin.data.oMf[kin.frame_id(SOLE_FRAME[support])]
+    q[:7] = _BASE_AT_IDENTITY
+    # Only the sole's placement is needed: the joint pass plus that one frame (the same numbers as
+    # updating every frame, which ran once per tick for ~100 unused frames). Other frames of
+    # ``kin.data`` are left as they were; every caller runs its own kinematics on the result.
+    pin.forwardKinematics(kin.model, kin.data, q)
+    sole_in_torso = pin.updateFramePlacement(kin.model, kin.data, kin.frame_id(SOLE_FRAME[support]))
     q[:7] = pin.SE3ToXYZQUAT(sole_in_torso.inverse())
     return q
 

@@ -121,7 +121,10 @@ def plan_for_foot(request: KickRequest, foot: str, grid: ReachableGrid, ball_rad
     height = float(target[2]) if planar else None
     retraction = retraction_point(grid, target, geometry.hit_direction, delta=delta, planar_height=height,
                                   max_distance=MAX_RETRACTION_DISTANCE)
-    if not grid.contains(target) and grid.nearest_reachable(target, grid.resolution * math.sqrt(3)) is None:
+    capture = grid.resolution * math.sqrt(3)
+    # The goal cell, found once: it decides reachability here and is the path check's goal below.
+    goal = grid.nearest_reachable(target, capture)
+    if not grid.contains(target) and goal is None:
         return KickPlan(foot, request, geometry, retraction, no_path("goal outside reachable space"), False,
                         "unreachable: foot target outside the grid")
     if not retraction.reachable:
@@ -129,8 +132,9 @@ def plan_for_foot(request: KickRequest, foot: str, grid: ReachableGrid, ball_rad
                         f"unreachable: {retraction.reason}")
     if not with_path:
         empty = no_path("not searched")
-        start = grid.nearest_reachable(retraction.point, grid.resolution * math.sqrt(3))
-        goal = grid.nearest_reachable(target, grid.resolution * math.sqrt(3))
+        # p_r is the centre of a reachable cell, so that cell is the nearest reachable one (every other
+        # centre is at least a cell away): its index is the start without another search.
+        start = retraction.index
         labels = grid.component_labels
         flat = grid.flat_index
         connected = start is not None and goal is not None and labels[flat[start]] == labels[flat[goal]]

@@ -137,6 +137,8 @@ class Simulation:
         self._ball_dof = self.model.joint("ball_root").dofadr[0]
         self._sole_sites = {"left": self.model.site("l_sole").id, "right": self.model.site("r_sole").id}
         self.target = np.zeros(len(nd.ACTUATED_JOINT_NAMES))
+        #: mjtWarning names by index, looked up once (the session reads the counters every tick).
+        self._warning_names = [mujoco.mjtWarning(i).name for i in range(len(self.data.warning))]
         self.reset()
 
     # ---------------------------------------------------------------- state
@@ -302,7 +304,8 @@ class Simulation:
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far (name → count), only those that occurred."""
-        return {mujoco.mjtWarning(i).name: int(w.number) for i, w in enumerate(self.data.warning) if w.number}
+        numbers = self.data.warning.number  # one array read (iterating the structs costs ~0.5 ms)
+        return {self._warning_names[i]: int(numbers[i]) for i in np.flatnonzero(numbers)}
 
     def apply_torso_impulse(self, impulse: FloatArray) -> None:
         """Add a linear impulse [N·s] to the torso (an instantaneous push)."""
