@@ -30,3 +30,10 @@ def as_vector3(value: ArrayLike, name: str = "point") -> tuple[float, float, flo
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         raise InvalidRequestError(f"{name} must be finite (no NaN or inf), got {[x, y, z]}")
     return x, y, z
+
+
+def clip(value: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> FloatArray:
+    """``np.clip(value, lower, upper)`` as the two ufuncs it is defined by, min(max(value, lower),
+    upper): the same numbers (NaN kept) without np.clip's dispatch, which costs several µs a call
+    in the control loop. Only a bound of exactly ±0 could differ in the sign of a zero result."""
+    return np.minimum(np.maximum(value, lower), upper)  # type: ignore[no-any-return]

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from wbc_kick.arrays import FloatArray
+from wbc_kick.arrays import FloatArray, clip
 from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import execution_route
@@ -406,8 +406,8 @@ class KickController:
         assert self.u is not None
         if not self.config.servo_feedforward:
             return self.u.copy()
-        return np.clip(self.u + self._feedforward.offset(tk.q, self.sensing.support_share(reading), tk.J_support),
-                       self.lower, self.upper)
+        return clip(self.u + self._feedforward.offset(tk.q, self.sensing.support_share(reading), tk.J_support),
+                    self.lower, self.upper)
 
     def _record(self, t: float, tk: TickKinematics, targets: Targets, com_meas: FloatArray,
                 solution: TickSolution, elapsed: float) -> None:

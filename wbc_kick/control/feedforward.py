@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from wbc_kick.arrays import FloatArray
+from wbc_kick.arrays import FloatArray, clip
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.stance import SOLE_FRAME
@@ -66,4 +66,4 @@ class ServoFeedforward:
         if share == 0.0:
             return np.zeros(len(self.kp))
         torque = single_support_torques(self.kin, q_rooted, self.support, self._data, J_sole)
-        return np.clip(share * torque / self.kp, -MAX_OFFSET, MAX_OFFSET)
+        return clip(share * torque / self.kp, -MAX_OFFSET, MAX_OFFSET)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from wbc_kick.arrays import FloatArray
+from wbc_kick.arrays import FloatArray, clip
 from wbc_kick.control.config import StabilizerConfig
 
 
@@ -70,8 +70,8 @@ class BodyInclinationController:
         if cop is not None and np.all(np.isfinite(cop)):
             # Mass and CoM errors of the model are invisible to the encoders but not to the FSRs:
             # standing still, the CoP is the real CoM's ground point, so its slow error is integrated.
-            self._cop_offset = np.clip(self._cop_offset - self.config.cop_gain * self.dt * (cop - target_xy),
-                                       -self.config.com_limit, self.config.com_limit)
+            self._cop_offset = clip(self._cop_offset - self.config.cop_gain * self.dt * (cop - target_xy),
+                                    -self.config.com_limit, self.config.com_limit)
         error = com[:2] - target_xy
         height = max(float(com[2]), 0.05)
         angle_deg = np.degrees(np.arctan2(error, height))  # CoM offset seen from the sole
@@ -79,15 +79,15 @@ class BodyInclinationController:
         k_pitch, k_roll = self.config.gains
         limit = self.config.limit_deg
         # CoM behind (x < 0) → pitch forward (> 0); CoM too far left (y > 0) → roll right (> 0).
-        pitch = np.clip(k_pitch * beyond[0], -limit, limit)
-        roll = np.clip(-k_roll * beyond[1], -limit, limit)
+        pitch = clip(k_pitch * beyond[0], -limit, limit)
+        roll = clip(-k_roll * beyond[1], -limit, limit)
         self.inclination = np.radians(np.array([roll, pitch]))
         correction = _dead_band(error, np.full(2, self.config.com_dead_band))
         rate = np.zeros(2) if self._previous is None else (error - self._previous) / self.dt
         self._previous = error
         # PD on the CoM error moves the QP's CoM target against it (NaoTH's CoM PID, kI = 0).
-        self.offset = np.clip(-self.config.com_gain * correction - self.config.com_damping * rate + self._cop_offset,
-                              -self.config.com_limit, self.config.com_limit)
+        self.offset = clip(-self.config.com_gain * correction - self.config.com_damping * rate + self._cop_offset,
+                           -self.config.com_limit, self.config.com_limit)
         return self.inclination.copy(), self.offset.copy()
 
     def relax(self, time_constant: float = 0.2) -> tuple[FloatArray, FloatArray]:

@@ -280,21 +280,25 @@ class ReachableGrid:
         return self._nearest_in(self.has_posture, point, max_distance)
 
     def _nearest_in(self, mask: NDArray[np.bool_], point: ArrayLike, max_distance: float | None) -> Index3 | None:
-        p = np.array(as_vector3(point))
+        xyz = as_vector3(point)
+        p = np.array(xyz)
         if max_distance is not None and not (math.isfinite(max_distance) and max_distance >= 0.0):
             raise InvalidRequestError(f"max_distance must be a finite number >= 0 m or None, got {max_distance!r}")
-        shape = np.array(self.shape)
         if max_distance is None:
-            low, high = np.zeros(3, dtype=np.int64), shape
+            low, high = [0, 0, 0], list(self.shape)
         else:
-            scaled = (p - self.origin) / self.resolution
-            low = np.clip(np.floor(scaled - max_distance / self.resolution), 0, shape).astype(np.int64)
-            high = np.clip(np.ceil(scaled + max_distance / self.resolution) + 1, 0, shape).astype(np.int64)
-        window = tuple(slice(int(a), int(b)) for a, b in zip(low, high, strict=True))
+            # The window's bounds in scalar arithmetic (the same IEEE operations per axis as the
+            # vectorised form, a tenth of its cost: this runs in the control loop).
+            reach = max_distance / self.resolution
+            origin = self.origin.tolist()
+            scaled = [(xyz[k] - origin[k]) / self.resolution for k in range(3)]
+            low = [min(max(math.floor(scaled[k] - reach), 0), self.shape[k]) for k in range(3)]
+            high = [min(max(math.ceil(scaled[k] + reach) + 1, 0), self.shape[k]) for k in range(3)]
+        window = tuple(slice(a, b) for a, b in zip(low, high, strict=True))
         local = np.argwhere(mask[window])
         if local.shape[0] == 0:
             return None
-        cells = local + low
+        cells = local + np.array(low, dtype=np.int64)
         squared = np.sum((self.origin + self.resolution * cells - p) ** 2, axis=1)
         best = int(np.argmin(squared))
         if max_distance is not None and squared[best] > max_distance * max_distance:

@@ -16,7 +16,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from wbc_kick.arrays import FloatArray
+from wbc_kick.arrays import FloatArray, clip
 from wbc_kick.errors import ConfigError, ModelError, UnknownNameError
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.balls import BALLS, DEFAULT_BALL, get_ball
@@ -200,12 +200,12 @@ class Simulation:
                               f"got shape {command.shape}")
         goal = np.where(np.isfinite(command), command, self.target)
         lo, hi = self.model.actuator_ctrlrange[self._actuators].T
-        goal = np.clip(goal, lo, hi)
+        goal = clip(goal, lo, hi)
         dt = self.model.opt.timestep
         for _ in range(self.config.substeps):
             if self.config.servo_rate_limit:
                 max_step = self._max_speed * dt
-                self.target = self.target + np.clip(goal - self.target, -max_step, max_step)
+                self.target = self.target + clip(goal - self.target, -max_step, max_step)
             else:
                 self.target = goal
             self.data.ctrl[self._actuators] = self.target
