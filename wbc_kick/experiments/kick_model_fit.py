@@ -12,14 +12,13 @@ from __future__ import annotations
 
 import csv
 import math
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from wbc_kick.errors import ConfigError
-from wbc_kick.experiments.sweep import Row, random_reachable_setups, run_sweep, trial_id
+from wbc_kick.experiments.sweep import Row, random_reachable_setups, trial_id
 from wbc_kick.reach.kick_model import FEATURES, KickModel, fit_kick_model
 from wbc_kick.session.setup import KickSetup
 
@@ -86,18 +85,38 @@ def fit_from_rows(rows: list[Row], training: dict[str, Any] | None = None) -> Ki
     return fit_kick_model(features, errors, training=info)
 
 
-def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: int = -1, progress: bool = True,
-                                   csv_path: Path | None = None, base: KickSetup | None = None) -> KickModel:
-    """Run the training set and fit the model; the rows go to ``csv_path`` if given."""
-    setups = training_setups(kicks, seed)
-    if base is not None:
-        setups = [replace(base, ball_xy=s.ball_xy, direction_deg=s.direction_deg, seed=s.seed, kick_model=None)
-                  for s in setups]
-    rows = run_sweep(setups, jobs=jobs, progress=progress, row=training_row)
+def run_training(setups: list[KickSetup], jobs: int = -1, progress: bool = True,
+                 csv_path: Path | None = None) -> list[Row]:
+    """Run the training kicks in parallel (joblib, tqdm); rows in set-up order, each also appended to
+    ``csv_path`` (a new file) as it finishes, so a killed fit leaves what it had."""
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    handle = None
     if csv_path is not None:
         csv_path.parent.mkdir(parents=True, exist_ok=True)
-        with csv_path.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=TRAINING_COLUMNS)
+        handle = csv_path.open("w", newline="")
+    try:
+        writer = csv.DictWriter(handle, fieldnames=TRAINING_COLUMNS) if handle is not None else None
+        if writer is not None:
             writer.writeheader()
-            writer.writerows(rows)
+        rows: list[Row] = []
+        # Ordered results, matched by position: a trial id would hash the source, which must not
+        # change under a long run (a worker that restarts would hash the edited files).
+        results = Parallel(n_jobs=jobs, return_as="generator")(delayed(training_row)(s) for s in setups)
+        for row in tqdm(results, total=len(setups), desc="training kicks", disable=not progress):
+            rows.append(row)
+            if writer is not None and handle is not None:
+                writer.writerow(row)
+                handle.flush()
+        return rows
+    finally:
+        if handle is not None:
+            handle.close()
+
+
+def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: int = -1, progress: bool = True,
+                                   csv_path: Path | None = None) -> KickModel:
+    """Run the training set (:func:`training_setups`) and fit the model; rows to ``csv_path`` if given."""
+    rows = run_training(training_setups(kicks, seed), jobs=jobs, progress=progress, csv_path=csv_path)
     return fit_from_rows(rows, {"seed": seed, "requested_kicks": kicks})
