@@ -183,7 +183,7 @@ def test_output_paths_are_checked_before_the_simulation(option, tmp_path, capsys
 
 
 def test_output_path_without_write_access(tmp_path, monkeypatch):
-    from wbc_kick.cli.args import check_output_path
+    from wbc_kick.paths import check_output_path
 
     monkeypatch.setattr("os.access", lambda path, mode: False)
     with pytest.raises(ValueError, match="no write access"):
@@ -444,3 +444,20 @@ def test_a_closed_pipe_ends_quietly():
     err = proc.stderr.read()
     assert proc.wait(timeout=120) == 141
     assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_the_python_api_checks_output_paths_before_simulating(tmp_path):
+    import time as clock
+
+    from wbc_kick.errors import ConfigError
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    start = clock.perf_counter()
+    for kwargs, match in (({"video": tmp_path}, "is a directory"), ({"trajectory": tmp_path / "t.txt"}, "extension"),
+                          ({"camera_video": tmp_path / "file.mp4" / "x.mp4"}, "cannot be created")):
+        if "camera_video" in kwargs:
+            (tmp_path / "file.mp4").write_text("")
+        with pytest.raises(ConfigError, match=match):
+            KickSession(KickSetup(vision="truth"), **kwargs)
+    assert clock.perf_counter() - start < 5.0  # refused before any simulation

@@ -9,11 +9,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import re
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
+
+from wbc_kick.errors import ConfigError
+from wbc_kick.paths import check_output_path
 
 Handler = Callable[[argparse.Namespace], int]
 
@@ -109,34 +111,6 @@ def jobs_count(text: str) -> int:
     return value
 
 
-#: Suffixes of each kind of output file.
-FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
-VIDEO_SUFFIXES = (".mp4", ".gif")
-TRAJECTORY_SUFFIXES = (".npz", ".csv")
-
-
-def check_output_path(path: Path, suffixes: Sequence[str], what: str = "output file") -> Path:
-    """``path`` if a file with one of ``suffixes`` can be written there; :class:`ValueError` naming
-    the path and what is allowed otherwise (a directory, a parent that is a file, no write access)."""
-    path = Path(path)
-    allowed = ", ".join(suffixes)
-    if path.is_dir():
-        raise ValueError(f"{what} {str(path)!r} is a directory; give a file name ending in {allowed}")
-    if path.suffix.lower() not in suffixes:
-        raise ValueError(f"{what} {str(path)!r} has an unknown extension {path.suffix or '(none)'!r}; "
-                         f"allowed: {allowed}")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise ValueError(f"{what} {str(path)!r} is not writable")
-    parent = path.absolute().parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir():
-        raise ValueError(f"{what} {str(path)!r} cannot be created: {str(parent)!r} is not a directory")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"{what} {str(path)!r} cannot be created: no write access to {str(parent)!r}")
-    return path
-
-
 def output_file(*suffixes: str) -> Callable[[str], Path]:
     """An argparse type: a path to a new or writable file ending in one of ``suffixes``, checked
     when the arguments are parsed (before any simulation)."""
@@ -144,7 +118,7 @@ def output_file(*suffixes: str) -> Callable[[str], Path]:
     def parse(text: str) -> Path:
         try:
             return check_output_path(Path(text), suffixes)
-        except ValueError as exc:
+        except ConfigError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
     parse.__name__ = f"output file ({', '.join(suffixes)})"

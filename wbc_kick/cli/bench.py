@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from wbc_kick.cli.args import FIGURE_SUFFIXES, int_at_least, name_list, output_file
+from wbc_kick.cli.args import int_at_least, name_list, output_file
+from wbc_kick.paths import FIGURE_SUFFIXES
 
 _positive_int = int_at_least(1)
 _non_negative_int = int_at_least(0)

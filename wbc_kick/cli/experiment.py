@@ -6,7 +6,6 @@ import argparse
 from typing import Any
 
 from wbc_kick.cli.args import (
-    FIGURE_SUFFIXES,
     emit_json,
     finite_float,
     float_list,
@@ -16,6 +15,7 @@ from wbc_kick.cli.args import (
     output_file,
     seed_int,
 )
+from wbc_kick.paths import FIGURE_SUFFIXES
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:

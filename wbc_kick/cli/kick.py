@@ -8,9 +8,6 @@ import sys
 from typing import Any
 
 from wbc_kick.cli.args import (
-    FIGURE_SUFFIXES,
-    TRAJECTORY_SUFFIXES,
-    VIDEO_SUFFIXES,
     emit_json,
     finite_float,
     float_list,
@@ -19,6 +16,7 @@ from wbc_kick.cli.args import (
     output_file,
     seed_int,
 )
+from wbc_kick.paths import FIGURE_SUFFIXES, TRAJECTORY_SUFFIXES, VIDEO_SUFFIXES
 
 
 def _cmd_kick(args: argparse.Namespace) -> int:

@@ -9,8 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from wbc_kick.cli.args import FIGURE_SUFFIXES, finite_float, float_list, float_within, jobs_count, output_file
+from wbc_kick.cli.args import finite_float, float_list, float_within, jobs_count, output_file
 from wbc_kick.errors import ConfigError
+from wbc_kick.paths import FIGURE_SUFFIXES
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:

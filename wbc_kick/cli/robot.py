@@ -9,14 +9,13 @@ from pathlib import Path
 from typing import Any
 
 from wbc_kick.cli.args import (
-    TRAJECTORY_SUFFIXES,
-    VIDEO_SUFFIXES,
     emit_json,
     non_negative_float,
     output_file,
     seed_int,
 )
 from wbc_kick.errors import ConfigError
+from wbc_kick.paths import TRAJECTORY_SUFFIXES, VIDEO_SUFFIXES
 
 
 def _cmd_stand(args: argparse.Namespace) -> int:

@@ -15,12 +15,10 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from wbc_kick.errors import ConfigError
+from wbc_kick.paths import FIGURE_SUFFIXES
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.request import KickGeometry
 from wbc_kick.reach.retraction import RetractionResult
-
-#: File types :func:`save_reachable_figure` writes (taken from the path's suffix).
-FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def plot_reachable_3d(grid: ReachableGrid, ax: Any | None = None) -> Any:

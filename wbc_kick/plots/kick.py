@@ -8,10 +8,10 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.errors import ConfigError
+from wbc_kick.paths import FIGURE_SUFFIXES
 
 PHASE_COLOURS = {"preparation": "#dde7f3", "retraction": "#fbe3c8", "execution": "#f6c9c9", "wrap-up": "#dff0d8",
                  "done": "#eeeeee"}
-FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def save_kick_figure(session: Any, path: Path) -> Path:

@@ -32,6 +32,7 @@ from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallObserver, SensorReading
 from wbc_kick.model.stance import other_foot
 from wbc_kick.model.support import SupportPolygon, sole_polygon, transform_footprint
+from wbc_kick.paths import TRAJECTORY_SUFFIXES, VIDEO_SUFFIXES, check_output_path
 from wbc_kick.perception.camera_observer import CameraObserver
 from wbc_kick.perception.ground_truth import GroundTruthObserver
 from wbc_kick.reach.grid import ReachableGrid
@@ -79,6 +80,11 @@ class KickSession:
                  posture_grid: ReachableGrid | None = None) -> None:
         self.setup = setup or KickSetup()
         s = self.setup
+        # Bad output paths fail here, before the simulation, so a finished kick is never lost to them.
+        for path, suffixes, what in ((video, VIDEO_SUFFIXES, "video"), (camera_video, VIDEO_SUFFIXES, "camera video"),
+                                     (trajectory, TRAJECTORY_SUFFIXES, "trajectory")):
+            if path is not None:
+                check_output_path(Path(path), suffixes, what)
         self.ball = get_ball(s.ball)
         self.sim = Simulation(SimConfig(ball=s.ball, seed=s.seed, noise=s.noise))
         mismatch = mismatch_preset(s.mismatch) if isinstance(s.mismatch, str) else s.mismatch

@@ -21,9 +21,9 @@ import numpy as np
 from wbc_kick.arrays import FloatArray
 from wbc_kick.errors import ConfigError
 from wbc_kick.model.nao_look import BOX_GROUP, LOOK_GROUP
+from wbc_kick.paths import VIDEO_SUFFIXES
 from wbc_kick.sim.world import Simulation
 
-VIDEO_SUFFIXES = (".mp4", ".gif")
 #: Colours (RGBA) of the drawn decorations.
 DIRECTION_RGBA = (1.0, 0.85, 0.1, 1.0)
 RETRACTION_RGBA = (0.95, 0.1, 0.85, 1.0)
