@@ -54,9 +54,9 @@ def _load(name: str) -> Any:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def _nominal_summary() -> dict[str, Any] | None:
-    """The summary block of ``nominal.md`` (written by benchmarks/nominal_set.py)."""
-    path = RESULTS / "nominal.md"
+def _nominal_summary(name: str = "nominal.md") -> dict[str, Any] | None:
+    """The summary block of ``name`` (written by benchmarks/nominal_set.py)."""
+    path = RESULTS / name
     if not path.is_file():
         return None
     match = re.search(r"## Summary\s+```json\n(.*?)```", path.read_text(), re.S)
@@ -96,32 +96,46 @@ def table() -> str:
                           f"{r['direction_error_deg']:+.1f}°" for r in sweep["rows"])
         rows.append(("Power sweep, default kick (power: ball speed, roll, direction error)", cells,
                      f"`{sweep['command']}`"))
-    nominal = _nominal_summary()
-    if nominal is not None:
-        rows.append(("Nominal set: 200 kicks drawn inside the reachable region, true ball",
-                     f"{nominal['kicked']} kicked, {nominal['missed']} missed, {nominal['aborted']} aborted, "
-                     f"**{nominal['fell']} fell**; direction error median {nominal['direction_error_deg_median']}°, "
-                     f"p90 {nominal['direction_error_deg_p90']}°",
-                     "`python benchmarks/nominal_set.py --kicks 200 --jobs 2`"))
-    accuracy = _load("accuracy.json")
-    if accuracy is not None:
-        s = accuracy["summary"]
-        rows.append(("VI.C accuracy: 50 kicks, camera + sensor noise + default mismatch",
-                     f"{s['kicked']} of {s['kicks']} kicked, {s['fell']} fell; lateral deviation over the first 2 m "
-                     f"median {100 * s['lateral_deviation_m_median']:.1f} cm, p90 "
-                     f"{100 * s['lateral_deviation_m_p90']:.1f} cm (paper 5 cm); direction error median "
-                     f"{s['direction_error_deg_median']}°, p90 {s['direction_error_deg_p90']}°; ball roll median "
-                     f"{s.get('ball_distance_m_median')} m, rolled 2 m: {s.get('rolled_2m_fraction')}",
-                     "`wbc-kick experiment accuracy --kicks 50 --jobs 2 --csv benchmarks/results/accuracy.csv "
-                     "--plot benchmarks/results/accuracy.png --json benchmarks/results/accuracy.json`"))
-    amap = _load("map.json")
-    if amap is not None:
-        s = amap["summary"]
-        rows.append(("Accuracy map: 18 balls × 7 directions (±45°), every request run, true ball",
-                     f"{s['kicked']}/{s['requests']} kicked, {s['fell']} fell, {s['missed']} missed, "
-                     f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']}°",
-                     "`wbc-kick experiment map --jobs 2 --csv benchmarks/results/map.csv "
-                     "--plot benchmarks/results/map.png --json benchmarks/results/map.json`"))
+    for suffix, note, flag in (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none")):
+        nominal = _nominal_summary(f"nominal{suffix}.md")
+        if nominal is not None:
+            predictors = ""
+            if nominal.get("g_hat_spearman") is not None:
+                predictors = f"; Spearman ρ(ĝ(p_r), \\|error\\|) {nominal['g_hat_spearman']}"
+            if nominal.get("precision_spearman") is not None:
+                predictors += f", ρ(σ̂, \\|error\\|) {nominal['precision_spearman']}"
+            out = "" if not suffix else f" --out benchmarks/results/nominal{suffix}"
+            rows.append((f"Nominal set: 200 kicks drawn inside the reachable region, true ball ({note})",
+                         f"{nominal['kicked']} kicked, {nominal['missed']} missed, {nominal['aborted']} aborted, "
+                         f"**{nominal['fell']} fell**; direction error median "
+                         f"{nominal['direction_error_deg_median']}°, p90 {nominal['direction_error_deg_p90']}°"
+                         f"{predictors}",
+                         f"`python benchmarks/nominal_set.py --kicks 200 --jobs 2{flag}{out}`"))
+    for suffix, note, flag in (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none")):
+        accuracy = _load(f"accuracy{suffix}.json")
+        if accuracy is not None:
+            s = accuracy["summary"]
+            files = (f"--csv benchmarks/results/accuracy{suffix}.csv "
+                     + ("--plot benchmarks/results/accuracy.png " if not suffix else "")
+                     + f"--json benchmarks/results/accuracy{suffix}.json")
+            rows.append((f"VI.C accuracy: 50 kicks, camera + sensor noise + default mismatch ({note})",
+                         f"{s['kicked']} of {s['kicks']} kicked, {s['fell']} fell; lateral deviation over the first "
+                         f"2 m median {100 * s['lateral_deviation_m_median']:.1f} cm, p90 "
+                         f"{100 * s['lateral_deviation_m_p90']:.1f} cm (paper 5 cm); direction error median "
+                         f"{s['direction_error_deg_median']}°, p90 {s['direction_error_deg_p90']}°; ball roll median "
+                         f"{s.get('ball_distance_m_median')} m, rolled 2 m: {s.get('rolled_2m_fraction')}",
+                         f"`wbc-kick experiment accuracy --kicks 50 --jobs 2{flag} {files}`"))
+    for suffix, note, flag in (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none")):
+        amap = _load(f"map{suffix}.json")
+        if amap is not None:
+            s = amap["summary"]
+            files = (f"--csv benchmarks/results/map{suffix}.csv "
+                     + ("--plot benchmarks/results/map.png " if not suffix else "")
+                     + f"--json benchmarks/results/map{suffix}.json")
+            rows.append((f"Accuracy map: 18 balls × 7 directions (±45°), every request run, true ball ({note})",
+                         f"{s['kicked']}/{s['requests']} kicked, {s['fell']} fell, {s['missed']} missed, "
+                         f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']}°",
+                         f"`wbc-kick experiment map --jobs 2{flag} {files}`"))
     moving = _load("moving_ball.json")
     if moving is not None:
         s = moving["summary"]

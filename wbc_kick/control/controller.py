@@ -41,7 +41,7 @@ from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallEstimate, SensorReading
 from wbc_kick.model.stance import other_foot, single_support_stance
 from wbc_kick.model.support import SupportPolygon, sole_footprint
-from wbc_kick.reach.aim import AimedKick, aim_kick
+from wbc_kick.reach.aim import AimedKick, aim_in_grid
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
@@ -312,10 +312,8 @@ class KickController:
         assert self.plan is not None
         if self.kick_model is None:
             return self.plan.geometry
-        near = self.grid.resolution * math.sqrt(3.0)
-        self.aim = aim_kick(self.kick_model, self.plan.request, toe, self.foot, self.ball_radius,
-                            reachable=lambda p_f: self.grid.nearest_reachable(p_f, near) is not None,
-                            toe_lift=self.config.toe_lift)
+        self.aim = aim_in_grid(self.kick_model, self.plan.request, toe, self.foot, self.ball_radius, self.grid,
+                               self.config.follow_through, self.config.toe_lift)
         return self.aim.geometry
 
     def _execution(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:

@@ -4,8 +4,12 @@ At the start of the execution the toe's position is known, so the swing's featur
 (:func:`~wbc_kick.reach.kick_model.swing_features`) are known for every candidate command θ_c.
 :func:`aim_kick` scans θ_c = θ* + k·``step_deg`` within ±``max_correction_deg`` of the requested
 θ* and keeps the candidate whose predicted outgoing direction θ_c + e(θ_c) is closest to θ*,
-among those whose foot target is reachable and whose features lie inside the model's training
-range (the model is not trusted outside it). Ties go to the smallest correction. Every candidate
+among those whose swing is reachable, no more crooked than the request's own (its start at most
+:data:`MAX_EXTRA_OFFSET` farther beside the hit line) and whose features lie inside the model's
+training range (the model is not trusted outside it). Ties go to the smallest correction.
+The reachability test covers the whole swing, not p_f alone: turning v_h about the ball moves p_f
+and the follow-through, and a follow-through that ends outside the verified space (e.g. against
+the support foot, for a ball between the feet kicked inward) tipped the robot over in wrap-up. Every candidate
 keeps the ball point p_b: only the hitting spot, the foot target and v_h turn about it (eqs 1–3
 with v_b = (cos θ_c, sin θ_c, 0)).
 """
@@ -20,13 +24,18 @@ import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.geometry import direction_vector
-from wbc_kick.reach.kick_model import KickModel, swing_features
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.kick_model import FEATURES, KickModel, swing_features
 from wbc_kick.reach.request import KickGeometry, KickRequest, kick_geometry
 
 #: Largest correction of the commanded direction [deg].
 MAX_CORRECTION_DEG = 20.0
 #: Scan step of the commanded direction [deg].
 AIM_STEP_DEG = 0.5
+#: A candidate may start its swing at most this much farther beside its hit line than the
+#: request's own swing does [m]. A correction that makes the swing crooked (a sideways step at
+#: speed just before the ball) tipped the robot over after the kick.
+MAX_EXTRA_OFFSET = 0.005
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,11 +64,13 @@ def _geometry(request: KickRequest, direction_deg: float, ball_radius: float, to
 
 
 def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
-             reachable: Callable[[FloatArray], bool], toe_lift: float = 0.0,
-             max_correction_deg: float = MAX_CORRECTION_DEG, step_deg: float = AIM_STEP_DEG) -> AimedKick:
+             reachable: Callable[[KickGeometry], bool], toe_lift: float = 0.0,
+             max_correction_deg: float = MAX_CORRECTION_DEG, step_deg: float = AIM_STEP_DEG,
+             max_extra_offset: float = MAX_EXTRA_OFFSET) -> AimedKick:
     """The command for ``request`` (Σ_sup, ``foot`` kicking) from toe position ``toe`` [m] (module doc).
 
-    ``reachable(p_f)`` says whether a foot target can be reached (the grid's test).
+    ``reachable(geometry)`` says whether a candidate's swing stays in the reachable space (the
+    controller checks p_f and the end of the follow-through against its grid).
     """
     wanted = math.degrees(math.atan2(request.direction[1], request.direction[0]))
     side = 1.0 if foot == "left" else -1.0
@@ -70,10 +81,25 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
     features = np.array([swing_features(toe, g, foot) for g in geometries])
     predicted = np.asarray(candidates) + side * model.error_deg(features)
     spread = model.spread_deg(features)
-    usable = model.in_domain(features) & np.array([reachable(g.foot_target) for g in geometries])
+    lateral = np.abs(features[:, FEATURES.index("lateral_offset_m")])
+    straight = lateral <= lateral[0] + max_extra_offset
+    usable = model.in_domain(features) & straight & np.array([reachable(g) for g in geometries])
     nominal = geometries[0]  # offset 0 comes first
     if not usable.any():
         return AimedKick(nominal, wanted, float(predicted[0]), float(spread[0]), False)
     miss = np.where(usable, np.abs(predicted - wanted), np.inf)
     best = int(np.argmin(miss))  # the first minimum: the smallest correction among equals
     return AimedKick(geometries[best], candidates[best], float(predicted[best]), float(spread[best]), best != 0)
+
+
+def aim_in_grid(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
+                grid: ReachableGrid, follow_through: float, toe_lift: float = 0.0) -> AimedKick:
+    """:func:`aim_kick` with the swing checked against ``grid``: p_f and the follow-through's end
+    (``follow_through`` [m] past p_f along v_h) each within a cell diagonal of a reachable cell."""
+    near = grid.resolution * math.sqrt(3.0)
+
+    def swing_reachable(g: KickGeometry) -> bool:
+        ends = (g.foot_target, g.foot_target + follow_through * g.hit_direction)
+        return all(grid.nearest_reachable(p, near) is not None for p in ends)
+
+    return aim_kick(model, request, toe, foot, ball_radius, swing_reachable, toe_lift=toe_lift)
