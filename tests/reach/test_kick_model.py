@@ -128,3 +128,18 @@ def test_aiming_keeps_the_request_where_it_cannot_help():
     outside = aim_kick(model, _request(10.0), np.array([-0.9, 0.9, 0.04]), "left", RADIUS, reachable=lambda p: True)
     assert not outside.corrected
     assert len(FEATURES) == 5
+
+
+def test_aiming_never_makes_the_swing_more_crooked():
+    # The toe 12 cm straight behind p_f on the request's line: turning v_h by Δθ about the ball puts
+    # it 12 cm · sin Δθ beside the new line, so only corrections up to ≈ asin(5 mm / 12 cm) ≈ 2.4° pass.
+    from wbc_kick.reach.aim import MAX_EXTRA_OFFSET
+
+    model = _model(law=lambda x: np.full(len(x), 5.0))
+    request = _request(10.0)
+    nominal = kick_geometry(request, RADIUS)
+    toe = nominal.foot_target - 0.12 * nominal.hit_direction
+    aimed = aim_kick(model, request, toe, "left", RADIUS, reachable=lambda g: True)
+    assert aimed.corrected and 0.0 < 10.0 - aimed.commanded_deg <= math.degrees(math.asin(MAX_EXTRA_OFFSET / 0.12))
+    loose = aim_kick(model, request, toe, "left", RADIUS, reachable=lambda g: True, max_extra_offset=0.1)
+    assert loose.commanded_deg == pytest.approx(5.0, abs=0.3)
