@@ -16,8 +16,12 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     from wbc_kick.reach.kick_model import default_kick_model_file
 
     out = args.out if args.out is not None else default_kick_model_file()
-    model = fit_kick_model_from_simulation(args.kicks, seed=args.seed, jobs=args.jobs, csv_path=args.csv)
+    include = tuple(args.include or ())
+    model = fit_kick_model_from_simulation(args.kicks, seed=args.seed, jobs=args.jobs, csv_path=args.csv,
+                                           aim_with=args.aim_with, include=include)
     command = f"wbc-kick kickmodel fit --kicks {args.kicks} --seed {args.seed}"
+    command += f" --aim-with {args.aim_with}" if args.aim_with is not None else ""
+    command += "".join(f" --include {p}" for p in include)
     model = replace(model, training={**model.training, "command": command})
     model.save(out)
     print(json.dumps({"file": str(out), **model.training}, indent=2))
@@ -35,6 +39,14 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def existing_file(text: str) -> Path:
+    """An argparse type: a file that exists."""
+    path = Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"expected an existing file, got {text!r}")
+    return path
+
+
 def register(sub: Any) -> None:
     """Add the ``kickmodel`` subcommand to the ``wbc-kick`` parser."""
     from wbc_kick.experiments.kick_model_fit import TRAINING_SEED
@@ -49,6 +61,10 @@ def register(sub: Any) -> None:
     fit.add_argument("--out", type=output_file(".json"),
                      help="model file (default: the committed models/nao/kick_model.json)")
     fit.add_argument("--csv", type=output_file(".csv"), help="also write the training kicks here")
+    fit.add_argument("--aim-with", type=existing_file, metavar="MODEL",
+                     help="aim the training kicks with this kick model (a refit on the swings it commands)")
+    fit.add_argument("--include", type=existing_file, action="append", metavar="CSV",
+                     help="also fit to the kicks of this training CSV (repeatable)")
     fit.set_defaults(handler=_cmd_fit)
     info = actions.add_parser("info", help="print a kick model's metadata and training figures")
     info.add_argument("path", type=Path, nargs="?", help="model file (default: the committed one)")

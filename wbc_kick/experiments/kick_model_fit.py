@@ -32,14 +32,15 @@ TRAINING_COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "outco
                     "direction_actual_deg", "error_mirrored_deg", *FEATURES)
 
 
-def training_setups(kicks: int, seed: int = TRAINING_SEED) -> list[KickSetup]:
-    """``kicks`` seeded training set-ups (module doc), checked disjoint from the evaluation sets."""
+def training_setups(kicks: int, seed: int = TRAINING_SEED, aim_with: Path | None = None) -> list[KickSetup]:
+    """``kicks`` seeded training set-ups (module doc), checked disjoint from the evaluation sets;
+    ``aim_with`` a kick model that aims them (None: the swing along the request)."""
     if seed in EVALUATION_SEEDS:
         raise ConfigError(f"seed {seed} draws the evaluation sets; pick another training seed "
                           f"(not one of {EVALUATION_SEEDS})")
-    base = KickSetup(foot="auto", kick_model=None)
+    base = KickSetup(foot="auto", kick_model=aim_with)
     setups = random_reachable_setups(kicks, seed, base)[0]
-    evaluation = random_reachable_setups(200, EVALUATION_SEEDS[0], base)[0]
+    evaluation = random_reachable_setups(200, EVALUATION_SEEDS[0], KickSetup(foot="auto", kick_model=None))[0]
     assert_disjoint(setups, evaluation)
     return setups
 
@@ -115,8 +116,30 @@ def run_training(setups: list[KickSetup], jobs: int = -1, progress: bool = True,
             handle.close()
 
 
+def read_training_rows(path: Path) -> list[Row]:
+    """The rows of a training CSV written by :func:`run_training` (numbers parsed, empty cells None)."""
+    text = {"trial", "foot", "outcome"}
+    with Path(path).open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        if reader.fieldnames is None or list(reader.fieldnames) != list(TRAINING_COLUMNS):
+            raise ConfigError(f"{path} is not a kick model training CSV (expected the columns "
+                              f"{', '.join(TRAINING_COLUMNS)})")
+        try:
+            return [{k: (v if k in text else (None if v == "" else float(v))) for k, v in row.items()}
+                    for row in reader]
+        except ValueError as exc:
+            raise ConfigError(f"{path}: a non-numeric cell in a number column: {exc}") from None
+
+
 def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: int = -1, progress: bool = True,
-                                   csv_path: Path | None = None) -> KickModel:
-    """Run the training set (:func:`training_setups`) and fit the model; rows to ``csv_path`` if given."""
-    rows = run_training(training_setups(kicks, seed), jobs=jobs, progress=progress, csv_path=csv_path)
-    return fit_from_rows(rows, {"seed": seed, "requested_kicks": kicks})
+                                   csv_path: Path | None = None, aim_with: Path | None = None,
+                                   include: tuple[Path, ...] = ()) -> KickModel:
+    """Run the training set (:func:`training_setups`, aimed by ``aim_with`` if given) and fit the
+    model to its rows and those of the training CSVs ``include`` (an earlier round's kicks: a model
+    refitted on kicks it aimed itself learns the swings it commands). Rows to ``csv_path`` if given."""
+    earlier = [row for path in include for row in read_training_rows(path)]
+    rows = run_training(training_setups(kicks, seed, aim_with), jobs=jobs, progress=progress, csv_path=csv_path)
+    info: dict[str, Any] = {"seed": seed, "requested_kicks": kicks,
+                            "aimed_with": None if aim_with is None else Path(aim_with).name,
+                            "included": [Path(p).name for p in include], "included_rows": len(earlier)}
+    return fit_from_rows(earlier + rows, info)
