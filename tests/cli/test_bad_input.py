@@ -461,3 +461,16 @@ def test_the_python_api_checks_output_paths_before_simulating(tmp_path):
         with pytest.raises(ConfigError, match=match):
             KickSession(KickSetup(vision="truth"), **kwargs)
     assert clock.perf_counter() - start < 5.0  # refused before any simulation
+
+
+def test_kickmodel_fit_refuses_bad_options_before_any_kick(tmp_path, capsys):
+    from wbc_kick.cli.main import main
+
+    for argv, match in ((["--include", str(tmp_path / "none.csv")], "expected an existing file"),
+                        (["--aim-with", str(tmp_path / "none.json")], "expected an existing file"),
+                        (["--kicks", "5"], "integer ≥ 21"), (["--seed", "0"], "integer ≥ 1"),
+                        (["--out", str(tmp_path / "model.txt")], "extension")):
+        with pytest.raises(SystemExit) as exc:
+            main(["kickmodel", "fit", *argv])
+        assert exc.value.code == 2
+        assert match in capsys.readouterr().err

@@ -177,3 +177,31 @@ def test_the_kick_model_training_set_is_disjoint_from_the_evaluation_sets():
     rows.append({**rows[0], "outcome": "missed", "error_mirrored_deg": None})
     model = fit_from_rows(rows, {"seed": 3})
     assert model.training["kicks"] == 30 and model.training["trials"] == 31
+
+
+def test_a_refit_reads_an_earlier_rounds_training_csv(tmp_path):
+    import csv
+
+    from wbc_kick.experiments.kick_model_fit import TRAINING_COLUMNS, fit_from_rows, read_training_rows
+
+    path = tmp_path / "round1.csv"
+    with path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=TRAINING_COLUMNS)
+        writer.writeheader()
+        for k in range(30):
+            writer.writerow({"trial": f"t{k}", "ball_x": 0.17, "ball_y": 0.05, "direction_deg": k, "foot": "left",
+                             "outcome": "kicked", "direction_commanded_deg": k, "direction_actual_deg": k + 1.0,
+                             "error_mirrored_deg": 1.0 + k % 3, "direction_rad": 0.01 * k,
+                             "lateral_offset_m": 0.001 * (k % 7), "along_m": 0.1 + 0.001 * k,
+                             "target_x_m": 0.1 + 0.0005 * (k % 5), "target_y_m": 0.1 - 0.0003 * (k % 11)})
+        writer.writerow({**{c: "" for c in TRAINING_COLUMNS}, "trial": "miss", "foot": "left", "outcome": "missed"})
+    rows = read_training_rows(path)
+    assert len(rows) == 31 and rows[-1]["error_mirrored_deg"] is None and rows[0]["along_m"] == 0.1
+    assert fit_from_rows(rows).training["kicks"] == 30
+    foreign = tmp_path / "foreign.csv"
+    foreign.write_text("a,b\n1,2\n")
+    with pytest.raises(ConfigError, match="not a kick model training CSV"):
+        read_training_rows(foreign)
+    path.write_text(path.read_text().replace("0.17", "abc", 1))
+    with pytest.raises(ConfigError, match="non-numeric"):
+        read_training_rows(path)
