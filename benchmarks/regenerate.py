@@ -49,6 +49,17 @@ def _run_power_sweep(powers: list[float]) -> None:
     print(f"wrote {path}")
 
 
+#: The rows run with the committed kick model and without one: (file suffix, label, CLI flag).
+KICK_MODEL_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"))
+
+
+def _result_files(stem: str, suffix: str) -> str:
+    """The output options of an experiment row (the figure only for the default variant)."""
+    plot = f"--plot benchmarks/results/{stem}.png " if not suffix else ""
+    return (f"--csv benchmarks/results/{stem}{suffix}.csv {plot}"
+            f"--json benchmarks/results/{stem}{suffix}.json")
+
+
 def _load(name: str) -> Any:
     path = RESULTS / name
     return json.loads(path.read_text()) if path.is_file() else None
@@ -96,7 +107,7 @@ def table() -> str:
                           f"{r['direction_error_deg']:+.1f}°" for r in sweep["rows"])
         rows.append(("Power sweep, default kick (power: ball speed, roll, direction error)", cells,
                      f"`{sweep['command']}`"))
-    for suffix, note, flag in (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none")):
+    for suffix, note, flag in KICK_MODEL_VARIANTS:
         nominal = _nominal_summary(f"nominal{suffix}.md")
         if nominal is not None:
             predictors = ""
@@ -111,31 +122,25 @@ def table() -> str:
                          f"{nominal['direction_error_deg_median']}°, p90 {nominal['direction_error_deg_p90']}°"
                          f"{predictors}",
                          f"`python benchmarks/nominal_set.py --kicks 200 --jobs 2{flag}{out}`"))
-    for suffix, note, flag in (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none")):
+    for suffix, note, flag in KICK_MODEL_VARIANTS:
         accuracy = _load(f"accuracy{suffix}.json")
         if accuracy is not None:
             s = accuracy["summary"]
-            files = (f"--csv benchmarks/results/accuracy{suffix}.csv "
-                     + ("--plot benchmarks/results/accuracy.png " if not suffix else "")
-                     + f"--json benchmarks/results/accuracy{suffix}.json")
             rows.append((f"VI.C accuracy: 50 kicks, camera + sensor noise + default mismatch ({note})",
                          f"{s['kicked']} of {s['kicks']} kicked, {s['fell']} fell; lateral deviation over the first "
                          f"2 m median {100 * s['lateral_deviation_m_median']:.1f} cm, p90 "
                          f"{100 * s['lateral_deviation_m_p90']:.1f} cm (paper 5 cm); direction error median "
                          f"{s['direction_error_deg_median']}°, p90 {s['direction_error_deg_p90']}°; ball roll median "
                          f"{s.get('ball_distance_m_median')} m, rolled 2 m: {s.get('rolled_2m_fraction')}",
-                         f"`wbc-kick experiment accuracy --kicks 50 --jobs 2{flag} {files}`"))
-    for suffix, note, flag in (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none")):
+                         f"`wbc-kick experiment accuracy --kicks 50 --jobs 2{flag} "
+                         f"{_result_files('accuracy', suffix)}`"))
         amap = _load(f"map{suffix}.json")
         if amap is not None:
             s = amap["summary"]
-            files = (f"--csv benchmarks/results/map{suffix}.csv "
-                     + ("--plot benchmarks/results/map.png " if not suffix else "")
-                     + f"--json benchmarks/results/map{suffix}.json")
             rows.append((f"Accuracy map: 18 balls × 7 directions (±45°), every request run, true ball ({note})",
                          f"{s['kicked']}/{s['requests']} kicked, {s['fell']} fell, {s['missed']} missed, "
                          f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']}°",
-                         f"`wbc-kick experiment map --jobs 2{flag} {files}`"))
+                         f"`wbc-kick experiment map --jobs 2{flag} {_result_files('map', suffix)}`"))
     moving = _load("moving_ball.json")
     if moving is not None:
         s = moving["summary"]
