@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "wbc_kick"
 #: Layers, lowest first: a module may import its own layer's modules and those of lower layers.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "arrays", "geometry", "stats"),
+    ("errors", "arrays", "geometry", "stats", "paths"),
     ("model",),
     ("reach",),
     ("control", "perception", "sim"),

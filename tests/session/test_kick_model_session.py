@@ -30,8 +30,10 @@ def test_an_aimed_kick_commands_the_corrected_direction(turning_model):
     result = run_kick(KickSetup(vision="truth", kick_model=turning_model))
     assert result["outcome"] == "kicked"  # it reached the execution and swung
     assert result["kick_model"]["id"] and result["kick_model"]["version"] == 1
-    assert result["direction_commanded_deg"] == pytest.approx(-5.0, abs=0.3)
-    assert result["direction_predicted_deg"] == pytest.approx(0.0, abs=0.3)
+    # Turned against the predicted 5°, as far as a swing no more crooked than the request's allows
+    # (the toe starts ≈ 14 cm behind p_f on the line: ≈ 2°, reach/aim.py).
+    assert -2.5 <= result["direction_commanded_deg"] < 0.0
+    assert result["direction_predicted_deg"] == pytest.approx(result["direction_commanded_deg"] + 5.0, abs=0.3)
     assert result["precision_predicted_deg"] > 0.0
     assert set(result["swing_features"]) == {"direction_rad", "lateral_offset_m", "along_m", "target_x_m",
                                              "target_y_m"}
