@@ -468,7 +468,7 @@ def test_kickmodel_fit_refuses_bad_options_before_any_kick(tmp_path, capsys):
 
     for argv, match in ((["--include", str(tmp_path / "none.csv")], "expected an existing file"),
                         (["--aim-with", str(tmp_path / "none.json")], "expected an existing file"),
-                        (["--kicks", "5"], "integer ≥ 21"), (["--seed", "0"], "integer ≥ 1"),
+                        (["--kicks", "-1"], "integer ≥ 0"), (["--seed", "0"], "integer ≥ 1"),
                         (["--out", str(tmp_path / "model.txt")], "extension")):
         with pytest.raises(SystemExit) as exc:
             main(["kickmodel", "fit", *argv])

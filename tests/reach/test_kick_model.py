@@ -50,7 +50,7 @@ def test_the_fit_recovers_a_smooth_law_and_reports_held_out_residuals():
     model = _model()
     x, e = _training(40, seed=5)
     assert model.error_deg(x) == pytest.approx(e, abs=0.5)
-    assert model.training["loo_residual_median_deg"] < 0.5
+    assert model.training["heldout_residual_median_deg"] < 0.5
     assert model.training["kicks"] == 120 and model.training["seed"] == 1
     assert np.all(model.spread_deg(x) >= km.MIN_SPREAD_DEG)
     with pytest.raises(KickModelError, match="at least"):

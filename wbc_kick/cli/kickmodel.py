@@ -54,7 +54,8 @@ def register(sub: Any) -> None:
     parser = sub.add_parser("kickmodel", help="fit or inspect the kick model that aims the swing")
     actions = parser.add_subparsers(dest="kickmodel_command", required=True, metavar="ACTION")
     fit = actions.add_parser("fit", help="simulate the training kicks (parallel, progress bar) and fit the model")
-    fit.add_argument("--kicks", type=int_at_least(21), default=300, help="training kicks (default 300, at least 21)")
+    fit.add_argument("--kicks", type=int_at_least(0), default=300,
+                     help="new training kicks (default 300; 0: refit the --include rows alone)")
     fit.add_argument("--seed", type=int_at_least(1), default=TRAINING_SEED,
                      help=f"training set seed (default {TRAINING_SEED}; 0 draws the evaluation sets)")
     fit.add_argument("--jobs", type=jobs_count, default=-1, help="worker processes (default: all cores)")

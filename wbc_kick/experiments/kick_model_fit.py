@@ -136,10 +136,14 @@ def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: 
                                    include: tuple[Path, ...] = ()) -> KickModel:
     """Run the training set (:func:`training_setups`, aimed by ``aim_with`` if given) and fit the
     model to its rows and those of the training CSVs ``include`` (an earlier round's kicks: a model
-    refitted on kicks it aimed itself learns the swings it commands). Rows to ``csv_path`` if given."""
+    refitted on kicks it aimed itself learns the swings it commands). ``kicks`` 0 refits the
+    included rows alone. Rows to ``csv_path`` if given."""
+    if kicks == 0 and not include:
+        raise ConfigError("a fit with no new kicks (--kicks 0) needs the rows of an earlier round (--include CSV)")
     earlier = [row for path in include for row in read_training_rows(path)]
-    rows = run_training(training_setups(kicks, seed, aim_with), jobs=jobs, progress=progress, csv_path=csv_path)
-    info: dict[str, Any] = {"seed": seed, "requested_kicks": kicks,
+    rows = [] if kicks == 0 else run_training(training_setups(kicks, seed, aim_with), jobs=jobs, progress=progress,
+                                              csv_path=csv_path)
+    info: dict[str, Any] = {"seed": seed if kicks else None, "requested_kicks": kicks,
                             "aimed_with": None if aim_with is None else Path(aim_with).name,
                             "included": [Path(p).name for p in include], "included_rows": len(earlier)}
     return fit_from_rows(earlier + rows, info)

@@ -14,8 +14,10 @@ left foot's frame, so one model serves both feet):
     θ_c [rad], the toe's lateral offset from the hit line [m] and its distance behind p_f along
     v_h [m], and p_f's x, y [m].
 
-It is a ridge regression on all monomials of degree ≤ 2 of the standardised features, fitted to
-simulated kicks of a seeded training set (``wbc-kick kickmodel fit``). A second, linear model of
+It is a smoothed thin-plate-spline regression (:class:`scipy.interpolate.RBFInterpolator`,
+smoothing :data:`SMOOTHING`) of e on the standardised features of simulated kicks of a seeded
+training set (``wbc-kick kickmodel fit``); its held-out residual on 591 kicks is 1.6° (median),
+where a ridge regression on the degree-2 monomials left 2.6°. A linear model of the held-out
 |residual| gives the predicted precision σ̂ [deg] of a kick. :func:`wbc_kick.reach.aim.aim_kick`
 inverts the model: it commands the θ_c whose predicted θ_out is the requested direction.
 
@@ -25,6 +27,7 @@ was fitted on, the feet it serves and its format version, and loading refuses an
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -35,18 +38,25 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import RBFInterpolator
 
 from wbc_kick.errors import KickModelError
 from wbc_kick.model.files import model_hash, models_dir
 from wbc_kick.model.stance import FEET
 from wbc_kick.reach.request import KickGeometry
 
-#: Format version of the kick model file.
-KICK_MODEL_VERSION = 1
+#: Format version of the kick model file (2: the thin-plate spline; 1 was a degree-2 ridge).
+KICK_MODEL_VERSION = 2
 #: The features, in order (units in the names).
 FEATURES = ("direction_rad", "lateral_offset_m", "along_m", "target_x_m", "target_y_m")
-#: Ridge weight on the standardised monomials (keeps the 21 coefficients of ~200 kicks tame).
+#: Smoothing of the thin-plate spline (0 interpolates every kick; the kicks scatter by ~2°).
+SMOOTHING = 1.0
+#: Ridge weight of the linear σ̂ model.
 RIDGE = 1.0
+#: Folds of the cross-validation that gives the held-out residuals (the σ̂ model's data).
+FOLDS = 10
+#: Fewest kicks a model is fitted to.
+MIN_KICKS = 21
 #: Smallest precision σ̂ the model predicts [deg] (a fitted |residual| can go negative).
 MIN_SPREAD_DEG = 0.1
 
@@ -92,7 +102,9 @@ class KickModel:
         model_hash: hash of the NAO model it was fitted on.
         feet: the kicking feet it serves.
         mean, scale: the features' standardisation (training mean and standard deviation).
-        error_coefficients: ridge coefficients of e [deg] on the degree-2 monomials.
+        centres: the training kicks' standardised features (N, F), the spline's centres.
+        errors: their e [deg] (N,).
+        smoothing: the spline's smoothing.
         spread_coefficients: coefficients of |residual| [deg] on the degree-1 monomials.
         feature_min, feature_max: the training set's range of each feature (the model's domain).
         training: how it was made (kicks, seed, residual figures, command).
@@ -102,7 +114,9 @@ class KickModel:
     feet: tuple[str, ...]
     mean: NDArray[np.float64]
     scale: NDArray[np.float64]
-    error_coefficients: NDArray[np.float64]
+    centres: NDArray[np.float64]
+    errors: NDArray[np.float64]
+    smoothing: float
     spread_coefficients: NDArray[np.float64]
     feature_min: NDArray[np.float64]
     feature_max: NDArray[np.float64]
@@ -111,14 +125,20 @@ class KickModel:
 
     def __post_init__(self) -> None:
         n = len(FEATURES)
-        sizes = {"mean": n, "scale": n, "feature_min": n, "feature_max": n,
-                 "error_coefficients": 1 + n + n * (n + 1) // 2, "spread_coefficients": 1 + n}
-        for name, size in sizes.items():
+        kicks = np.shape(self.errors)[0] if np.ndim(self.errors) == 1 else -1
+        shapes = {"mean": (n,), "scale": (n,), "feature_min": (n,), "feature_max": (n,),
+                  "spread_coefficients": (1 + n,), "errors": (kicks,), "centres": (kicks, n)}
+        for name, shape in shapes.items():
             array = np.array(getattr(self, name), dtype=np.float64)
-            if array.shape != (size,) or not np.all(np.isfinite(array)):
-                raise KickModelError(f"kick model field {name} must be {size} finite numbers, got shape {array.shape}")
+            if array.shape != shape or not np.all(np.isfinite(array)):
+                raise KickModelError(f"kick model field {name} must be finite numbers of shape {shape}, "
+                                     f"got shape {array.shape}")
             array.flags.writeable = False
             object.__setattr__(self, name, array)
+        if kicks < MIN_KICKS:
+            raise KickModelError(f"a kick model needs at least {MIN_KICKS} kicks, got {max(kicks, 0)}")
+        if not (math.isfinite(self.smoothing) and self.smoothing >= 0.0):
+            raise KickModelError(f"kick model smoothing must be ≥ 0, got {self.smoothing!r}")
         if np.any(self.scale <= 0.0):
             raise KickModelError("kick model scales must be > 0")
         if not self.feet or any(f not in FEET for f in self.feet):
@@ -128,9 +148,13 @@ class KickModel:
     def _standard(self, features: ArrayLike) -> NDArray[np.float64]:
         return (np.atleast_2d(np.asarray(features, dtype=float)) - self.mean) / self.scale
 
+    @functools.cached_property
+    def _spline(self) -> RBFInterpolator:
+        return RBFInterpolator(self.centres, self.errors, smoothing=self.smoothing, kernel="thin_plate_spline")
+
     def error_deg(self, features: ArrayLike) -> NDArray[np.float64]:
         """Predicted e = θ_out − θ_c [deg] in the mirrored (left-foot) frame; (F,) or (N, F) → (N,)."""
-        return _monomials(self._standard(features), 2) @ self.error_coefficients
+        return np.asarray(self._spline(self._standard(features)))
 
     def spread_deg(self, features: ArrayLike) -> NDArray[np.float64]:
         """Predicted precision σ̂ [deg]: the expected |θ_out − θ_out predicted|; (N,)."""
@@ -152,7 +176,9 @@ class KickModel:
         return {"format": "wbc_kick kick model", "version": self.version, "model_hash": self.model_hash,
                 "feet": list(self.feet), "features": list(FEATURES),
                 **{name: [float(v) for v in getattr(self, name)] for name in
-                   ("mean", "scale", "error_coefficients", "spread_coefficients", "feature_min", "feature_max")},
+                   ("mean", "scale", "errors", "spread_coefficients", "feature_min", "feature_max")},
+                "centres": [[round(float(v), 9) for v in row] for row in self.centres],
+                "smoothing": self.smoothing,
                 "training": dict(self.training)}
 
     def save(self, path: Path) -> None:
@@ -185,7 +211,8 @@ class KickModel:
             raise KickModelError(f"kick model {path} serves the feet {feet!r}, not the {foot!r} foot")
         try:
             return cls(model_hash=data["model_hash"], feet=tuple(feet or ()), mean=data["mean"], scale=data["scale"],
-                       error_coefficients=data["error_coefficients"], spread_coefficients=data["spread_coefficients"],
+                       centres=data["centres"], errors=data["errors"], smoothing=float(data["smoothing"]),
+                       spread_coefficients=data["spread_coefficients"],
                        feature_min=data["feature_min"], feature_max=data["feature_max"],
                        training=data.get("training", {}), version=data["version"])
         except (KeyError, TypeError, ValueError) as exc:
@@ -193,37 +220,36 @@ class KickModel:
 
 
 def fit_kick_model(features: ArrayLike, errors_deg: ArrayLike, training: Mapping[str, Any] | None = None,
-                   feet: tuple[str, ...] = FEET, ridge: float = RIDGE, hash_of_model: str | None = None) -> KickModel:
+                   feet: tuple[str, ...] = FEET, smoothing: float = SMOOTHING,
+                   hash_of_model: str | None = None) -> KickModel:
     """Fit the kick model to ``features`` (N, F) (:func:`swing_features`) and the measured
-    e = θ_out − θ_c [deg] (N,) in the same mirrored frame. Adds the residual figures (median,
-    p90, leave-one-out median) to ``training``."""
+    e = θ_out − θ_c [deg] (N,) in the same mirrored frame. The residual figures added to
+    ``training`` are held out (:data:`FOLDS`-fold cross-validation), and so are the residuals the
+    σ̂ model is fitted to."""
     x = np.asarray(features, dtype=float)
     e = np.asarray(errors_deg, dtype=float)
     if x.ndim != 2 or x.shape[1] != len(FEATURES) or e.shape != (len(x),):
         raise KickModelError(f"features must be (N, {len(FEATURES)}) and errors (N,), got {x.shape} and {e.shape}")
     keep = np.all(np.isfinite(x), axis=1) & np.isfinite(e)
     x, e = x[keep], e[keep]
-    n_terms = 1 + len(FEATURES) + len(FEATURES) * (len(FEATURES) + 1) // 2
-    if len(x) < n_terms:
-        raise KickModelError(f"a kick model needs at least {n_terms} kicks with a measured direction, got {len(x)}")
+    if len(x) < MIN_KICKS:
+        raise KickModelError(f"a kick model needs at least {MIN_KICKS} kicks with a measured direction, got {len(x)}")
     mean, scale = x.mean(axis=0), np.maximum(x.std(axis=0), 1e-9)
-    design = _monomials((x - mean) / scale, 2)
-    coefficients = _ridge(design, e, ridge)
-    residual = e - design @ coefficients
-    # Leave-one-out residuals of the ridge fit in closed form (hat matrix), for an honest figure.
-    penalty = ridge * np.eye(design.shape[1])
-    penalty[0, 0] = 0.0
-    hat = np.einsum("ij,ji->i", design, np.linalg.solve(design.T @ design + penalty, design.T))
-    loo = residual / np.maximum(1.0 - hat, 1e-9)
-    spread = _ridge(_monomials((x - mean) / scale, 1), np.abs(residual), ridge)
-    info = {**(training or {}), "kicks": len(x),
+    z = (x - mean) / scale
+    held_out = np.empty(len(z))
+    folds = np.arange(len(z)) % FOLDS  # deterministic folds (the rows come in a seeded order)
+    for fold in range(FOLDS):
+        test = folds == fold
+        spline = RBFInterpolator(z[~test], e[~test], smoothing=smoothing, kernel="thin_plate_spline")
+        held_out[test] = e[test] - spline(z[test])
+    spread = _ridge(_monomials(z, 1), np.abs(held_out), RIDGE)
+    info = {**(training or {}), "kicks": len(x), "model": "thin-plate spline", "smoothing": smoothing,
             "error_median_deg": round(float(np.median(np.abs(e))), 3),
-            "residual_median_deg": round(float(np.median(np.abs(residual))), 3),
-            "residual_p90_deg": round(float(np.percentile(np.abs(residual), 90)), 3),
-            "loo_residual_median_deg": round(float(np.median(np.abs(loo))), 3),
-            "loo_residual_p90_deg": round(float(np.percentile(np.abs(loo), 90)), 3)}
+            "heldout_residual_median_deg": round(float(np.median(np.abs(held_out))), 3),
+            "heldout_residual_p90_deg": round(float(np.percentile(np.abs(held_out), 90)), 3),
+            "residual_median_deg": round(float(np.median(np.abs(held_out))), 3)}
     return KickModel(model_hash=hash_of_model if hash_of_model is not None else model_hash(), feet=feet, mean=mean,
-                     scale=scale, error_coefficients=coefficients, spread_coefficients=spread,
+                     scale=scale, centres=z, errors=e, smoothing=smoothing, spread_coefficients=spread,
                      feature_min=x.min(axis=0), feature_max=x.max(axis=0), training=info)
 
 
