@@ -119,9 +119,10 @@ def table() -> str:
             rows.append((f"Nominal set: 200 kicks drawn inside the reachable region, true ball ({note})",
                          f"{nominal['kicked']} kicked, {nominal['missed']} missed, {nominal['aborted']} aborted, "
                          f"**{nominal['fell']} fell**; direction error median "
-                         f"{nominal['direction_error_deg_median']}°, p90 {nominal['direction_error_deg_p90']}°"
+                         f"{nominal['direction_error_deg_median']:.2f}°, p90 {nominal['direction_error_deg_p90']:.2f}°"
                          f"{predictors}",
                          f"`python benchmarks/nominal_set.py --kicks 200 --jobs 2{flag}{out}`"))
+    map_rows: list[tuple[str, str, str]] = []  # after the VI.C rows
     for suffix, note, flag in KICK_MODEL_VARIANTS:
         accuracy = _load(f"accuracy{suffix}.json")
         if accuracy is not None:
@@ -130,17 +131,18 @@ def table() -> str:
                          f"{s['kicked']} of {s['kicks']} kicked, {s['fell']} fell; lateral deviation over the first "
                          f"2 m median {100 * s['lateral_deviation_m_median']:.1f} cm, p90 "
                          f"{100 * s['lateral_deviation_m_p90']:.1f} cm (paper 5 cm); direction error median "
-                         f"{s['direction_error_deg_median']}°, p90 {s['direction_error_deg_p90']}°; ball roll median "
-                         f"{s.get('ball_distance_m_median')} m, rolled 2 m: {s.get('rolled_2m_fraction')}",
+                         f"{s['direction_error_deg_median']:.2f}°, p90 {s['direction_error_deg_p90']:.2f}°; ball roll "
+                         f"median {s['ball_distance_m_median']:.2f} m, rolled 2 m: {s['rolled_2m_fraction']:.0%}",
                          f"`wbc-kick experiment accuracy --kicks 50 --jobs 2{flag} "
                          f"{_result_files('accuracy', suffix)}`"))
         amap = _load(f"map{suffix}.json")
         if amap is not None:
             s = amap["summary"]
-            rows.append((f"Accuracy map: 18 balls × 7 directions (±45°), every request run, true ball ({note})",
-                         f"{s['kicked']}/{s['requests']} kicked, {s['fell']} fell, {s['missed']} missed, "
-                         f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']}°",
-                         f"`wbc-kick experiment map --jobs 2{flag} {_result_files('map', suffix)}`"))
+            map_rows.append((f"Accuracy map: 18 balls × 7 directions (±45°), every request run, true ball ({note})",
+                             f"{s['kicked']}/{s['requests']} kicked, {s['fell']} fell, {s['missed']} missed, "
+                             f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']:.2f}°",
+                             f"`wbc-kick experiment map --jobs 2{flag} {_result_files('map', suffix)}`"))
+    rows.extend(map_rows)
     moving = _load("moving_ball.json")
     if moving is not None:
         s = moving["summary"]
