@@ -162,11 +162,12 @@ def test_default_kick_is_strong_and_ends_in_the_stand_pose(strong_session):
     assert np.max(np.abs(c.u - c.wrapup.stand_posture)) < 0.1
 
 
-def test_the_aimed_default_kick_stays_strong():
-    """With the committed kick model the default kick is aimed (θ_c ≠ 0) and keeps its power. The
-    model lowers the nominal set's median error but not every kick's: this one goes from −1.0° to
-    +3.9° (the model's predicted precision here is σ̂ ≈ 4°), so the bar is 5°."""
+def test_the_default_kick_with_the_kick_model_stays_strong_and_straight():
+    """With the committed kick model the default kick keeps #12's bars: the model predicts almost
+    no turn for it, so it is not re-aimed (a degree-2 ridge model re-aimed it by 3° and sent it
+    +3.9° off; the spline does not)."""
     r = KickSession(KickSetup(vision="truth")).run()
-    assert r["kick_model"] is not None and r["direction_commanded_deg"] != 0.0
+    assert r["kick_model"] is not None and r["precision_predicted_deg"] > 0.0
+    assert abs(r["direction_commanded_deg"]) <= 1.0, r["direction_commanded_deg"]
     assert r["outcome"] == "kicked" and r["ball_speed_mps"] >= 1.8 and r["ball_distance_m"] >= 2.0, r
-    assert abs(r["direction_error_deg"]) <= 5.0, r["direction_error_deg"]
+    assert abs(r["direction_error_deg"]) <= 2.0, r["direction_error_deg"]

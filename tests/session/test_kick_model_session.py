@@ -9,7 +9,7 @@ import pytest
 
 from wbc_kick.cli.main import main
 from wbc_kick.errors import KickModelError
-from wbc_kick.reach.kick_model import fit_kick_model
+from wbc_kick.reach.kick_model import KICK_MODEL_VERSION, fit_kick_model
 from wbc_kick.session.kick_session import run_kick
 from wbc_kick.session.setup import KickSetup
 
@@ -29,7 +29,7 @@ def turning_model(tmp_path_factory):
 def test_an_aimed_kick_commands_the_corrected_direction(turning_model):
     result = run_kick(KickSetup(vision="truth", kick_model=turning_model))
     assert result["outcome"] == "kicked"  # it reached the execution and swung
-    assert result["kick_model"]["id"] and result["kick_model"]["version"] == 1
+    assert result["kick_model"]["id"] and result["kick_model"]["version"] == KICK_MODEL_VERSION
     # Turned against the predicted 5°, as far as a swing no more crooked than the request's allows
     # (the toe starts ≈ 14 cm behind p_f on the line: ≈ 2°, reach/aim.py).
     assert -2.5 <= result["direction_commanded_deg"] < 0.0
@@ -56,7 +56,7 @@ def test_a_missing_or_foreign_model_file_is_refused_at_the_edge(tmp_path, turnin
     assert main(["kick", "--vision", "truth", "--kick-model", str(foreign)]) == 2
     assert main(["kickmodel", "info", str(turning_model)]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert info["training"]["seed"] == 1 and info["version"] == 1
+    assert info["training"]["seed"] == 1 and info["version"] == KICK_MODEL_VERSION
     with pytest.raises(SystemExit) as exc:
         main(["kick", "--kick-model", str(tmp_path / "none.json")])
     assert exc.value.code == 2
