@@ -69,6 +69,7 @@ class KickController:
         obstacle: an opponent's leg on the floor (the grid's cells it blocks are masked), or None.
         toe_source: a toe target that replaces the planned retraction (no ball is planned for).
         head_source: the head's (yaw, pitch) target [rad], or None to hold the stance's.
+        kick_model: aims the swing when the execution starts (:mod:`~wbc_kick.reach.aim`), or None.
     """
 
     kin: NaoKinematics
