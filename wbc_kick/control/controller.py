@@ -134,6 +134,8 @@ class KickController:
         self.execution_start_toe: FloatArray | None = None
         #: The swing's command from the kick model (None without a model or before execution).
         self.aim: AimedKick | None = None
+        #: The swing's p_f and v_h from execution start on: the plan's, or the aimed ones.
+        self.swing: KickGeometry | None = None
         self.last_ball: BallEstimate | None = None
         self._now = 0.0
         self._tk: TickKinematics | None = None
@@ -298,7 +300,7 @@ class KickController:
 
     def _start_execution(self, t: float, tk: TickKinematics) -> None:
         assert self.plan is not None
-        geometry = self.swing_geometry(tk.toe)
+        self.swing = geometry = self.swing_geometry(tk.toe)
         if self.aim is not None and self.aim.precision_deg > self.config.precision_max_deg:
             return self._break_off("low_precision")  # the kick model expects this swing to miss its direction
         self.execution_start_toe = tk.toe.copy()
@@ -322,7 +324,8 @@ class KickController:
         assert self.route is not None and self.plan is not None
         c = self.config
         target = self.route.advance(self.dt)
-        v_h = (self.aim.geometry if self.aim is not None else self.plan.geometry).hit_direction
+        assert self.swing is not None
+        v_h = self.swing.hit_direction
         yaw = self._foot_yaw(v_h)
         arrived = self.route.finished and np.linalg.norm(tk.toe - self.route.points[-1]) < 0.015
         if arrived and self._arrival is None:

@@ -59,8 +59,7 @@ class AimedKick:
 
 def _geometry(request: KickRequest, direction_deg: float, ball_radius: float, toe_lift: float) -> KickGeometry:
     turned = KickRequest(request.ball_position, direction_vector(direction_deg), request.foot)
-    g = kick_geometry(turned, ball_radius)
-    return KickGeometry(g.hitting_spot, g.foot_target + np.array([0.0, 0.0, toe_lift]), g.hit_direction)
+    return kick_geometry(turned, ball_radius, toe_lift=toe_lift)
 
 
 def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,

@@ -113,10 +113,7 @@ def plan_for_foot(request: KickRequest, foot: str, grid: ReachableGrid, ball_rad
     that much more. Without ``with_path`` the path is not searched (the control loop needs it
     only when execution starts); p_r and p_f must then lie in one connected component of the grid.
     """
-    geometry = kick_geometry(request, ball_radius)
-    if toe_lift:
-        geometry = KickGeometry(geometry.hitting_spot, geometry.foot_target + np.array([0.0, 0.0, toe_lift]),
-                                geometry.hit_direction)
+    geometry = kick_geometry(request, ball_radius, toe_lift=toe_lift)
     target = geometry.foot_target
     height = float(target[2]) if planar else None
     retraction = retraction_point(grid, target, geometry.hit_direction, delta=delta, planar_height=height,

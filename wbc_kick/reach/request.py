@@ -107,7 +107,7 @@ def _positive_radius(value: float, name: str) -> float:
 
 
 def kick_geometry(
-    request: KickRequest, ball_radius: float, foot_front_radius: float = FOOT_FRONT_RADIUS
+    request: KickRequest, ball_radius: float, foot_front_radius: float = FOOT_FRONT_RADIUS, toe_lift: float = 0.0
 ) -> KickGeometry:
     """Hitting spot, foot target and hit direction of a request (eqs 1–3).
 
@@ -121,12 +121,14 @@ def kick_geometry(
         request: the kick request (p_b, v_b).
         ball_radius: r_b [m], > 0.
         foot_front_radius: r_f [m], > 0, half the sole width (round front of the NAO foot).
+        toe_lift: p_f is raised this much [m] above the hitting line (the toe meets the ball above
+            its centre; see :func:`~wbc_kick.reach.planner.plan_for_foot`).
     """
     r_b = _positive_radius(ball_radius, "ball_radius")
     r_f = _positive_radius(foot_front_radius, "foot_front_radius")
     v_b = request.direction
     hitting_spot = request.ball_position - v_b * r_b
-    foot_target = hitting_spot - v_b * r_f
+    foot_target = hitting_spot - v_b * r_f + np.array([0.0, 0.0, float(toe_lift)])
     hit_direction = v_b.copy()
     for vector in (hitting_spot, foot_target, hit_direction):
         vector.flags.writeable = False

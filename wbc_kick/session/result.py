@@ -106,7 +106,7 @@ def _swing_result(session: KickSession) -> dict[str, Any]:
                               "precision_predicted_deg": None, "swing_features": None}
     if c.execution_start_toe is None or c.plan is None:
         return record
-    geometry = c.aim.geometry if c.aim is not None else c.plan.geometry
+    geometry = c.swing if c.swing is not None else c.plan.geometry
     features = swing_features(c.execution_start_toe, geometry, c.foot)
     record["direction_commanded_deg"] = _round(direction_degrees(geometry.hit_direction))
     record["swing_features"] = {name: _round(float(v)) for name, v in zip(FEATURES, features, strict=True)}
