@@ -1,5 +1,6 @@
-"""Parts of the kick added for its stability: toe routes, the stabiliser's FSR term and its
-relaxation on both feet, the reachable-space capture, the toe lift, the reachable-region split."""
+"""Parts of the kick added for its stability: toe routes, the stabiliser's FSR term, its
+relaxation on both feet and the tipping sole left out of it in wrap-up, the reachable-space
+capture, the toe lift, the reachable-region split."""
 
 from __future__ import annotations
 
@@ -12,15 +13,19 @@ import pytest
 from wbc_kick.control.config import KickConfig, StabilizerConfig
 from wbc_kick.control.controller import ToeRoute
 from wbc_kick.control.limits import INF, REACHABLE_CAPTURE, reachable_box_constraint
+from wbc_kick.control.proprioception import Proprioception
 from wbc_kick.control.stabilizer import BodyInclinationController
 from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.errors import ConfigError, UnknownNameError
 from wbc_kick.experiments.sweep import random_reachable_setups, split_reachable
+from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
+from wbc_kick.model.sensors import FSR_NAMES, SensorReading
 from wbc_kick.model.stance import single_support_stance
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.planner import load_grids, plan_for_foot
 from wbc_kick.reach.request import KickRequest
+from wbc_kick.session.kick_session import run_kick
 from wbc_kick.session.setup import KickSetup
 
 DT = 0.01
@@ -173,3 +178,31 @@ def test_a_tick_that_raises_holds_the_command_and_breaks_off():
     assert controller.abort_reason == "error" and controller.phase.value == "wrap-up"
     result = session.run(max_ticks=50)
     assert result["controller_error"] == "OverflowError: injected" and result["controller_tick_errors"] >= 1
+
+
+def _reading_with_support_loads(loads: dict[str, float]) -> SensorReading:
+    fsr = np.array([loads.get(name, 0.0) for name in FSR_NAMES])
+    zeros = np.zeros(len(nd.JOINT_NAMES))
+    return SensorReading(time=0.0, joint_positions=zeros, joint_velocities=zeros, gyro=np.zeros(3),
+                         accelerometer=np.zeros(3), imu_orientation=np.array([1.0, 0.0, 0.0, 0.0]), fsr=fsr)
+
+
+def test_a_cop_pinned_at_the_fsr_edge_counts_as_the_sole_tipping():
+    sensing = Proprioception(NaoKinematics(), "right")
+    load = 0.3 * sensing.weight
+    flat = sensing.support_cop(_reading_with_support_loads({n: load for n in FSR_NAMES if n.startswith("R")}))
+    outer = sensing.support_cop(_reading_with_support_loads({"RFsrFR": 2 * load, "RFsrRR": 2 * load}))
+    assert flat is not None and outer is not None
+    assert not sensing.sole_tipping(flat)
+    assert outer[1] == pytest.approx(-0.0299) and sensing.sole_tipping(outer)  # all on the outer edge
+    inside = sensing.support_cop(_reading_with_support_loads(
+        {"RFsrFR": 2 * load, "RFsrRR": 2 * load, "RFsrFL": load, "RFsrRL": load}))
+    assert inside is not None and not sensing.sole_tipping(inside)
+
+
+def test_the_sweep_kick_that_rocked_the_sole_over_now_stands():
+    # (0.21, 0.09) stand frame, −30°: the follow-through rocked the support sole onto its inner edge,
+    # the stabiliser integrated the pinned CoP and threw the robot over the outer edge (session 5's sweep).
+    result = run_kick(KickSetup(ball_xy=(0.21, 0.09), direction_deg=-30.0, foot="auto", vision="truth"))
+    assert result["outcome"] == "kicked" and not result["fell"]
+    assert result["com_margin_min_m"] > 0.0

@@ -193,7 +193,11 @@ class KickController:
         self._apply_cell_posture(tk, targets)
         self.single_support = targets.polygon is self.support_polygon
         if self.single_support:
-            inclination, offset = self.stabilizer.update(com_meas, targets.com_xy, self.sensing.support_cop(reading))
+            # After the kick the swing's reaction rocks the sole from edge to edge; integrating a CoP
+            # pinned at an edge winds the stabiliser up and throws the robot onto the other edge.
+            # Before contact the CoP is kept as it is: the kick model was identified with it.
+            cop = self.sensing.support_cop(reading, flat_only=self.phase is Phase.WRAP_UP)
+            inclination, offset = self.stabilizer.update(com_meas, targets.com_xy, cop)
         else:
             inclination, offset = self.stabilizer.relax()
         targets.com_xy = targets.com_xy + offset

@@ -17,6 +17,9 @@ from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import FSR_NAMES, SensorReading
 from wbc_kick.model.stance import root_at_sole
 
+#: A support CoP this close to the edge of the FSRs' rectangle [m] means the sole tips on that edge.
+TIPPING_MARGIN = 0.004
+
 
 class Proprioception:
     """Estimates from one :class:`~wbc_kick.model.sensors.SensorReading` for the support foot ``support``."""
@@ -29,6 +32,8 @@ class Proprioception:
         self._support_fsr = np.array([i for i, n in enumerate(FSR_NAMES) if n.startswith(prefix)])
         frames = {f.name: f for f in nd.FRAMES}
         self._support_fsr_xy = np.array([frames[FSR_NAMES[i]].xyz[:2] for i in self._support_fsr])
+        self._fsr_low = self._support_fsr_xy.min(axis=0)
+        self._fsr_high = self._support_fsr_xy.max(axis=0)
         #: The robot's weight [N].
         self.weight = float(sum(link.inertial.mass for link in nd.LINKS)) * GRAVITY
 
@@ -43,14 +48,22 @@ class Proprioception:
         torso = self._data.oMi[1].rotation
         return measured_com(np.asarray(com), torso, reading.imu_orientation)
 
-    def support_cop(self, reading: SensorReading) -> FloatArray | None:
+    def support_cop(self, reading: SensorReading, flat_only: bool = False) -> FloatArray | None:
         """Centre of pressure of the support sole's FSRs in Σ_sup [m]; None unless it carries at
-        least half the robot's weight (the sole is then flat and Σ_sup is the sole's frame)."""
+        least half the robot's weight (the sole is then flat and Σ_sup is the sole's frame), and
+        with ``flat_only`` also None while the sole tips (:meth:`sole_tipping`)."""
         forces = reading.fsr[self._support_fsr]
         total = float(forces.sum())
         if total < 0.5 * self.weight:
             return None
-        return np.asarray(forces @ self._support_fsr_xy / total)
+        cop = np.asarray(forces @ self._support_fsr_xy / total)
+        return None if flat_only and self.sole_tipping(cop) else cop
+
+    def sole_tipping(self, cop: FloatArray) -> bool:
+        """Whether the support CoP [m] lies within :data:`TIPPING_MARGIN` of the edge of the FSRs'
+        rectangle: the sole then tips on that edge, and the CoP is pinned there instead of
+        following the CoM."""
+        return bool(np.any(cop < self._fsr_low + TIPPING_MARGIN) or np.any(cop > self._fsr_high - TIPPING_MARGIN))
 
     def support_share(self, reading: SensorReading) -> float:
         """The support sole's share of the FSR load, 0 when the feet carry under 10 % of the weight."""
