@@ -143,3 +143,26 @@ def test_aiming_never_makes_the_swing_more_crooked():
     assert aimed.corrected and 0.0 < 10.0 - aimed.commanded_deg <= math.degrees(math.asin(MAX_EXTRA_OFFSET / 0.12))
     loose = aim_kick(model, request, toe, "left", RADIUS, reachable=lambda g: True, max_extra_offset=0.1)
     assert loose.commanded_deg == pytest.approx(5.0, abs=0.3)
+
+
+def test_aiming_keeps_the_foot_target_away_from_the_support_sole():
+    # A ball 4 cm left of the right (support) sole kicked across the body at −30° with the left foot:
+    # the model says the ball turns 5° further right, so it asks for −25°, which moves p_f towards the
+    # support foot. Within MIN_SUPPORT_CLEARANCE of the sole that correction is refused.
+    from wbc_kick.model.support import sole_footprint
+    from wbc_kick.reach.aim import MIN_SUPPORT_CLEARANCE, support_clearance
+
+    model = _model(law=lambda x: np.full(len(x), -5.0))
+    request = KickRequest(np.array([0.15, 0.04, RADIUS]), direction_vector(-30.0), "left")
+    nominal = kick_geometry(request, RADIUS)
+    support = sole_footprint("right")
+    assert support_clearance(nominal.foot_target, support) < MIN_SUPPORT_CLEARANCE
+    toe = nominal.foot_target - 0.12 * nominal.hit_direction
+    free = aim_kick(model, request, toe, "left", RADIUS, reachable=lambda g: True, max_extra_offset=0.1,
+                    min_support_clearance=0.0)
+    assert free.commanded_deg == pytest.approx(-25.0, abs=0.3)
+    kept = aim_kick(model, request, toe, "left", RADIUS, reachable=lambda g: True, max_extra_offset=0.1)
+    assert not kept.corrected and kept.commanded_deg == pytest.approx(-30.0)
+    assert support_clearance(kept.geometry.foot_target, support) >= support_clearance(nominal.foot_target, support)
+    assert support_clearance(np.array([0.0, 0.0]), support) == 0.0  # inside the sole
+    assert support_clearance(np.array([0.0, 0.1]), support) == pytest.approx(0.1 - 0.03877, abs=1e-4)

@@ -6,7 +6,9 @@ At the start of the execution the toe's position is known, so the swing's featur
 θ* and keeps the candidate whose predicted outgoing direction θ_c + e(θ_c) is closest to θ*,
 among those whose swing is reachable, no more crooked than the request's own (its start at most
 :data:`MAX_EXTRA_OFFSET` farther beside the hit line) and whose features lie inside the model's
-training range (the model is not trusted outside it). Ties go to the smallest correction.
+training range (the model is not trusted outside it), and whose p_f keeps its distance from the
+support sole (at least :data:`MIN_SUPPORT_CLEARANCE`, or the request's own where that is less).
+Ties go to the smallest correction.
 The reachability test covers the whole swing, not p_f alone: turning v_h about the ball moves p_f
 and the follow-through, and a follow-through that ends outside the verified space (e.g. against
 the support foot, for a ball between the feet kicked inward) tipped the robot over in wrap-up. Every candidate
@@ -24,6 +26,8 @@ import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.geometry import direction_vector
+from wbc_kick.model.stance import other_foot
+from wbc_kick.model.support import sole_footprint
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.kick_model import FEATURES, KickModel, swing_features
 from wbc_kick.reach.request import KickGeometry, KickRequest, kick_geometry
@@ -36,6 +40,12 @@ AIM_STEP_DEG = 0.5
 #: request's own swing does [m]. A correction that makes the swing crooked (a sideways step at
 #: speed just before the ball) tipped the robot over after the kick.
 MAX_EXTRA_OFFSET = 0.005
+#: A candidate's p_f (the toe centre at contact) stays at least this far from the support sole's
+#: outline [m], or as far as the request's own p_f where that is less. Aiming a kick across the body
+#: turns v_h outward and so moves p_f towards the support foot; the training kicks that fell after
+#: such a swing had p_f 43–55 mm from the support sole (5 of 76 kicks under 55 mm; none of the 820
+#: farther out), as the follow-through and the servos' overshoot carried the foot onto its toe.
+MIN_SUPPORT_CLEARANCE = 0.06
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,6 +67,17 @@ class AimedKick:
     corrected: bool
 
 
+def support_clearance(point: FloatArray, footprint: FloatArray) -> float:
+    """Distance [m] of ``point``'s (x, y) from the convex ``footprint`` outline (K, 2) [m], 0 inside."""
+    p = np.asarray(point, dtype=float)[:2]
+    a, b = footprint, np.roll(footprint, -1, axis=0)
+    edge = b - a
+    s = np.clip(np.einsum("ij,ij->i", p - a, edge) / np.einsum("ij,ij->i", edge, edge), 0.0, 1.0)
+    nearest = float(np.min(np.linalg.norm(a + s[:, None] * edge - p, axis=1)))
+    cross = edge[:, 0] * (p[1] - a[:, 1]) - edge[:, 1] * (p[0] - a[:, 0])  # CCW: all ≥ 0 inside
+    return 0.0 if bool(np.all(cross >= 0.0)) else nearest
+
+
 def _geometry(request: KickRequest, direction_deg: float, ball_radius: float, toe_lift: float) -> KickGeometry:
     turned = KickRequest(request.ball_position, direction_vector(direction_deg), request.foot)
     return kick_geometry(turned, ball_radius, toe_lift=toe_lift)
@@ -65,7 +86,8 @@ def _geometry(request: KickRequest, direction_deg: float, ball_radius: float, to
 def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
              reachable: Callable[[KickGeometry], bool], toe_lift: float = 0.0,
              max_correction_deg: float = MAX_CORRECTION_DEG, step_deg: float = AIM_STEP_DEG,
-             max_extra_offset: float = MAX_EXTRA_OFFSET) -> AimedKick:
+             max_extra_offset: float = MAX_EXTRA_OFFSET,
+             min_support_clearance: float = MIN_SUPPORT_CLEARANCE) -> AimedKick:
     """The command for ``request`` (Σ_sup, ``foot`` kicking) from toe position ``toe`` [m] (module doc).
 
     ``reachable(geometry)`` says whether a candidate's swing stays in the reachable space (the
@@ -82,7 +104,10 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
     spread = model.spread_deg(features)
     lateral = np.abs(features[:, FEATURES.index("lateral_offset_m")])
     straight = lateral <= lateral[0] + max_extra_offset
-    usable = model.in_domain(features) & straight & np.array([reachable(g) for g in geometries])
+    support = sole_footprint(other_foot(foot))
+    clearance = np.array([support_clearance(g.foot_target, support) for g in geometries])
+    clear = clearance >= min(float(clearance[0]), min_support_clearance)
+    usable = model.in_domain(features) & straight & clear & np.array([reachable(g) for g in geometries])
     nominal = geometries[0]  # offset 0 comes first
     if not usable.any():
         return AimedKick(nominal, wanted, float(predicted[0]), float(spread[0]), False)
