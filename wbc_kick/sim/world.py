@@ -29,6 +29,7 @@ GROUND_CONTACT_HEIGHT = 0.003
 #: The robot has fallen when the torso is lower than this [m] or tilted more than FALL_TILT.
 FALL_TORSO_HEIGHT = 0.18
 FALL_TILT = math.radians(50.0)
+_SENSOR_BIT = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 @dataclass(frozen=True)
@@ -202,14 +203,26 @@ class Simulation:
         lo, hi = self.model.actuator_ctrlrange[self._actuators].T
         goal = clip(goal, lo, hi)
         dt = self.model.opt.timestep
-        for _ in range(self.config.substeps):
-            if self.config.servo_rate_limit:
-                max_step = self._max_speed * dt
-                self.target = self.target + clip(goal - self.target, -max_step, max_step)
-            else:
-                self.target = goal
-            self.data.ctrl[self._actuators] = self.target
-            mujoco.mj_step(self.model, self.data)
+        opt = self.model.opt
+        substeps = self.config.substeps
+        # Only the last substep's sensors are read: the others skip MuJoCo's sensor stage (its
+        # accelerometer and touch sensors cost a post-constraint RNE pass, ~10 % of a step). The
+        # sensors only report, so the physics is bit-identical. A caller's own sensor flag is kept.
+        sensors_off = opt.disableflags & _SENSOR_BIT
+        try:
+            for k in range(substeps):
+                if self.config.servo_rate_limit:
+                    max_step = self._max_speed * dt
+                    self.target = self.target + clip(goal - self.target, -max_step, max_step)
+                else:
+                    self.target = goal
+                self.data.ctrl[self._actuators] = self.target
+                last = k == substeps - 1
+                opt.disableflags = (opt.disableflags & ~_SENSOR_BIT) | sensors_off if last else \
+                    opt.disableflags | _SENSOR_BIT
+                mujoco.mj_step(self.model, self.data)
+        finally:
+            opt.disableflags = (opt.disableflags & ~_SENSOR_BIT) | sensors_off
         return self.read_sensors()
 
     def place_obstacle(self, x: float, y: float, radius: float, height: float = 0.3) -> None:
