@@ -59,6 +59,30 @@ def test_disc_partly_hidden_by_an_object_keeps_its_centre() -> None:
     assert abs(detection.radius - 15.0) < 1.0
 
 
+def _full_image_confidence(blob: np.ndarray, u: float, v: float, radius: float) -> float:
+    """The confidence counted in the whole image (what the detector's window must reproduce)."""
+    disc = np.zeros_like(blob)
+    cv2.circle(disc, (round(u * 16), round(v * 16)), round((radius - 0.5) * 16), 255, cv2.FILLED, cv2.LINE_8, 4)
+    inside, union = cv2.countNonZero(disc), cv2.countNonZero(cv2.bitwise_or(disc, blob))
+    iou = cv2.countNonZero(cv2.bitwise_and(disc, blob)) / union
+    return float(np.clip(iou * min(1.0, inside / (np.pi * radius**2)), 0.0, 1.0))
+
+
+@pytest.mark.parametrize("u, v, radius", [(150.3, 100.7, 12.0), (2.4, 120.2, 15.0), (318.6, 3.1, 20.0),
+                                          (160.0, 238.5, 30.0), (-6.0, 50.0, 14.0), (330.0, 250.0, 25.0)])
+def test_windowed_confidence_matches_the_whole_image(u: float, v: float, radius: float) -> None:
+    """Blob and disc are compared in a window around them: the same number as in the whole image,
+    for discs inside, cut by the border, and centred outside the image."""
+    from wbc_kick.perception.detection import _confidence, _Window
+
+    blob = np.zeros((240, 320), dtype=np.uint8)
+    cv2.circle(blob, (round(150.0 * 16), round(100.0 * 16)), round(12.0 * 16), 255, cv2.FILLED, cv2.LINE_8, 4)
+    rows, columns = np.nonzero(blob)
+    top, left = int(rows.min()), int(columns.min())
+    window = _Window(blob[top:rows.max() + 1, left:columns.max() + 1], left, top, blob.shape)
+    assert _confidence(window, u, v, radius) == _full_image_confidence(blob, u, v, radius)
+
+
 def test_no_ball_no_detection() -> None:
     image = np.zeros((240, 320, 3), dtype=np.uint8)
     image[:] = CARPET_RGB

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
@@ -140,6 +141,49 @@ def test_render_gives_rgb_frames_of_the_configured_size(sim_and_renderer: tuple[
     assert bottom.mean(axis=(0, 1))[1] > bottom.mean(axis=(0, 1))[2]
     with pytest.raises(UnknownNameError, match="CameraTop"):
         renderer.render("CameraSide")
+
+
+def _plain_render(sim: Simulation, camera: str, offsamples: int) -> np.ndarray:
+    """What MuJoCo's own renderer shows (infinite floor) with ``offsamples`` multisamples."""
+    model = copy.copy(sim.model)
+    model.vis.quality.offsamples = offsamples
+    renderer = mujoco.Renderer(model, height=240, width=320)
+    data = mujoco.MjData(sim.model)
+    data.qpos[:] = sim.data.qpos
+    mujoco.mj_kinematics(sim.model, data)
+    mujoco.mj_camlight(sim.model, data)
+    renderer.update_scene(data, camera=camera)
+    image = renderer.render().copy()
+    renderer.close()
+    return image
+
+
+@pytest.mark.parametrize("yaw, pitch", [(0.0, 0.0), (0.6, 0.45), (-1.2, -0.5)])
+def test_the_finite_floor_renders_like_the_infinite_one(
+        sim_and_renderer: tuple[Simulation, CameraRenderer], yaw: float, pitch: float) -> None:
+    """The 64 m floor of the camera's context looks like MuJoCo's infinite plane (same texture
+    scale and phase, shading within 2 grey levels), also when rendered again (no compounding)."""
+    sim, renderer = sim_and_renderer
+    sim.reset()
+    _set_head(sim, yaw, pitch)
+    for camera in CAMERA_NAMES:
+        image = renderer.render(camera)
+        np.testing.assert_array_equal(renderer.render(camera), image)
+        difference = np.abs(image.astype(int) - _plain_render(sim, camera, offsamples=0)).max(axis=2)
+        assert np.mean(difference > 2) < 1e-3, camera  # a few pixels far off, where the floor ends
+        assert np.mean(difference > 0) < 0.05, camera
+
+
+def test_antialias_uses_the_scene_multisampling() -> None:
+    """With ``antialias`` the image is MuJoCo's multisampled one (edges blended); without, edges are hard."""
+    sim = Simulation()
+    _set_head(sim, 0.0, 0.0)  # the top camera sees the horizon: a long edge
+    with CameraRenderer(sim, CameraConfig(antialias=True)) as smooth, CameraRenderer(sim, CameraConfig()) as hard:
+        plain = _plain_render(sim, "CameraTop", offsamples=sim.model.vis.quality.offsamples)
+        smooth_image, hard_image = smooth.render("CameraTop"), hard.render("CameraTop")
+    assert sim.model.vis.quality.offsamples == 4  # the copies changed, not the simulation's model
+    assert np.mean(np.abs(smooth_image.astype(int) - plain).max(axis=2) > 2) < 1e-3
+    assert np.mean(np.any(smooth_image != hard_image, axis=2)) > 1e-3
 
 
 def test_rendering_does_not_touch_the_simulation(sim_and_renderer: tuple[Simulation, CameraRenderer]) -> None:

@@ -57,12 +57,11 @@ class BallFilterConfig:
 
 def transition(dt: float, acceleration_psd: float) -> tuple[FloatArray, FloatArray]:
     """F and Q of the constant-velocity model over dt [s] (state x, y, vx, vy)."""
-    f = np.eye(4)
-    f[0, 2] = f[1, 3] = dt
-    block = acceleration_psd * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]])
-    q = np.zeros((4, 4))
-    q[np.ix_([0, 2], [0, 2])] = block
-    q[np.ix_([1, 3], [1, 3])] = block
+    # Written out (it runs every tick): x and vx, y and vy each share the white-acceleration block
+    # psd·[[dt³/3, dt²/2], [dt²/2, dt]].
+    f = np.array([[1.0, 0.0, dt, 0.0], [0.0, 1.0, 0.0, dt], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    p, v, pv = acceleration_psd * (dt**3 / 3.0), acceleration_psd * dt, acceleration_psd * (dt**2 / 2.0)
+    q = np.array([[p, 0.0, pv, 0.0], [0.0, p, 0.0, pv], [pv, 0.0, v, 0.0], [0.0, pv, 0.0, v]])
     return f, q
 
 

@@ -10,6 +10,7 @@ centre, row 0 at the top, so the principal point of a W×H image is ((W − 1)/2
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from types import TracebackType
@@ -51,6 +52,9 @@ class CameraConfig:
         pixel_noise_px: standard deviation of the Gaussian noise on the detected centre and radius [px].
         dropout_probability: chance that a frame is lost, in [0, 1].
         seed: seed of the pixel noise and of the dropouts.
+        antialias: render with the scene's multisampling (visual/quality offsamples, MuJoCo's 4 by
+            default). Off by default: a camera's pixels are not supersampled, and in software
+            rendering (llvmpipe) resolving the samples costs about as much as the frame itself.
     """
 
     camera: str = "auto"
@@ -61,6 +65,7 @@ class CameraConfig:
     pixel_noise_px: float = 0.5
     dropout_probability: float = 0.02
     seed: int = 0
+    antialias: bool = False
 
     def __post_init__(self) -> None:
         if self.camera not in CAMERA_CHOICES:
@@ -165,12 +170,52 @@ def intersect_height(origin: FloatArray, direction: FloatArray, height: float) -
     return np.asarray(origin + s * direction) if s > 0.0 else None
 
 
+#: Half-size [m] of the finite floor that stands in for an infinite plane in the camera's renderer.
+#: MuJoCo draws an infinite plane as a fixed 200×200-quad grid out to ±97 m here (past the far clip
+#: plane), and llvmpipe transforms and lights all 160 000 vertices every frame, most of them outside
+#: the view. A 64 m plane looks the same (it only ends in the last pixel rows below the horizon) and
+#: is far beyond any SPL field; one as large as the grid did not keep the texture's phase.
+FLOOR_HALF_SIZE = 64.0
+#: Grid spacing of that floor, MuJoCo's plane size[2] [m] (half a grid cell): 16 m cells, 8×8 quads.
+#: The fixed-function lighting is per vertex and its specular term depends on where the vertex
+#: is, so larger cells shade the floor a little differently: at most 2 grey levels here (the camera
+#: test bounds it).
+FLOOR_CELL = 8.0
+
+
+def _context_model(model: mujoco.MjModel, antialias: bool) -> tuple[mujoco.MjModel, dict[int, tuple[bool, bool]]]:
+    """A copy of ``model`` to build the camera renderer's OpenGL context from, and its infinite planes.
+
+    The context (display lists, offscreen buffer) is all that comes from the copy; the scene is
+    still built from the simulation's own model each frame. Changes against the model: infinite
+    planes become finite ones (:data:`FLOOR_HALF_SIZE`, :data:`FLOOR_CELL`), and without
+    ``antialias`` no multisampling. Each plane's geom id maps to which of its x, y half-sizes
+    were infinite.
+    """
+    context_model = copy.copy(model)  # MjModel's copy is a deep copy (mj_copyModel)
+    if not antialias:
+        context_model.vis.quality.offsamples = 0
+    planes: dict[int, tuple[bool, bool]] = {}
+    for g in range(model.ngeom):
+        size = model.geom_size[g]
+        infinite = (bool(size[0] <= 0.0), bool(size[1] <= 0.0))
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE and any(infinite):
+            context_model.geom_size[g, :2] = np.where(infinite, FLOOR_HALF_SIZE, size[:2])
+            context_model.geom_size[g, 2] = FLOOR_CELL
+            planes[g] = infinite
+    return context_model, planes
+
+
 class CameraRenderer:
     """Offscreen renderer of NAO's head cameras (one ``mujoco.Renderer`` reused for both).
 
     The scene is posed on a private ``MjData`` from the simulation's current ``qpos`` (forward
     kinematics only), so an image matches the encoders of the same instant and the simulation's
-    own data is never written.
+    own data is never written. Only the camera asked for is rendered, at the configured size.
+    The OpenGL context comes from :func:`_context_model` (a finite floor, no multisampling unless
+    ``config.antialias``): in software rendering a frame costs a third (bottom camera) to an
+    eighth (top camera, which sees far) of what it costs with MuJoCo's defaults, and the image
+    differs from theirs by at most 2 grey levels apart from the anti-aliased edges.
 
     Args:
         sim: the simulation whose scene is rendered.
@@ -190,7 +235,15 @@ class CameraRenderer:
             raise ConfigError(f"camera image {config.width}×{config.height} exceeds the scene's offscreen buffer "
                               f"{buffer[0]}×{buffer[1]} (visual/global offwidth, offheight)")
         self._data = mujoco.MjData(model)
-        self._renderer = mujoco.Renderer(model, height=config.height, width=config.width)
+        context_model, self._planes = _context_model(model, config.antialias)
+        self._renderer = mujoco.Renderer(context_model, height=config.height, width=config.width)
+        self._option = mujoco.MjvOption()
+        self._cameras: dict[str, mujoco.MjvCamera] = {}
+        for c in CAMERA_NAMES:
+            camera = mujoco.MjvCamera()
+            camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+            camera.fixedcamid = model.camera(c).id
+            self._cameras[c] = camera
         self._intrinsics = {c: CameraIntrinsics.from_fovy(math.radians(float(model.camera(c).fovy[0])),
                                                           config.width, config.height) for c in CAMERA_NAMES}
 
@@ -209,8 +262,33 @@ class CameraRenderer:
         data.qpos[:] = self.sim.data.qpos
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)
-        self._renderer.update_scene(data, camera=camera)
+        scene = self._renderer.scene
+        mujoco.mjv_updateScene(model, data, self._option, None, self._cameras[camera],
+                               mujoco.mjtCatBit.mjCAT_ALL, scene)
+        self._scale_plane_textures(scene)
         return np.asarray(self._renderer.render())
+
+    def _scale_plane_textures(self, scene: mujoco.MjvScene) -> None:
+        """Keep the texture of the planes drawn finite as it is on the infinite plane.
+
+        MuJoCo repeats a finite plane's texture relative to the plane's half-size and an infinite
+        plane's relative to metres, so the repeat of each infinite direction is scaled by
+        :data:`FLOOR_HALF_SIZE`. The scene copies ``texrepeat`` from the material at every update,
+        so this never compounds.
+        """
+        model, planes = self.sim.model, self._planes
+        left = len(planes)
+        for i in range(scene.ngeom):  # the planes come first (world geoms, model order): stop after them
+            if left == 0:
+                break
+            geom = scene.geoms[i]
+            if geom.objtype != mujoco.mjtObj.mjOBJ_GEOM or geom.objid not in planes:
+                continue
+            left -= 1
+            material = model.geom_matid[geom.objid]
+            if material >= 0:
+                repeat = model.mat_texrepeat[material]
+                geom.texrepeat[:] = np.where(planes[geom.objid], repeat * FLOOR_HALF_SIZE, repeat)
 
     def close(self) -> None:
         """Free the OpenGL context."""

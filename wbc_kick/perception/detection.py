@@ -19,6 +19,7 @@ a clipped or odd-shaped blob scores lower.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -97,11 +98,14 @@ def detect_ball(image_rgb: ImageArray, ball_name: str) -> Detection | None:
     for contour in contours:
         if cv2.contourArea(contour) < MIN_BLOB_PIXELS / 2:
             continue
-        blob = np.zeros_like(mask)
-        cv2.drawContours(blob, [contour], -1, 255, thickness=cv2.FILLED)
+        # Each blob is filled, measured and compared with its disc in a window around it, not in
+        # a full-size image: the same pixels and moments, a fraction of the cost.
+        left, top, width, height = cv2.boundingRect(contour)
+        blob = np.zeros((height, width), dtype=np.uint8)
+        cv2.drawContours(blob, [contour], -1, 255, thickness=cv2.FILLED, offset=(-left, -top))
         if cv2.countNonZero(blob) < MIN_BLOB_PIXELS:
             continue
-        candidate = _fit_disc(np.asarray(contour, dtype=np.int32), blob)
+        candidate = _fit_disc(np.asarray(contour, dtype=np.int32), _Window(blob, left, top, mask.shape))
         if candidate is None:
             continue
         if ball_name != "orange" and not _has_black_and_white(hsv, candidate):
@@ -109,6 +113,16 @@ def detect_ball(image_rgb: ImageArray, ball_name: str) -> Detection | None:
         if best is None or candidate.confidence > best.confidence:
             best = candidate
     return best if best is not None and best.confidence >= MIN_CONFIDENCE else None
+
+
+@dataclass(frozen=True)
+class _Window:
+    """A blob's pixels (255) in the window of the image whose top-left pixel is (left, top)."""
+
+    pixels: ImageArray
+    left: int
+    top: int
+    image_shape: tuple[int, ...]
 
 
 def _orange_mask(hsv: ImageArray) -> ImageArray:
@@ -125,19 +139,22 @@ def _spl_mask(hsv: ImageArray) -> ImageArray:
     return np.asarray(cv2.morphologyEx(candidates, cv2.MORPH_OPEN, kernel))
 
 
-def _fit_disc(contour: NDArray[np.int32], blob: ImageArray) -> Detection | None:
-    """Circle of one blob (its outline ``contour``, its pixels ``blob``) and its confidence."""
-    height, width = blob.shape
+def _fit_disc(contour: NDArray[np.int32], blob: _Window) -> Detection | None:
+    """Circle of one blob (its outline ``contour`` in image pixels, its pixels ``blob``) and its confidence."""
+    height, width = blob.image_shape[:2]
     points = contour.reshape(-1, 2).astype(np.float64)
     on_border = ((points[:, 0] <= 0) | (points[:, 0] >= width - 1)
                  | (points[:, 1] <= 0) | (points[:, 1] >= height - 1))
     clipped = bool(on_border.any())
-    pixels = cv2.countNonZero(blob)
+    pixels = cv2.countNonZero(blob.pixels)
     (eu, ev), enclosing = cv2.minEnclosingCircle(contour)
     enclosing += EDGE_OFFSET_PX
     if not clipped and pixels >= WHOLE_DISC_FILL * np.pi * enclosing**2:
-        m = cv2.moments(blob, binaryImage=True)
-        u, v, radius = m["m10"] / m["m00"], m["m01"] / m["m00"], float(np.sqrt(pixels / np.pi))
+        m = cv2.moments(blob.pixels, binaryImage=True)
+        # The window's moments shifted to the image (whole numbers, exact): the same centre as
+        # the moments of the whole image.
+        m10, m01 = m["m10"] + blob.left * m["m00"], m["m01"] + blob.top * m["m00"]
+        u, v, radius = m10 / m["m00"], m01 / m["m00"], float(np.sqrt(pixels / np.pi))
     else:
         outline = points[~on_border]
         # Hidden by something: the enclosing circle is the ball's while more than half the outline
@@ -170,32 +187,58 @@ def _least_squares_circle(points: FloatArray) -> tuple[float, float, float] | No
     return -d / 2.0, -e / 2.0, float(np.sqrt(r2))
 
 
-def _confidence(blob: ImageArray, u: float, v: float, radius: float) -> float:
-    """IoU of the blob with the disc (u, v, radius) × the share of the disc inside the image."""
-    disc = np.zeros_like(blob)
+def _disc_window(shape: tuple[int, ...], u: float, v: float, radius: float,
+                 blob: _Window | None = None) -> tuple[int, int, int, int]:
+    """(left, top, right, bottom) [px] of the part of the image that holds the disc (u, v, radius)
+    with a pixel to spare, and ``blob``'s window."""
+    height, width = shape[:2]
+    left, top = max(math.floor(u - radius) - 1, 0), max(math.floor(v - radius) - 1, 0)
+    right, bottom = min(math.ceil(u + radius) + 2, width), min(math.ceil(v + radius) + 2, height)
+    if blob is not None:
+        rows, columns = blob.pixels.shape
+        left, top = min(left, blob.left), min(top, blob.top)
+        right, bottom = max(right, blob.left + columns), max(bottom, blob.top + rows)
+    return left, top, max(right, left), max(bottom, top)
+
+
+def _confidence(blob: _Window, u: float, v: float, radius: float) -> float:
+    """IoU of the blob with the disc (u, v, radius) × the share of the disc inside the image.
+
+    Counted in a window that holds the blob and the disc's part inside the image: the disc is
+    drawn shifted by whole pixels, which gives the same pixels as drawing it in the whole image.
+    """
+    left, top, right, bottom = _disc_window(blob.image_shape, u, v, radius, blob)
+    window = np.zeros((bottom - top, right - left), dtype=np.uint8)
+    rows, columns = blob.pixels.shape
+    window[blob.top - top:blob.top - top + rows, blob.left - left:blob.left - left + columns] = blob.pixels
+    disc = np.zeros_like(window)
     shift = 4  # sub-pixel centre and radius for cv2.circle
     scale = 1 << shift
-    cv2.circle(disc, (round(u * scale), round(v * scale)), round((radius - EDGE_OFFSET_PX) * scale), 255,
-               thickness=cv2.FILLED, shift=shift)
+    cv2.circle(disc, (round(u * scale) - left * scale, round(v * scale) - top * scale),
+               round((radius - EDGE_OFFSET_PX) * scale), 255, thickness=cv2.FILLED, shift=shift)
     inside = cv2.countNonZero(disc)
-    union = cv2.countNonZero(cv2.bitwise_or(disc, blob))
+    union = cv2.countNonZero(cv2.bitwise_or(disc, window))
     if inside == 0 or union == 0:
         return 0.0
-    iou = cv2.countNonZero(cv2.bitwise_and(disc, blob)) / union
+    iou = cv2.countNonZero(cv2.bitwise_and(disc, window)) / union
     visible = min(1.0, inside / (np.pi * radius**2))
     return float(np.clip(iou * visible, 0.0, 1.0))
 
 
 def _has_black_and_white(hsv: ImageArray, detection: Detection) -> bool:
     """Does the disc of ``detection`` hold both black and white patches (the SPL ball's pattern)?"""
-    disc = np.zeros(hsv.shape[:2], dtype=np.uint8)
-    cv2.circle(disc, (round(detection.u), round(detection.v)), max(1, round(0.8 * detection.radius)), 255,
-               thickness=cv2.FILLED)
+    radius = max(1, round(0.8 * detection.radius))
+    left, top, right, bottom = _disc_window(hsv.shape, detection.u, detection.v, radius)
+    if right <= left or bottom <= top:  # the disc lies outside the image
+        return False
+    disc = np.zeros((bottom - top, right - left), dtype=np.uint8)
+    cv2.circle(disc, (round(detection.u) - left, round(detection.v) - top), radius, 255, thickness=cv2.FILLED)
     inside = disc > 0
     total = int(inside.sum())
     if total == 0:
         return False
-    value, saturation = hsv[..., 2][inside], hsv[..., 1][inside]
+    window = hsv[top:bottom, left:right]
+    value, saturation = window[..., 2][inside], window[..., 1][inside]
     black = np.count_nonzero(value < _BLACK_V) / total
     white = np.count_nonzero((value > _WHITE_V) & (saturation < _WHITE_S)) / total
     return bool(black >= _SPL_PATCH_SHARE and white >= _SPL_PATCH_SHARE)
