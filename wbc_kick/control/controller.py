@@ -3,12 +3,11 @@
     preparation → retraction → execution → wrap-up → done
           └───────────┴──────────┴─→ wrap-up (break-off, with a reason)
 
-Each tick :meth:`KickController.tick` reads the sensors and the ball estimate, lets the current
-phase set the targets (:class:`~wbc_kick.control.phase.Targets`), builds one QP
-(:mod:`~wbc_kick.control.tasks`, :mod:`~wbc_kick.control.limits`) and solves it with the
-configured formulation. The command is u ← u + Δu on the commanded joint targets (the
-kinematics are evaluated there, once per tick). Nothing in here raises: a failed solve holds the
-last command and is counted; repeated failures break the kick off.
+Each tick :meth:`KickController.tick` reads the sensors and the ball estimate, lets the current phase
+set the targets (:class:`~wbc_kick.control.phase.Targets`), builds one QP (:mod:`~wbc_kick.control.tasks`,
+:mod:`~wbc_kick.control.limits`) and solves it with the configured formulation. The command is
+u ← u + Δu on the commanded joint targets (the kinematics are evaluated there, once per tick). Nothing
+in here raises: a failed solve holds the last command and is counted; repeated failures break it off.
 """
 
 from __future__ import annotations
@@ -193,9 +192,7 @@ class KickController:
         self._apply_cell_posture(tk, targets)
         self.single_support = targets.polygon is self.support_polygon
         if self.single_support:
-            # After the kick the swing's reaction rocks the sole from edge to edge; integrating a CoP
-            # pinned at an edge winds the stabiliser up and throws the robot onto the other edge.
-            # Before contact the CoP is kept as it is: the kick model was identified with it.
+            # A sole rocking after the kick pins the CoP at an edge (Proprioception.support_cop).
             cop = self.sensing.support_cop(reading, flat_only=self.phase is Phase.WRAP_UP)
             inclination, offset = self.stabilizer.update(com_meas, targets.com_xy, cop)
         else:

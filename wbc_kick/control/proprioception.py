@@ -51,7 +51,12 @@ class Proprioception:
     def support_cop(self, reading: SensorReading, flat_only: bool = False) -> FloatArray | None:
         """Centre of pressure of the support sole's FSRs in Σ_sup [m]; None unless it carries at
         least half the robot's weight (the sole is then flat and Σ_sup is the sole's frame), and
-        with ``flat_only`` also None while the sole tips (:meth:`sole_tipping`)."""
+        with ``flat_only`` also None while the sole tips (:meth:`sole_tipping`).
+
+        The controller asks for ``flat_only`` in wrap-up: after the kick the swing's reaction rocks
+        the sole from one edge onto the other, and integrating a CoP pinned at an edge winds the
+        stabiliser up until it throws the robot over the other edge. Before contact the CoP is
+        passed as it is: the kick model was identified with it."""
         forces = reading.fsr[self._support_fsr]
         total = float(forces.sum())
         if total < 0.5 * self.weight:
