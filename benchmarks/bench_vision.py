@@ -1,10 +1,12 @@
-"""Vision benchmark: per-frame cost of render, detection and projection, and what the camera
-observer costs a standing simulation (real-time factor with the observer on vs off, same run).
+"""Vision benchmark: per-frame cost of render, detection and projection, the ball localisation
+error with and without multisampling, and what the camera observer costs a standing simulation
+(real-time factor with the observer on vs off, same run).
 
 Prints medians and p99, and ratios against peers measured in the same run (these machines are
 noisy; compare ratios, not absolute times). Rendering is offscreen (``MUJOCO_GL=egl``).
 
-    MUJOCO_GL=egl python benchmarks/bench_vision.py [--frames 300] [--seconds 3] [--repeats 3] [--ball orange]
+    MUJOCO_GL=egl python benchmarks/bench_vision.py [--frames 300] [--seconds 3] [--repeats 3] [--points 80]
+        [--ball orange]
 """
 
 from __future__ import annotations
@@ -80,6 +82,41 @@ def frame_stages(frames: int, ball: str) -> dict[str, object]:
             "ratio_project_vs_render_p50": stats["project_ms"]["p50"] / render}
 
 
+def localisation_error(points: int, ball: str) -> dict[str, object]:
+    """Ball localisation error [mm] from rendered frames, with and without multisampling.
+
+    The ball is placed at ``points`` seeded places in front of the robot (Σ_sup of the right foot,
+    x 0.13–0.24 m, y −0.05…0.15 m), the head turned to it; the bottom camera's frame is detected and
+    projected (no pixel noise added) and compared with the true ball centre.
+    """
+    rng = np.random.default_rng(1)
+    places = [(rng.uniform(0.13, 0.24), rng.uniform(-0.05, 0.15)) for _ in range(points)]
+    measured = MeasuredKinematics(NaoKinematics())
+    out: dict[str, object] = {}
+    for antialias in (True, False):
+        sim = Simulation(SimConfig(ball=ball))
+        to_world = support_from_world(*sim.sole_pose("right")).inverse()
+        errors, misses = [], 0
+        with CameraRenderer(sim, CameraConfig(antialias=antialias)) as renderer:
+            intrinsics = renderer.intrinsics("CameraBottom")
+            for x, y in places:
+                sim.set_ball(transform_point(to_world, [x, y, sim.ball.radius]))
+                sim.data.qpos[sim.model.joint("HeadYaw").qposadr[0]] = float(np.arctan2(y - 0.05, x))
+                sim.data.qpos[sim.model.joint("HeadPitch").qposadr[0]] = 0.45
+                mujoco.mj_forward(sim.model, sim.data)
+                reading = sim.read_sensors()
+                detection = detect_ball(renderer.render("CameraBottom"), ball)
+                poses = measured.poses(reading.joint_positions, reading.imu_orientation, "right")
+                sighting = None if detection is None else locate_ball(
+                    detection, optical_pose(poses.cameras["CameraBottom"]), intrinsics, sim.ball.radius, 0.58)
+                if sighting is None:
+                    misses += 1
+                    continue
+                errors.append(1e3 * float(np.linalg.norm(np.asarray(sighting.position)[:2] - (x, y))))
+        out[f"antialias_{str(antialias).lower()}"] = {**_percentiles(errors), "misses": misses, "points": points}
+    return out
+
+
 def standing_rtf(seconds: float, repeats: int, ball: str) -> dict[str, object]:
     """RTF of the standing harness (servos hold the keyframe) without and with the camera observer."""
     kin = NaoKinematics()
@@ -116,8 +153,10 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--ball", default="orange", choices=["orange", "spl"])
+    parser.add_argument("--points", type=int, default=80, help="ball places of the localisation error")
     args = parser.parse_args()
     result = {"frame_stages": frame_stages(args.frames, args.ball),
+              "localisation_error_mm": localisation_error(args.points, args.ball),
               "standing": standing_rtf(args.seconds, args.repeats, args.ball)}
     print(json.dumps(result, indent=2))
 
