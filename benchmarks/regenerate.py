@@ -164,6 +164,18 @@ def table() -> str:
         rows.append(("Stabiliser on / off, two feet → one leg, unmodelled torso payload (settled CoM margin, "
                      "median of 5 seeds)", cells, "`wbc-kick experiment stabilizer --seeds 5 --plot "
                      "benchmarks/results/stabilizer.png --json benchmarks/results/stabilizer.json`"))
+    bench = _load("results.json")
+    if bench is not None and bench.get("whole_tick"):
+        native = next((r for r in bench["rows"] if r["formulation"] == "placo-native"), None)
+        whole = {r["formulation"]: r for r in bench["whole_tick"]}
+        cells = [f"{name} p50 {w['tick_us_p50']:.0f} µs = {w['ratio_to_placo_native']:.1f}× placo-native, "
+                 f"p99 / p50 {w['p99_over_p50']:.2f}" for name in ("osqp", "daqp") if (w := whole.get(name))]
+        if native is not None:
+            cells.append(f"placo-native {native['tick_us_p50']:.0f} µs")
+        machine = bench["machine"]
+        rows.append(("Whole controller tick (sensor reading → command), replayed closed-loop kicks, against placo "
+                     f"used natively on the same model, one run ({machine['date']}, {machine['cpu']}, "
+                     f"{machine['cores']} cores)", "; ".join(cells), f"`python benchmarks/{machine['command']}`"))
     lines = ["| What | Figure | Command |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines)
 
