@@ -42,9 +42,10 @@ AIM_STEP_DEG = 0.5
 MAX_EXTRA_OFFSET = 0.005
 #: A candidate's p_f (the toe centre at contact) stays at least this far from the support sole's
 #: outline [m], or as far as the request's own p_f where that is less. Aiming a kick across the body
-#: turns v_h outward and so moves p_f towards the support foot; the training kicks that fell after
-#: such a swing had p_f 43–55 mm from the support sole (5 of 76 kicks under 55 mm; none of the 820
-#: farther out), as the follow-through and the servos' overshoot carried the foot onto its toe.
+#: turns v_h outward and so moves p_f towards the support foot. In the 900 training kicks the five
+#: that fell had p_f 43–55 mm from the support sole (5 of the 116 under 60 mm, none of the 784
+#: farther out); in the one traced, the correction had moved p_f 8 mm inward, and the follow-through
+#: and the servos' overshoot put the kicking foot on the support foot's toe.
 MIN_SUPPORT_CLEARANCE = 0.06
 
 
