@@ -1,5 +1,5 @@
-"""The kick with the camera in the loop: the default kick, a lost ball, a ball that rolls away,
-and the paper's adaptation experiments VI.A/VI.B."""
+"""The kick with the camera in the loop: the default kick, a lost ball, a ball hidden by the
+kicking foot, a ball that rolls away, and the paper's adaptation experiments VI.A/VI.B."""
 
 from __future__ import annotations
 
@@ -37,6 +37,16 @@ def test_lost_ball_breaks_off_with_ball_lost():
     session.move_ball((-1.5, 0.0))  # behind the robot: out of view of both cameras
     result = session.run()
     assert result["abort_reason"] == "ball_lost", result["abort_reason"]
+    assert not result["fell"]
+
+
+def test_a_ball_hidden_by_the_kicking_foot_in_the_retraction_is_kicked():
+    # Close in front of the left foot the retracting foot hides the ball from the bottom camera for
+    # about 0.6 s; the ball lies still where the filter predicts it, so it is not lost (session 5:
+    # 8 of the camera sweep's 102 kicks aborted ball_lost here).
+    result = run_kick(KickSetup(vision="camera", foot="auto", ball_xy=(0.15, 0.09), direction_deg=0.0))
+    assert result["outcome"] == "kicked", result["abort_reason"]
+    assert result["detections_missed"] > 5  # it was hidden
     assert not result["fell"]
 
 

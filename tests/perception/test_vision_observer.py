@@ -161,7 +161,10 @@ def test_dropouts_are_bridged_then_the_ball_is_lost(kin: NaoKinematics) -> None:
     bridged = [(e, truth) for t, e, truth in history if e.age_s < timeout - 0.05]
     lost = [e for t, e, _ in history if e.age_s > timeout + 1e-6]
     assert bridged and lost
-    assert all(e.valid and np.linalg.norm(e.position[:2] - truth[:2]) < 0.01 for e, truth in bridged)
+    # The still ball's prediction drifts with the velocity estimate's noise: within 1 cm for the
+    # first 0.5 s of a dropout, within 2 cm until the ball is lost.
+    assert all(e.valid for e, _ in bridged)
+    assert all(np.linalg.norm(e.position[:2] - truth[:2]) < (0.01 if e.age_s < 0.5 else 0.02) for e, truth in bridged)
     assert not any(e.valid for e in lost)
 
 
@@ -221,7 +224,8 @@ def test_filter_gates_an_outlier_and_restarts_on_a_jump() -> None:
     assert f.predict(12 / 30)[0][0] == pytest.approx(0.5)
     assert f.update(11 / 30, np.array([0.5, 0.1]), covariance) == "stale"
     assert f.update(13 / 30, np.array([np.nan, 0.1]), covariance) == "invalid"
-    assert f.lost(12 / 30 + 0.49) is False and f.lost(12 / 30 + 0.51) is True
+    timeout = f.config.lost_timeout_s
+    assert f.lost(12 / 30 + timeout - 0.01) is False and f.lost(12 / 30 + timeout + 0.01) is True
 
 
 def test_filter_config_is_validated() -> None:

@@ -32,7 +32,10 @@ class BallFilterConfig:
     """Kalman filter settings.
 
     Attributes:
-        lost_timeout_s: without a measurement for this long the ball is lost [s].
+        lost_timeout_s: without a measurement for this long the ball is lost [s]. 1 s: a ball close in
+            front of the kicking foot is hidden by that foot in the bottom camera for most of the
+            retraction (about 0.6 s at (0.15, ±0.09) m in the stand frame); with 0.5 s those kicks
+            aborted ``ball_lost`` although the ball lay still where the filter predicted it.
         acceleration_psd: q, the power spectral density of the white-noise acceleration [m²/s³]
             (a rolling ball decelerates smoothly; kicks and teleports are caught by the gate).
         initial_speed_std: standard deviation of the unknown speed at the first detection [m/s].
@@ -40,7 +43,7 @@ class BallFilterConfig:
         reinit_after: this many gated measurements in a row restart the track.
     """
 
-    lost_timeout_s: float = 0.5
+    lost_timeout_s: float = 1.0
     acceleration_psd: float = 0.005
     initial_speed_std: float = 0.5
     gate_chi2: float = 13.8
