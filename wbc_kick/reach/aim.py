@@ -5,9 +5,9 @@ At the start of the execution the toe's position is known, so the swing's featur
 :func:`aim_kick` scans θ_c = θ* + k·``step_deg`` within ±``max_correction_deg`` of the requested
 θ* and keeps the candidate whose predicted outgoing direction θ_c + e(θ_c) is closest to θ*,
 among those whose swing is reachable, no more crooked than the request's own (its start at most
-:data:`MAX_EXTRA_OFFSET` farther beside the hit line) and whose features lie inside the model's
-training range (the model is not trusted outside it), and whose p_f keeps its distance from the
-support sole (at least :data:`MIN_SUPPORT_CLEARANCE`, or the request's own where that is less).
+:data:`MAX_EXTRA_OFFSET` farther beside the hit line), whose p_f keeps its distance from the
+support sole (at least :data:`MIN_SUPPORT_CLEARANCE`, or the request's own where that is less)
+and whose features lie inside the model's training range (the model is not trusted outside it).
 Ties go to the smallest correction.
 The reachability test covers the whole swing, not p_f alone: turning v_h about the ball moves p_f
 and the follow-through, and a follow-through that ends outside the verified space (e.g. against

@@ -207,8 +207,8 @@ class Simulation:
         substeps = self.config.substeps
         # Only the last substep's sensors are read: the others skip MuJoCo's sensor stage (its
         # accelerometer and touch sensors cost a post-constraint RNE pass, ~10 % of a step). The
-        # sensors only report, so the physics is bit-identical. A caller's own sensor flag is kept.
-        sensors_off = opt.disableflags & _SENSOR_BIT
+        # sensors only report, so the physics is bit-identical. A caller's own flags are kept.
+        flags = opt.disableflags
         try:
             for k in range(substeps):
                 if self.config.servo_rate_limit:
@@ -217,12 +217,10 @@ class Simulation:
                 else:
                     self.target = goal
                 self.data.ctrl[self._actuators] = self.target
-                last = k == substeps - 1
-                opt.disableflags = (opt.disableflags & ~_SENSOR_BIT) | sensors_off if last else \
-                    opt.disableflags | _SENSOR_BIT
+                opt.disableflags = flags if k == substeps - 1 else flags | _SENSOR_BIT
                 mujoco.mj_step(self.model, self.data)
         finally:
-            opt.disableflags = (opt.disableflags & ~_SENSOR_BIT) | sensors_off
+            opt.disableflags = flags
         return self.read_sensors()
 
     def place_obstacle(self, x: float, y: float, radius: float, height: float = 0.3) -> None:
