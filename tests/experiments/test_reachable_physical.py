@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 
 from wbc_kick.errors import ConfigError
-from wbc_kick.experiments.physical_grid import PhysicalGridSpec, _serpentine, verify_layer
+from wbc_kick.experiments.physical_grid import (
+    PhysicalGridSpec,
+    _serpentine,
+    generate_physical_grid,
+    verify_layer,
+)
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.grid_file import CELL_REASONS
 from wbc_kick.reach.planner import load_grids
@@ -52,3 +57,43 @@ def test_a_few_cells_are_verified_in_physics():
 def test_bad_spec():
     with pytest.raises(ConfigError, match="dwell_ticks"):
         PhysicalGridSpec(dwell_ticks=0)
+
+
+def _cells_near(grid: ReachableGrid, layer: int, point: tuple[float, float], count: int) -> np.ndarray:
+    near = np.argwhere(grid.occupancy[:, :, layer])
+    centres = grid.origin[:2] + grid.resolution * near
+    return near[np.argsort(np.linalg.norm(centres - point, axis=1))[:count]]
+
+
+def _only(grid: ReachableGrid, layer: int, cells: np.ndarray) -> ReachableGrid:
+    occupancy = np.zeros_like(grid.occupancy)
+    occupancy[cells[:, 0], cells[:, 1], layer] = True
+    return ReachableGrid(occupancy, grid.origin, grid.resolution, "kinematic", "left", grid.model_hash,
+                         grid.generator_version, postures=grid.postures, reason=grid.reason)
+
+
+def test_extending_a_physical_grid_verifies_only_the_new_cells():
+    grid = load_grids("kinematic")["left"]
+    layer = grid.rounded_index(0.0, 0.0, 0.045)[2]
+    cells = _cells_near(grid, layer, (0.05, 0.09), 4)
+    spec = PhysicalGridSpec(dwell_ticks=10)
+    base = generate_physical_grid(_only(grid, layer, cells[:2]), spec, jobs=1, progress=False, layers=[layer])
+    extended = generate_physical_grid(_only(grid, layer, cells), spec, jobs=1, progress=False, layers=[layer],
+                                      extend=base)
+    old, new = tuple(cells[:2].T), tuple(cells[2:].T)
+    for name in ("reached", "reason", "blocked_joint"):  # the cells base verified keep its verdicts exactly
+        np.testing.assert_array_equal(getattr(extended, name)[(*old, layer)], getattr(base, name)[(*old, layer)])
+    assert np.array_equal(extended.occupancy[(*old, layer)], base.occupancy[(*old, layer)])
+    assert np.all(np.isfinite(base.reached[(*old, layer)])) and np.all(np.isnan(base.reached[(*new, layer)]))
+    assert np.all(np.isfinite(extended.reached[(*new, layer)])), "the new cells are visited"
+    assert np.all(extended.reason[(*new, layer)] != CELL_REASONS.index("not_kinematic"))
+    kept = int(extended.occupancy[(*new, layer)].sum())
+    assert extended.meta["extensions"] == [
+        {"cells_verified": 2, "cells_kept": kept, "kinematic_generator_version": grid.generator_version}]
+
+
+def test_a_grid_of_other_cells_cannot_be_extended():
+    grid = load_grids("kinematic")["left"]
+    other = load_grids("physical")["right"]
+    with pytest.raises(ConfigError, match="same foot"):
+        generate_physical_grid(grid, jobs=1, progress=False, layers=[0], extend=other)

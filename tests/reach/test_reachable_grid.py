@@ -280,7 +280,8 @@ def test_metadata_not_json(tmp_path: Path) -> None:
 def test_inconsistent_reached_shape(tmp_path: Path) -> None:
     grid = make_grid()
     path = write_npz(tmp_path / "g.npz", good_metadata(grid), occupancy=grid.occupancy, reached=np.zeros((2, 2, 2, 3)))
-    with pytest.raises(GridError, match=r"reached has shape \(2, 2, 2, 3\), expected \(6, 5, 4, 3\)"):
+    with pytest.raises(GridError, match=r"g.npz: invalid grid contents: reached must have shape \(6, 5, 4, 3\), "
+                                        r"got shape \(2, 2, 2, 3\)"):
         ReachableGrid.load(path)
 
 
@@ -377,3 +378,31 @@ def test_posture_joints_are_the_actuated_joints() -> None:
     from wbc_kick.model import nao_data as nd
 
     assert tuple(POSTURE_JOINTS) == tuple(nd.ACTUATED_JOINT_NAMES)
+
+
+def with_required_yaw(grid: ReachableGrid) -> ReachableGrid:
+    yaws = np.full(grid.shape, np.nan, dtype=np.float32)
+    first = tuple(int(i) for i in grid.reachable_indices[0])
+    yaws[first] = -0.4  # one turned-in cell
+    return make_grid(grid.occupancy, required_yaw=yaws)
+
+
+def test_required_yaws_round_trip_and_mirror(tmp_path: Path) -> None:
+    grid = with_required_yaw(make_grid())
+    loaded = ReachableGrid.load(grid.save(tmp_path / "g.npz"))
+    np.testing.assert_array_equal(loaded.required_yaw, grid.required_yaw)
+    assert loaded.info_dict()["turned_in_cells"] == 1 and make_grid().info_dict()["turned_in_cells"] == 0
+    first = tuple(int(i) for i in grid.reachable_indices[0])
+    mirror = grid.mirrored()
+    other = mirror.index_of(grid.cell_center(first) * np.array([1.0, -1.0, 1.0]))
+    assert other is not None and mirror.required_yaw[other] == pytest.approx(0.4), "a turned-in yaw changes sign"
+    assert np.isnan(mirror.required_yaw).sum() == grid.occupancy.size - 1
+    np.testing.assert_array_equal(mirror.mirrored().required_yaw, grid.required_yaw)
+
+
+def test_bad_required_yaws() -> None:
+    grid = make_grid()
+    with pytest.raises(GridError, match=r"required_yaw must have shape \(6, 5, 4\)"):
+        make_grid(grid.occupancy, required_yaw=np.zeros((6, 5)))
+    with pytest.raises(GridError, match="required_yaw must be finite or NaN"):
+        make_grid(grid.occupancy, required_yaw=np.full(grid.shape, np.inf))

@@ -22,8 +22,9 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         from wbc_kick.reach.planner import load_grids
 
         kinematic = load_grids("kinematic", path=args.source)[args.foot]
+        extend = None if args.extend is None else load_grids("physical", path=args.extend, foot=args.foot)[args.foot]
         grid = generate_physical_grid(kinematic, PhysicalGridSpec(mismatch=args.mismatch), jobs=args.jobs,
-                                      layers=args.layers)
+                                      layers=args.layers, extend=extend)
     else:
         from wbc_kick.reach.kinematic_grid import KinematicGridSpec, generate_kinematic_grid
 
@@ -43,7 +44,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
         print(json.dumps(info, indent=2))
     else:
         for key in ("stage", "foot", "resolution_m", "shape", "reachable_cells", "bounds_m", "model_hash",
-                    "generator_version", "has_postures"):
+                    "generator_version", "has_postures", "turned_in_cells"):
             print(f"{key:18s} {info[key]}")
         if info["reason_counts"] is not None:
             print("cells per reason:")
@@ -126,6 +127,9 @@ def register(sub: Any) -> None:
     gen.add_argument("--mismatch", default="none", help="physical stage: model-mismatch preset of the robot")
     gen.add_argument("--layers", type=lambda text: [int(k) for k in text.split(",")],
                      help="physical stage: verify only these z-layer indices K,K,... (a partial grid)")
+    gen.add_argument("--extend", type=Path, metavar="GRID",
+                     help="physical stage: keep this physical grid's verdicts, verify only the stage-1 cells it "
+                          "never visited (e.g. the committed grid after stage 1 gained cells)")
     gen.set_defaults(handler=_cmd_generate)
     info = rsub.add_parser("info", help="print a grid's metadata")
     info.add_argument("path", type=Path)

@@ -24,6 +24,7 @@ from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
+from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.control.formulation import Formulation, TickSolution
 from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord
 from wbc_kick.control.problem import TickQP
@@ -35,7 +36,6 @@ from wbc_kick.control.tick import TickKinematics, tick_kinematics
 from wbc_kick.control.toe_route import ToeRoute, smooth
 from wbc_kick.control.wrapup import TOE_ABOVE_SOLE, BothFeetPolygon, WrapUp
 from wbc_kick.errors import InvalidRequestError
-from wbc_kick.geometry import direction_degrees
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallEstimate, SensorReading
 from wbc_kick.model.stance import other_foot, single_support_stance
@@ -109,6 +109,7 @@ class KickController:
         self.stabilizer = BodyInclinationController(self.config.stabilizer)
         self._feedforward = ServoFeedforward(self.kin, self.support)
         self.sensing = Proprioception(self.kin, self.support)
+        self.foot_yaw = FootYawTarget(self.config.max_foot_yaw)
         self.cell_postures = CellPostures(self.kin, self.posture_grid or self._free_grid, self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self.u_stance = self.kin.actuated_from_q(stance)
@@ -272,7 +273,8 @@ class KickController:
         height = float(np.clip(p_f[2], self.grid.bounds[2, 0], self.grid.bounds[2, 1]))
         step = c.retraction_speed * self.dt
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
-                          polygon=self.support_polygon, foot_yaw=self._foot_yaw(v_h), toe_step=step, grid=self.grid,
+                          polygon=self.support_polygon, foot_yaw=self.foot_yaw(self.grid, plan.geometry),
+                          toe_step=step, grid=self.grid,
                           toe_height_min=TOE_ABOVE_SOLE + c.clearance)
         if c.retraction_mode == "ascent" and not self._tracking_argmax:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
@@ -326,8 +328,7 @@ class KickController:
         c = self.config
         target = self.route.advance(self.dt)
         assert self.swing is not None
-        v_h = self.swing.hit_direction
-        yaw = self._foot_yaw(v_h)
+        yaw = self.foot_yaw(self.grid, self.swing)
         arrived = self.route.finished and np.linalg.norm(tk.toe - self.route.points[-1]) < 0.015
         if arrived and self._arrival is None:
             self._arrival = elapsed
@@ -418,11 +419,6 @@ class KickController:
         targets.posture_reference = np.where(LEGS, pose.posture, self.u_stance)
         targets.posture_legs = self.config.weights.posture_cell
         targets.foot_yaw, targets.com_height, targets.torso_attitude = pose.foot_yaw, pose.com_height, pose.torso
-
-    def _foot_yaw(self, hit_direction: FloatArray) -> float:
-        """Toe yaw target [rad]: along v_h, clipped to ``max_foot_yaw``."""
-        limit = self.config.max_foot_yaw
-        return float(np.clip(math.radians(direction_degrees(hit_direction)), -limit, limit))
 
     def _servo_command(self, tk: TickKinematics, reading: SensorReading) -> FloatArray:
         """The servo targets: the planned joints u, or with ``servo_feedforward`` u led by the

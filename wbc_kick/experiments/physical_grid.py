@@ -19,6 +19,12 @@ keep their stage-1 reason.
 
 Layers run in parallel processes (joblib) and each layer is deterministic, so the result does
 not depend on the number of processes.
+
+A physical grid can be *extended* instead of regenerated: given the grid it extends, only the
+stage-1 cells that grid never visited are verified (each layer's new cells in one serpentine
+episode of their own), and every other cell keeps its verdict. Stage 1 gaining cells (its
+turned-in pass) so leaves the cells the kicks and the kick model were measured on as they were;
+a regeneration would change them with every change of the controller since.
 """
 
 from __future__ import annotations
@@ -144,8 +150,9 @@ class LayerVerification:
     blocked_joint: NDArray[np.int8]
 
 
-def verify_layer(grid: ReachableGrid, layer: int, spec: PhysicalGridSpec) -> LayerVerification:
-    """Verify the reachable cells of one z-layer."""
+def verify_layer(grid: ReachableGrid, layer: int, spec: PhysicalGridSpec,
+                 only: NDArray[np.bool_] | None = None) -> LayerVerification:
+    """Verify the reachable cells of one z-layer (``only``: just these cells of the layer, (nx, ny))."""
     nx, ny, _ = grid.shape
     ok = np.zeros((nx, ny), dtype=bool)
     reached = np.full((nx, ny, 3), np.nan)
@@ -153,7 +160,7 @@ def verify_layer(grid: ReachableGrid, layer: int, spec: PhysicalGridSpec) -> Lay
     if grid.reason is not None:
         reason[:] = np.where(grid.occupancy[:, :, layer], reason, grid.reason[:, :, layer])
     blocked = np.zeros((nx, ny), dtype=np.int8)
-    cells = np.argwhere(grid.occupancy[:, :, layer])
+    cells = np.argwhere(grid.occupancy[:, :, layer] & (True if only is None else only))
     if not len(cells):
         return LayerVerification(layer, ok, reached, reason, blocked)
     session, target = _new_session(grid, spec)
@@ -190,10 +197,13 @@ def verify_layer(grid: ReachableGrid, layer: int, spec: PhysicalGridSpec) -> Lay
 
 
 def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | None = None, jobs: int = -1,
-                           progress: bool = True, layers: list[int] | None = None) -> ReachableGrid:
+                           progress: bool = True, layers: list[int] | None = None,
+                           extend: ReachableGrid | None = None) -> ReachableGrid:
     """The stage-2 grid from a stage-1 grid (layers in parallel, with a progress bar).
 
-    ``layers``: verify only these z-layers (a partial grid for measurements; None = all)."""
+    ``layers``: verify only these z-layers (a partial grid for measurements; None = all).
+    ``extend``: a physical grid of the same cells to extend (module doc); only the stage-1 cells it
+    never visited are verified."""
     from joblib import Parallel, delayed
     from tqdm.auto import tqdm
 
@@ -207,15 +217,20 @@ def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | No
         reason[:] = kinematic.reason
     blocked = np.zeros(kinematic.shape, dtype=np.int8)
     all_layers = range(kinematic.shape[2]) if layers is None else layers
-    todo = [k for k in all_layers if kinematic.occupancy[:, :, k].any()]
-    results: Iterator[LayerVerification] = Parallel(
-        n_jobs=jobs, return_as="generator_unordered")(delayed(verify_layer)(kinematic, k, spec) for k in todo)
+    new = kinematic.occupancy.copy()
+    if extend is not None:
+        new &= _unvisited(extend, kinematic)
+        occupancy, reached = extend.occupancy.copy(), np.array(extend.reached)
+        reason, blocked = np.array(extend.reason), np.array(extend.blocked_joint)
+    todo = [k for k in all_layers if new[:, :, k].any()]
+    results: Iterator[LayerVerification] = Parallel(n_jobs=jobs, return_as="generator_unordered")(
+        delayed(verify_layer)(kinematic, k, spec, new[:, :, k]) for k in todo)
     for result in tqdm(results, total=len(todo), desc=f"physical grid ({kinematic.foot})", disable=not progress):
-        k = result.layer
-        occupancy[:, :, k] = result.ok
-        reached[:, :, k] = result.reached
-        reason[:, :, k] = result.reason
-        blocked[:, :, k] = result.blocked_joint
+        k, cells = result.layer, new[:, :, result.layer]
+        occupancy[cells, k] = result.ok[cells]
+        reached[cells, k] = result.reached[cells]
+        reason[cells, k] = result.reason[cells]
+        blocked[cells, k] = result.blocked_joint[cells]
     if layers is not None:  # a partial run: layers not verified are marked untested
         for k in set(range(kinematic.shape[2])) - set(layers):
             reason[:, :, k] = np.where(kinematic.occupancy[:, :, k], CELL_REASONS.index("untested"), reason[:, :, k])
@@ -225,7 +240,22 @@ def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | No
             "kinematic_cells": kinematic.reachable_count}
     if layers is not None:
         meta["layers_verified"] = sorted(int(k) for k in layers)
+    if extend is not None:
+        earlier = extend.meta.get("extensions", [])
+        meta["extensions"] = [*earlier, {"cells_verified": int(new.sum()), "cells_kept": int(occupancy[new].sum()),
+                                         "kinematic_generator_version": kinematic.generator_version}]
     return ReachableGrid(occupancy=occupancy, origin=kinematic.origin, resolution=kinematic.resolution,
                          stage="physical", foot=kinematic.foot, model_hash=kinematic.model_hash,
                          generator_version=GENERATOR_VERSION, reached=reached, meta=meta,
-                         postures=kinematic.postures, reason=reason, blocked_joint=blocked)
+                         postures=kinematic.postures, reason=reason, blocked_joint=blocked,
+                         required_yaw=kinematic.required_yaw)
+
+
+def _unvisited(extend: ReachableGrid, kinematic: ReachableGrid) -> NDArray[np.bool_]:
+    """The cells ``extend`` (a physical grid of the same box and foot) never visited: no reached point."""
+    same = (extend.stage == "physical" and extend.foot == kinematic.foot and extend.shape == kinematic.shape
+            and np.allclose(extend.origin, kinematic.origin) and extend.resolution == kinematic.resolution)
+    if not same or extend.reached is None or extend.reason is None or extend.blocked_joint is None:
+        raise ConfigError("the grid to extend must be a physical grid with reached points, reasons and blocking "
+                          f"joints, of the same foot ({kinematic.foot}) and cells as the kinematic grid")
+    return ~np.all(np.isfinite(extend.reached), axis=-1)

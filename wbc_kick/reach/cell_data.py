@@ -61,7 +61,7 @@ def _checked_floats(value: Any, shape: tuple[int, ...], name: str, dtype: Any, m
     try:
         array = np.array(value, dtype=dtype)
     except (TypeError, ValueError) as exc:
-        raise GridError(f"{name} must be a float array of shape (nx, ny, nz, {shape[-1]})") from exc
+        raise GridError(f"{name} must be a float array of shape {shape}") from exc
     if array.shape != shape:
         raise GridError(f"{name} must have shape {shape}, got shape {array.shape}")
     if np.any(np.isinf(array)):
@@ -77,6 +77,13 @@ def checked_reached(value: Any, shape: tuple[int, ...]) -> NDArray[np.float64] |
 def checked_postures(value: Any, shape: tuple[int, ...]) -> NDArray[np.float32] | None:
     """``value`` as a read-only (nx, ny, nz, 25) float32 array [rad] (NaN = no solution), or None."""
     return _checked_floats(value, (*shape, len(POSTURE_JOINTS)), "postures", np.float32, "no solution")
+
+
+def checked_yaws(value: Any, shape: tuple[int, ...]) -> NDArray[np.float32] | None:
+    """``value`` as a read-only (nx, ny, nz) float32 array of required sole yaws [rad] (NaN = free), or None."""
+    if value is None:
+        return None
+    return _checked_floats(value, shape, "required_yaw", np.float32, "free")
 
 
 def checked_codes(name: str, value: Any, shape: tuple[int, ...]) -> NDArray[Any] | None:
@@ -98,6 +105,11 @@ def reason_counts(reason: NDArray[Any] | None) -> dict[str, int] | None:
         return None
     counts = np.bincount(reason.ravel(), minlength=len(CELL_REASONS))
     return {name: int(n) for name, n in zip(CELL_REASONS, counts, strict=True) if n}
+
+
+def turned_in_count(occupancy: NDArray[np.bool_], required_yaw: NDArray[np.float32] | None) -> int:
+    """Reachable cells that need a turned-in sole (a finite required yaw)."""
+    return 0 if required_yaw is None else int(np.sum(occupancy & np.isfinite(required_yaw)))
 
 
 def blocked_joint_counts(blocked: NDArray[Any] | None) -> dict[str, int] | None:
@@ -129,6 +141,20 @@ def mirrored_postures(postures: NDArray[np.float32] | None) -> NDArray[np.float3
     if postures is None:
         return None
     return np.asarray(postures[:, ::-1, :, :][..., _MIRROR_INDEX] * _MIRROR_SIGN, dtype=np.float32)
+
+
+def mirrored_reached(reached: NDArray[np.float64] | None) -> NDArray[np.float64] | None:
+    """The reached points of the y → −y mirrored grid (cells and y coordinates mirrored)."""
+    if reached is None:
+        return None
+    out = reached[:, ::-1, :, :].copy()
+    out[..., 1] *= -1.0
+    return out
+
+
+def mirrored_yaws(yaws: NDArray[np.float32] | None) -> NDArray[np.float32] | None:
+    """The required yaws of the mirrored grid (cells mirrored, yaws negated; NaN stays NaN)."""
+    return None if yaws is None else -yaws[:, ::-1, :]
 
 
 def mirrored_blocked_joints(blocked: NDArray[np.int8] | None) -> NDArray[np.int8] | None:

@@ -31,11 +31,15 @@ from wbc_kick.reach.cell_data import (
     checked_codes,
     checked_postures,
     checked_reached,
+    checked_yaws,
     mirrored_blocked_joints,
     mirrored_postures,
+    mirrored_reached,
+    mirrored_yaws,
     neighbour_graph,
     read_only,
     reason_counts,
+    turned_in_count,
 )
 from wbc_kick.reach.grid_file import (
     GRID_FORMAT,
@@ -49,6 +53,8 @@ from wbc_kick.reach.grid_file import (
 GRID_STAGES = ("kinematic", "physical")
 #: The kicking foot whose reachable space the grid holds.
 GRID_FEET = ("left", "right")
+#: The per-cell arrays a grid may carry besides its occupancy (and its file may hold).
+OPTIONAL_ARRAYS = ("reached", "postures", "reason", "blocked_joint", "required_yaw")
 Index3 = tuple[int, int, int]
 
 
@@ -84,6 +90,8 @@ class ReachableGrid:
         reason: optional (nx, ny, nz) uint8 code per cell, an index into :data:`CELL_REASONS`.
         blocked_joint: optional (nx, ny, nz) int8: ±(j + 1) when joint j of :data:`POSTURE_JOINTS`
             sat at its upper (+) / lower (−) limit and stopped the toe short of the cell, else 0.
+        required_yaw: optional (nx, ny, nz) float32: the kicking sole's yaw [rad] in Σ_sup a cell needs
+            (stage 1 reached it only with the foot turned in), NaN where the yaw is free.
         meta: JSON-serialisable extra information (e.g. which foot point the grid holds); deep-copied.
 
     Arrays are copied and stored read-only. Equality is identity.
@@ -101,6 +109,7 @@ class ReachableGrid:
     postures: NDArray[np.float32] | None = None
     reason: NDArray[np.uint8] | None = None
     blocked_joint: NDArray[np.int8] | None = None
+    required_yaw: NDArray[np.float32] | None = None
 
     def __post_init__(self) -> None:
         occupancy = np.array(self.occupancy)
@@ -127,6 +136,7 @@ class ReachableGrid:
                 raise GridError(f"{name} must be a str, got {getattr(self, name)!r}")
         reached = checked_reached(self.reached, occupancy.shape)
         postures = checked_postures(self.postures, occupancy.shape)
+        required_yaw = checked_yaws(self.required_yaw, occupancy.shape)
         codes = {"reason": checked_codes("reason", self.reason, occupancy.shape),
                  "blocked_joint": checked_codes("blocked_joint", self.blocked_joint, occupancy.shape)}
         try:
@@ -143,6 +153,7 @@ class ReachableGrid:
         object.__setattr__(self, "postures", postures)
         object.__setattr__(self, "reason", codes["reason"])
         object.__setattr__(self, "blocked_joint", codes["blocked_joint"])
+        object.__setattr__(self, "required_yaw", required_yaw)
 
     # ---------------------------------------------------------------- derived arrays (cached)
 
@@ -313,13 +324,8 @@ class ReachableGrid:
 
         Cell j maps to ny−1−j, so the new origin_y = −(origin_y + (ny−1)·res); reached y is negated.
         """
-        ny = self.shape[1]
         origin = self.origin.copy()
-        origin[1] = -(self.origin[1] + (ny - 1) * self.resolution)
-        reached = None
-        if self.reached is not None:
-            reached = self.reached[:, ::-1, :, :].copy()
-            reached[..., 1] *= -1.0
+        origin[1] = -(self.origin[1] + (self.shape[1] - 1) * self.resolution)
         return ReachableGrid(
             occupancy=self.occupancy[:, ::-1, :].copy(),
             origin=origin,
@@ -328,11 +334,12 @@ class ReachableGrid:
             foot="right" if self.foot == "left" else "left",
             model_hash=self.model_hash,
             generator_version=self.generator_version,
-            reached=reached,
+            reached=mirrored_reached(self.reached),
             meta=self.meta,
             postures=mirrored_postures(self.postures),
             reason=None if self.reason is None else self.reason[:, ::-1, :].copy(),
             blocked_joint=mirrored_blocked_joints(self.blocked_joint),
+            required_yaw=mirrored_yaws(self.required_yaw),
         )
 
     def posture_at(self, index: Index3) -> NDArray[np.float64] | None:
@@ -367,7 +374,7 @@ class ReachableGrid:
             "occupancy": self.occupancy,
             "metadata": np.array(json.dumps(self.metadata(), allow_nan=False)),
         }
-        for name in ("reached", "postures", "reason", "blocked_joint"):
+        for name in OPTIONAL_ARRAYS:
             if getattr(self, name) is not None:
                 arrays[name] = getattr(self, name)
         return write_archive(path, arrays)
@@ -382,17 +389,13 @@ class ReachableGrid:
                 another model is refused.
         """
         source = Path(path)
-        archive = read_archive(source, required=("occupancy", "metadata"),
-                               optional=("reached", "postures", "reason", "blocked_joint"))
+        archive = read_archive(source, required=("occupancy", "metadata"), optional=OPTIONAL_ARRAYS)
         occupancy, metadata_array = archive["occupancy"], archive["metadata"]
-        optional = {name: archive.get(name) for name in ("reached", "postures", "reason", "blocked_joint")}
+        optional = {name: archive.get(name) for name in OPTIONAL_ARRAYS}
         metadata = parse_metadata(metadata_array, source)
-        reached = optional["reached"]
         shape = tuple(metadata["shape"])
         if occupancy.shape != shape:
             raise GridError(f"{source}: occupancy has shape {occupancy.shape} but the metadata says {shape}")
-        if reached is not None and reached.shape != (*shape, 3):
-            raise GridError(f"{source}: reached has shape {reached.shape}, expected {(*shape, 3)}")
         if expected_model_hash is not None and metadata["model_hash"] != expected_model_hash:
             raise GridError(
                 f"grid was made for model {metadata['model_hash']}, current model is {expected_model_hash}; "
@@ -407,11 +410,8 @@ class ReachableGrid:
                 foot=metadata["foot"],
                 model_hash=metadata["model_hash"],
                 generator_version=metadata["generator_version"],
-                reached=reached,
                 meta=metadata["meta"],
-                postures=optional["postures"],
-                reason=optional["reason"],
-                blocked_joint=optional["blocked_joint"],
+                **optional,
             )
         except (GridError, TypeError, ValueError) as exc:
             raise GridError(f"{source}: invalid grid contents: {exc}") from exc
@@ -443,6 +443,7 @@ class ReachableGrid:
             "generator_version": self.generator_version,
             "has_reached": self.reached is not None,
             "has_postures": self.postures is not None,
+            "turned_in_cells": turned_in_count(self.occupancy, self.required_yaw),
             "reason_counts": reason_counts(self.reason),
             "blocked_joint_counts": blocked_joint_counts(self.blocked_joint),
             "meta": self.meta,

@@ -21,7 +21,13 @@ A cell is reachable when, standing on the other foot (support sole fixed at the 
 Each z-layer is solved in a fixed serpentine order, warm-starting each cell from the last
 solution of that layer (and falling back to fixed seeds), then the cells it missed that have two
 or more reachable face neighbours are retried from those neighbours' solutions, so the result
-does not depend on how layers are spread over processes.
+does not depend on how layers are spread over processes. Last, the cells still rejected as
+``collision`` are retried with the kicking sole drawn (weight 1) to a yaw turned in towards the
+support foot by each of :data:`TURN_IN_YAWS`, from the fixed seeds. In front of the support foot's
+toe the straight foot's heel hits the support foot, the turned-in one passes beside it. Those cells
+keep the yaw they need in ``required_yaw`` (NaN elsewhere: the yaw is free there), and a kick whose
+foot target is such a cell turns the foot to it. The pass runs after the others and seeds no other
+cell, so it only adds cells: every cell the earlier passes found keeps its solution.
 
 The grid keeps each reachable cell's joint solution (``postures``, the 25 actuated coordinates):
 the controller uses it as its posture reference near that cell, so that it reaches the cell with
@@ -46,6 +52,7 @@ from numpy.typing import NDArray
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.errors import ConfigError
+from wbc_kick.geometry import yaw_rotation
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.files import model_file
 from wbc_kick.model.ik import (
@@ -70,7 +77,7 @@ from wbc_kick.model.stance import (
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.grid_file import CELL_REASONS, POSTURE_JOINTS
 
-GENERATOR_VERSION = "3"
+GENERATOR_VERSION = "4"
 #: Thigh + tibia [m] (§1.2): the hip-to-ankle distance with a straight knee.
 LEG_LENGTH = 0.100 + 0.1029
 #: How far the kicking hip may travel from its stance place when the support leg bends [m].
@@ -79,6 +86,8 @@ HIP_TRAVEL = 0.06
 #: needing a turned foot still converges (1e-2 acted as a yaw limit), large enough to keep the
 #: solution unique.
 YAW_PREFERENCE = 1e-4
+#: Turned-in kicking-sole yaws [rad] (towards the support foot) tried on the cells a collision rejected.
+TURN_IN_YAWS = (0.2, 0.4, 0.6)
 _LEG_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
 
 
@@ -210,6 +219,22 @@ class _CellChecker:
                 reason = verdict if reason == "no_ik_solution" else reason
         return None, reason
 
+    def solve_turned_in(self, point: FloatArray) -> tuple[FloatArray, float] | None:
+        """A reachable configuration with the kick point at ``point`` [m] and the kicking sole turned
+        in (one of :data:`TURN_IN_YAWS`, from the fixed seeds), and the sole's yaw [rad]; or None."""
+        inward = -1.0 if self.spec.foot == "left" else 1.0
+        for yaw in TURN_IN_YAWS:
+            turned = FrameOrientationTask(SOLE_FRAME[self.spec.foot], yaw_rotation(inward * yaw), weight=1.0)
+            tasks: list[Task] = [*self.fixed_tasks[:-1], turned, FramePositionTask(TOE_FRAME[self.spec.foot], point)]
+            for seed in self.seeds:
+                result = solve_ik(self.kin, seed, tasks, self.active, self.tolerances, max_iterations=20)
+                if result.converged:
+                    q = root_at_sole(self.kin, result.q, self.support)
+                    if self._verdict(q) == "ok":  # _verdict ran the forward kinematics of q
+                        rotation = self.kin.frame_placement(SOLE_FRAME[self.spec.foot]).rotation
+                        return q, math.atan2(rotation[1, 0], rotation[0, 0])
+        return None
+
     def reachable(self, point: FloatArray) -> bool:
         """Whether the kick point can be at ``point`` [m] in Σ_sup, from the fixed seeds."""
         return self.solve(point) is not None
@@ -228,12 +253,14 @@ class _CellChecker:
 
 @dataclass(frozen=True)
 class LayerResult:
-    """Stage-1 result of some z-layers: occupancy, joint solutions and reason codes, (nx, ny, len(layers), ...)."""
+    """Stage-1 result of some z-layers: occupancy, joint solutions, reason codes and the yaws turned-in
+    cells need, (nx, ny, len(layers), ...)."""
 
     layers: list[int]
     occupancy: NDArray[np.bool_]
     postures: NDArray[np.float32]
     reason: NDArray[np.uint8]
+    required_yaw: NDArray[np.float32]
 
 
 def _check_layers(spec: KinematicGridSpec, origin: FloatArray, shape: tuple[int, int, int],
@@ -243,6 +270,7 @@ def _check_layers(spec: KinematicGridSpec, origin: FloatArray, shape: tuple[int,
     out = np.zeros((nx, ny, len(layers)), dtype=bool)
     postures = np.full((nx, ny, len(layers), len(POSTURE_JOINTS)), np.nan, dtype=np.float32)
     reasons = np.zeros((nx, ny, len(layers)), dtype=np.uint8)
+    required_yaw = np.full((nx, ny, len(layers)), np.nan, dtype=np.float32)
     for n, k in enumerate(layers):
         warm = None
         solutions: dict[tuple[int, int], FloatArray] = {}
@@ -264,9 +292,15 @@ def _check_layers(spec: KinematicGridSpec, origin: FloatArray, shape: tuple[int,
                     reasons[i, j, n] = CELL_REASONS.index("ok")
                     solutions[int(i), int(j)] = q
                     break
+        for i, j in np.argwhere(reasons[:, :, n] == CELL_REASONS.index("collision")):
+            turned = checker.solve_turned_in(origin + spec.resolution * np.array([i, j, k]))
+            if turned is not None:
+                out[i, j, n] = True
+                reasons[i, j, n] = CELL_REASONS.index("ok")
+                solutions[int(i), int(j)], required_yaw[i, j, n] = turned
         for (i, j), q in solutions.items():
             postures[i, j, n] = checker.kin.actuated_from_q(q)
-    return LayerResult(layers, out, postures, reasons)
+    return LayerResult(layers, out, postures, reasons, required_yaw)
 
 
 def grid_layout(spec: KinematicGridSpec) -> tuple[FloatArray, tuple[int, int, int]]:
@@ -298,16 +332,20 @@ def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -
     occupancy = np.zeros(shape, dtype=bool)
     postures = np.full((*shape, len(POSTURE_JOINTS)), np.nan, dtype=np.float32)
     reason = np.zeros(shape, dtype=np.uint8)
+    required_yaw = np.full(shape, np.nan, dtype=np.float32)
     tasks = (delayed(_check_layers)(spec, origin, shape, chunk) for chunk in layers)
     results: Iterator[LayerResult] = Parallel(n_jobs=jobs, return_as="generator_unordered")(tasks)
     for block in tqdm(results, total=len(layers), desc=f"kinematic grid ({spec.foot})", disable=not progress):
         occupancy[:, :, block.layers] = block.occupancy
         postures[:, :, block.layers] = block.postures
         reason[:, :, block.layers] = block.reason
+        required_yaw[:, :, block.layers] = block.required_yaw
     checker_meta = {
         "foot_point": f"{TOE_FRAME[spec.foot]}: centre of the round toe at mid foot height",
         "support_foot": other_foot(spec.foot),
-        "sole": "parallel to the ground, yaw free (weakly drawn towards 0); CoM over the support sole's centroid",
+        "sole": "parallel to the ground, yaw free (weakly drawn towards 0; cells a collision rejected retried "
+                "turned in by TURN_IN_YAWS, their yaw in required_yaw); CoM over the support sole's centroid",
+        "turn_in_yaws_rad": list(TURN_IN_YAWS),
         "position_tolerance_m": spec.position_tolerance,
         "tilt_tolerance_rad": spec.tilt_tolerance,
         "collision_margin_m": spec.collision_margin,
@@ -316,4 +354,4 @@ def generate_kinematic_grid(spec: KinematicGridSpec | None = None, jobs: int = -
     return ReachableGrid(occupancy=occupancy, origin=origin, resolution=spec.resolution, stage="kinematic",
                          foot=spec.foot, model_hash=NaoKinematics().model_hash,
                          generator_version=GENERATOR_VERSION, meta=checker_meta, postures=postures,
-                         reason=reason)
+                         reason=reason, required_yaw=required_yaw)

@@ -1,0 +1,61 @@
+"""The kicking sole's yaw target: along v_h within max_foot_yaw, or the yaw a turned-in cell needs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wbc_kick.control.foot_yaw import FootYawTarget
+from wbc_kick.geometry import direction_vector
+from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.request import KickGeometry
+
+
+def _grid(turned: bool) -> ReachableGrid:
+    occupancy = np.ones((5, 5, 2), dtype=bool)
+    yaws = np.full(occupancy.shape, np.nan, dtype=np.float32)
+    if turned:
+        yaws[2, 2, 1] = -0.4
+    return ReachableGrid(occupancy, np.array([0.08, 0.04, 0.03]), 0.01, "physical", "left", "m", "4",
+                         required_yaw=yaws)
+
+
+def _swing(foot_target: tuple[float, float, float], direction_deg: float) -> KickGeometry:
+    p_f = np.array(foot_target)
+    v_h = direction_vector(direction_deg)
+    return KickGeometry(hitting_spot=p_f + 0.04 * v_h, foot_target=p_f, hit_direction=v_h)
+
+
+def test_the_yaw_follows_v_h_within_the_limit():
+    target = FootYawTarget(max_foot_yaw=0.1)
+    grid = _grid(turned=False)
+    assert target(grid, _swing((0.10, 0.06, 0.04), 3.0)) == pytest.approx(math.radians(3.0))
+    assert target(grid, _swing((0.10, 0.06, 0.04), -30.0)) == pytest.approx(-0.1)
+
+
+def test_a_foot_target_in_a_turned_in_cell_takes_its_yaw():
+    target, grid = FootYawTarget(max_foot_yaw=0.1), _grid(turned=True)
+    assert target(grid, _swing((0.101, 0.061, 0.041), -30.0)) == pytest.approx(-0.4)
+    # The nearest reachable cell decides: one cell over, the yaw is free again.
+    assert target(grid, _swing((0.11, 0.06, 0.04), -30.0)) == pytest.approx(-0.1)
+    # A grid without required yaws (an older file) keeps the yaw free.
+    plain = ReachableGrid(grid.occupancy, grid.origin, grid.resolution, "physical", "left", "m", "3")
+    assert target(plain, _swing((0.10, 0.06, 0.04), -30.0)) == pytest.approx(-0.1)
+
+
+def test_a_ball_in_front_of_the_support_toe_is_kicked_with_the_foot_turned_in():
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    # (0.19, 0) in the stand frame, −15°: the left foot meets the ball in front of the right foot's toe,
+    # where only a turned-in foot clears the support foot (unreachable before stage 1's turned-in pass).
+    session = KickSession(KickSetup(ball_xy=(0.19, 0.0), direction_deg=-15.0, foot="auto", vision="truth"))
+    result = session.run()
+    controller = session.controller
+    assert result["outcome"] == "kicked" and not result["fell"], result["abort_reason"]
+    assert controller.foot == "left" and controller.swing is not None
+    required = controller.foot_yaw.required_yaw(controller.grid, controller.swing.foot_target)
+    assert required is not None and required < -0.15, "the swing's p_f is a turned-in cell (left: yaw < 0)"
+    assert controller.foot_yaw(controller.grid, controller.swing) == required
