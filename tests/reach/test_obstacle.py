@@ -30,6 +30,25 @@ def test_mask_removes_exactly_the_cells_whose_foot_comes_near():
     assert masked.meta["obstacle"] == [obstacle.x, obstacle.y, obstacle.radius]
 
 
+def test_the_mask_turns_the_foot_of_a_turned_in_cell():
+    from dataclasses import replace
+
+    from wbc_kick.model import nao_data as nd
+    from wbc_kick.reach.grid import ReachableGrid
+
+    occupancy = np.zeros((3, 3, 1), dtype=bool)
+    occupancy[1, 1, 0] = True
+    grid = ReachableGrid(occupancy, np.array([0.09, 0.05, 0.04]), 0.01, "physical", "left", "m", "4")
+    # An obstacle beside the straight foot's heel (the toe is at (0.10, 0.06); the heel 0.11 m behind it).
+    heel = np.array([0.10 - (nd.TOE_CENTER_X - nd.SOLE_BACK_X), 0.06])
+    obstacle = Obstacle(float(heel[0]), float(heel[1] + 0.10), 0.01)
+    assert mask_obstacle(grid, obstacle).occupancy[1, 1, 0], "the straight foot's heel is 10 cm from it"
+    yaws = np.full(occupancy.shape, np.nan, dtype=np.float32)
+    yaws[1, 1, 0] = -0.6  # turned in: the heel swings out (+y) towards the obstacle
+    turned = replace(grid, required_yaw=yaws)
+    assert not mask_obstacle(turned, obstacle).occupancy[1, 1, 0]
+
+
 def test_the_kick_goes_around_an_obstacle_behind_the_foot():
     result = run_kick(KickSetup(obstacle=Obstacle(-0.13, 0.11, 0.03)))
     assert result["outcome"] == "kicked" and not result["fell"]

@@ -104,6 +104,8 @@ class KickConfig:
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
+            A p_f in a cell stage 1 reached only turned in takes that cell's yaw instead
+            (:mod:`~wbc_kick.control.foot_yaw`).
         approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
             (from a reachable point behind p_f), wherever the retraction ended.
         follow_through: how far past p_f the foot pushes along v_h [m].

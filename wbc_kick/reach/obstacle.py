@@ -38,9 +38,10 @@ class Obstacle:
 
 def mask_obstacle(grid: ReachableGrid, obstacle: Obstacle, margin: float = OBSTACLE_MARGIN) -> ReachableGrid:
     """A copy of ``grid`` (Σ_sup of the support foot; ``obstacle`` in the same frame) without
-    the cells where the kicking sole's outline, unyawed around its toe point, would come within
-    ``radius + margin`` of the obstacle's axis. The polygon rows' worst violation stands in for the
-    distance outside the outline, which never exceeds it, so the mask errs on the safe side."""
+    the cells where the kicking sole's outline around its toe point, unyawed or turned by the
+    cell's required yaw, would come within ``radius + margin`` of the obstacle's axis. The polygon
+    rows' worst violation stands in for the distance outside the outline, which never exceeds it,
+    so the mask errs on the safe side."""
     side = grid.foot
     outline = sole_footprint(side) - np.array([nd.TOE_CENTER_X, nd.TOE_CENTER_Y_LEFT * (1 if side == "left" else -1)])
     polygon = SupportPolygon.from_points(outline)
@@ -48,6 +49,11 @@ def mask_obstacle(grid: ReachableGrid, obstacle: Obstacle, margin: float = OBSTA
     cells = np.argwhere(grid.occupancy | grid.has_posture)
     toes = grid.origin[:2] + grid.resolution * cells[:, :2]
     relative = np.array([obstacle.x, obstacle.y]) - toes  # the obstacle in each cell's foot frame
+    if grid.required_yaw is not None:  # a turned-in cell's foot is turned: rotate by −yaw (0 elsewhere)
+        yaw = np.nan_to_num(grid.required_yaw[tuple(cells.T)].astype(float))
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        relative = np.stack([cos * relative[:, 0] + sin * relative[:, 1],
+                             cos * relative[:, 1] - sin * relative[:, 0]], axis=1)
     inside_by = (polygon.b[:, None] - polygon.A @ relative.T).min(axis=0)
     near = tuple(cells[inside_by > -(obstacle.radius + margin)].T)
     occupancy = grid.occupancy.copy()
