@@ -49,8 +49,10 @@ def _run_power_sweep(powers: list[float]) -> None:
     print(f"wrote {path}")
 
 
-#: The rows run with the committed kick model and without one: (file suffix, label, CLI flag).
-KICK_MODEL_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"))
+#: The rows run with the committed kick model, without one, and with the turned-in cells (opt-in):
+#: (file suffix, label, CLI flag). A variant whose file is missing has no row.
+KICK_MODEL_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"),
+                       ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"))
 
 
 def _result_files(stem: str, suffix: str) -> str:

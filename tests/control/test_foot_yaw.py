@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from wbc_kick.control.config import KickConfig
 from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.geometry import direction_vector
 from wbc_kick.reach.grid import ReachableGrid
@@ -51,7 +52,9 @@ def test_a_ball_in_front_of_the_support_toe_is_kicked_with_the_foot_turned_in():
 
     # (0.19, 0) in the stand frame, −15°: the left foot meets the ball in front of the right foot's toe,
     # where only a turned-in foot clears the support foot (unreachable before stage 1's turned-in pass).
-    session = KickSession(KickSetup(ball_xy=(0.19, 0.0), direction_deg=-15.0, foot="auto", vision="truth"))
+    setup = KickSetup(ball_xy=(0.19, 0.0), direction_deg=-15.0, foot="auto", vision="truth",
+                      config=KickConfig(turned_in_cells=True))
+    session = KickSession(setup)
     result = session.run()
     controller = session.controller
     assert result["outcome"] == "kicked" and not result["fell"], result["abort_reason"]
@@ -59,3 +62,20 @@ def test_a_ball_in_front_of_the_support_toe_is_kicked_with_the_foot_turned_in():
     required = controller.foot_yaw.required_yaw(controller.grid, controller.swing.foot_target)
     assert required is not None and required < -0.15, "the swing's p_f is a turned-in cell (left: yaw < 0)"
     assert controller.foot_yaw(controller.grid, controller.swing) == required
+
+
+def test_by_default_a_kick_plans_without_the_turned_in_cells():
+    from wbc_kick.reach.planner import load_grids, plan_kick
+    from wbc_kick.reach.request import KickRequest
+
+    every, default = load_grids("physical"), load_grids("physical", turned_in=False)
+    for foot in ("left", "right"):
+        turned = np.isfinite(every[foot].required_yaw)
+        assert turned.any() and not (default[foot].occupancy & turned).any()
+        assert np.array_equal(default[foot].occupancy, every[foot].occupancy & ~turned)
+        assert not default[foot].has_posture[turned].any(), "the toe does not pass them either"
+        assert default[foot].required_yaw is None
+    # The request of the closed-loop test above: reachable only with the turned-in cells.
+    request = KickRequest.planar(0.19, 0.0, -15.0, 0.0325, foot="auto")
+    assert plan_kick(request, every, 0.0325, toe_lift=0.005).reachable
+    assert not plan_kick(request, default, 0.0325, toe_lift=0.005).reachable

@@ -49,11 +49,13 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
+    from wbc_kick.control.config import KickConfig
     from wbc_kick.experiments.accuracy_map import public, run_accuracy_map, save_accuracy_map
     from wbc_kick.session.setup import KickSetup
 
+    config = KickConfig(turned_in_cells=args.turned_in)
     report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation,
-                                                    kick_model=args.kick_model),
+                                             kick_model=args.kick_model, config=config),
                               jobs=args.jobs, csv_path=args.resume or args.csv, resume=args.resume is not None)
     if args.plot is not None:
         save_accuracy_map(report, args.plot)
@@ -131,6 +133,7 @@ def register(sub: Any) -> None:
                       help="resume from this CSV: keep its rows made by this code for these set-ups, run the rest")
     amap.add_argument("--vision", choices=("camera", "truth"), default="truth")
     amap.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
+    amap.add_argument("--turned-in", action="store_true", help="also plan in the grids' turned-in cells")
     amap.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
                         help="the kick model that aims the swing (none: no correction)")
     amap.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="the three heatmaps (.png/.svg/.pdf)")

@@ -93,7 +93,8 @@ def _cmd_retract(args: argparse.Namespace) -> int:
 
     ball = get_ball(args.ball_model)
     # What `wbc-kick kick` plans: the same grids (physical by default), δ, toe lift and foot rule.
-    grids = load_grids(args.stage, path=args.grid, foot=None if args.foot == "auto" else args.foot)
+    grids = load_grids(args.stage, path=args.grid, foot=None if args.foot == "auto" else args.foot,
+                       turned_in=args.turned_in)
     plan = plan_kick(_request_from_args(args, ball.radius), grids, ball.radius, delta=args.delta,
                      planar=not args.three_d, toe_lift=args.toe_lift)
     result = {**plan.to_dict(), "grid": str(args.grid) if args.grid is not None else args.stage,
@@ -163,5 +164,7 @@ def register(sub: Any) -> None:
                               f"as `wbc-kick kick`)")
     retract.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     retract.add_argument("--three-d", action="store_true", help="search the whole 3-D grid, not the ball-height slice")
+    retract.add_argument("--turned-in", action="store_true",
+                         help="plan in the turned-in cells too (as `wbc-kick kick --turned-in`)")
     retract.add_argument("--json", action="store_true", help="JSON output")
     retract.set_defaults(handler=_cmd_retract)

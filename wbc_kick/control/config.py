@@ -105,7 +105,12 @@ class KickConfig:
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
             A p_f in a cell stage 1 reached only turned in takes that cell's yaw instead
-            (:mod:`~wbc_kick.control.foot_yaw`).
+            (:mod:`~wbc_kick.control.foot_yaw`, with ``turned_in_cells``).
+        turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
+            toe, reached only with the sole turned in; off by default). They make 12 more of the
+            map's 126 requests kickable without a fall, but 6 of the 53 turned-in kicks of the
+            nominal set fell (tipped over the support sole at the end of the swing) and their
+            direction error has a median of 8.4° (benchmarks/results/*_turned_in.*).
         approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
             (from a reachable point behind p_f), wherever the retraction ended.
         follow_through: how far past p_f the foot pushes along v_h [m].
@@ -155,6 +160,7 @@ class KickConfig:
     power: float = 1.0
     toe_lift: float = 0.005
     max_foot_yaw: float = 0.1
+    turned_in_cells: bool = False
     approach_distance: float = 0.05
     follow_through: float = 0.06
     execution_dwell: float = 0.1

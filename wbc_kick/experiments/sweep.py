@@ -88,13 +88,15 @@ def split_reachable(setups: Sequence[KickSetup]) -> tuple[list[KickSetup], list[
     from wbc_kick.reach.planner import load_grids, plan_kick
     from wbc_kick.reach.request import KickRequest
 
-    grids = {stage: load_grids(stage) for stage in {s.grid_stage for s in setups}}
+    grids = {(stage, turned_in): load_grids(stage, turned_in=turned_in)
+             for stage, turned_in in {(s.grid_stage, s.config.turned_in_cells) for s in setups}}
     inside: list[KickSetup] = []
     outside: list[KickSetup] = []
     for setup in setups:
         radius = get_ball(setup.ball).radius
         request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
-        plan = plan_kick(request, grids[setup.grid_stage], radius, setup.config.delta, toe_lift=setup.config.toe_lift)
+        plan = plan_kick(request, grids[setup.grid_stage, setup.config.turned_in_cells], radius, setup.config.delta,
+                         toe_lift=setup.config.toe_lift)
         ok = plan.reachable and plan.retraction.g_hat >= setup.config.g_hat_min
         (inside if ok else outside).append(setup)
     return inside, outside

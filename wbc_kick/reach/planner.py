@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -34,8 +34,11 @@ def grid_file(stage: str, foot: str) -> Path:
     return models_dir() / "nao" / "reachable" / f"{stage}_{foot}.npz"
 
 
-def load_grids(stage: str = "kinematic", path: Path | None = None, foot: str | None = None) -> dict[str, ReachableGrid]:
+def load_grids(stage: str = "kinematic", path: Path | None = None, foot: str | None = None,
+               turned_in: bool = True) -> dict[str, ReachableGrid]:
     """Kicking foot → grid. ``path`` loads one file (its foot; the other foot is its mirror).
+    ``turned_in=False`` drops the cells reached only with the sole turned in
+    (:func:`without_turned_in`, what a kick plans in unless ``KickConfig.turned_in_cells``).
 
     Raises :class:`GridError` for a missing or corrupt file or one made for another model.
     """
@@ -44,15 +47,27 @@ def load_grids(stage: str = "kinematic", path: Path | None = None, foot: str | N
         grid = ReachableGrid.load(path, expected_model_hash=expected)
         if foot is not None and grid.foot != foot:
             grid = grid.mirrored()
-        return {grid.foot: grid, other_foot(grid.foot): grid.mirrored()}
-    grids = {}
-    for side in FEET:
-        file = grid_file(stage, side)
-        if not file.is_file():
-            raise GridError(f"no {stage} grid for the {side} foot at {file}; "
-                            f"generate it with `wbc-kick reachable generate --stage {stage} --foot {side}`")
-        grids[side] = ReachableGrid.load(file, expected_model_hash=expected)
-    return grids
+        grids = {grid.foot: grid, other_foot(grid.foot): grid.mirrored()}
+    else:
+        grids = {}
+        for side in FEET:
+            file = grid_file(stage, side)
+            if not file.is_file():
+                raise GridError(f"no {stage} grid for the {side} foot at {file}; "
+                                f"generate it with `wbc-kick reachable generate --stage {stage} --foot {side}`")
+            grids[side] = ReachableGrid.load(file, expected_model_hash=expected)
+    return grids if turned_in else {side: without_turned_in(grid) for side, grid in grids.items()}
+
+
+def without_turned_in(grid: ReachableGrid) -> ReachableGrid:
+    """``grid`` without its turned-in cells (a finite ``required_yaw``): not reachable, no posture,
+    so the toe does not pass them either. The other cells and arrays stay as they are."""
+    if grid.required_yaw is None:
+        return grid
+    turned = np.isfinite(grid.required_yaw)
+    postures = None if grid.postures is None else np.where(turned[..., None], np.nan, grid.postures)
+    return replace(grid, occupancy=grid.occupancy & ~turned, postures=postures, required_yaw=None,
+                   meta={**grid.meta, "turned_in_cells": "dropped"})
 
 
 @dataclass(frozen=True, eq=False)

@@ -90,7 +90,7 @@ class KickSession:
         mismatch = mismatch_preset(s.mismatch) if isinstance(s.mismatch, str) else s.mismatch
         apply_mismatch(self.sim.model, mismatch, seed=s.seed + 7919)
         self.kin = NaoKinematics()
-        self.grids = load_grids(s.grid_stage)
+        self.grids = load_grids(s.grid_stage, turned_in=s.config.turned_in_cells)
         self.foot = self._choose_foot()
         self.support = other_foot(self.foot)
         # Σ_sup at the start, fixed in the world: the frame of the ball trace and the figures.
