@@ -5,7 +5,8 @@ v_h (clipped to ``max_foot_yaw``) keeps the swing clear of the support foot for 
 front of the support foot's toe, though, a straight foot's heel hits the support foot: stage 1
 reaches those cells only with the sole turned in and stores that yaw in the grid's
 ``required_yaw`` (:mod:`~wbc_kick.reach.kinematic_grid`). A kick whose foot target p_f lies in such a
-cell turns the sole to it, as stage 2 verified it.
+cell turns the sole to it, as stage 2 verified it. Kicks plan in those cells only with
+``KickConfig.turned_in_cells``; otherwise their grids carry none and the yaw always follows v_h.
 """
 
 from __future__ import annotations
