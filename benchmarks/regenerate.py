@@ -51,7 +51,7 @@ def _run_power_sweep(powers: list[float]) -> None:
 
 #: The rows run with the committed kick model, without one, and with the turned-in cells (opt-in):
 #: (file suffix, label, CLI flag). A variant whose file is missing has no row.
-KICK_MODEL_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"),
+RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"),
                        ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"))
 
 
@@ -109,7 +109,7 @@ def table() -> str:
                           f"{r['direction_error_deg']:+.1f}°" for r in sweep["rows"])
         rows.append(("Power sweep, default kick (power: ball speed, roll, direction error)", cells,
                      f"`{sweep['command']}`"))
-    for suffix, note, flag in KICK_MODEL_VARIANTS:
+    for suffix, note, flag in RESULT_VARIANTS:
         nominal = _nominal_summary(f"nominal{suffix}.md")
         if nominal is not None:
             predictors = ""
@@ -125,7 +125,7 @@ def table() -> str:
                          f"{predictors}",
                          f"`python benchmarks/nominal_set.py --kicks 200 --jobs 2{flag}{out}`"))
     map_rows: list[tuple[str, str, str]] = []  # after the VI.C rows
-    for suffix, note, flag in KICK_MODEL_VARIANTS:
+    for suffix, note, flag in RESULT_VARIANTS:
         accuracy = _load(f"accuracy{suffix}.json")
         if accuracy is not None:
             s = accuracy["summary"]

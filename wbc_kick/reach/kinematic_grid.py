@@ -137,14 +137,17 @@ class _CellChecker:
         for name in ("LHipYawPitch", *(side + joint for side in "LR" for joint in _LEG_JOINTS)):
             self.active[6 + nd.ACTUATED_JOINT_NAMES.index(name)] = True
         centroid = support_centroid(self.support)
-        self.fixed_tasks: list[Task] = [
+        #: Support sole fixed, CoM over it, kicking sole flat, near the stance; then the kicking
+        #: sole's yaw (a weak preference for the support sole's, no limit; the turned-in pass swaps it).
+        self.posture_tasks: list[Task] = [
             FramePositionTask(SOLE_FRAME[self.support], np.zeros(3), weight=1e4),
             FrameOrientationTask(SOLE_FRAME[self.support], np.eye(3), weight=1e4),
             ComTask(np.array([centroid[0], centroid[1], 0.0]), weight=1.0),
             FrameTiltTask(SOLE_FRAME[spec.foot], np.array([0.0, 0.0, 1.0]), weight=1.0),
             PostureTask(self.stance),
-            FrameOrientationTask(SOLE_FRAME[spec.foot], np.eye(3), weight=YAW_PREFERENCE),  # a preference, no limit
         ]
+        self.fixed_tasks: list[Task] = [
+            *self.posture_tasks, FrameOrientationTask(SOLE_FRAME[spec.foot], np.eye(3), weight=YAW_PREFERENCE)]
         self.tolerances = (1e-4, 1e-3, 2e-3, spec.tilt_tolerance, math.inf, math.inf, spec.position_tolerance)
         self.geometry = pin.buildGeomFromUrdf(self.kin.model, str(model_file("nao.urdf")), pin.GeometryType.COLLISION)
         kick_links = {f"{prefix}Tibia", "l_ankle" if spec.foot == "left" else "r_ankle"}
@@ -207,7 +210,23 @@ class _CellChecker:
         if np.linalg.norm(point - self.toe_offset - self.hip) > LEG_LENGTH + HIP_TRAVEL:
             return None, "beyond_reach"
         tasks: list[Task] = [*self.fixed_tasks, FramePositionTask(TOE_FRAME[self.spec.foot], point)]
-        seeds = self.seeds if warm is None else [warm, *self.seeds]
+        return self._solve_from(tasks, self.seeds if warm is None else [warm, *self.seeds])
+
+    def solve_turned_in(self, point: FloatArray) -> tuple[FloatArray, float] | None:
+        """A reachable configuration with the kick point at ``point`` [m] and the kicking sole turned
+        in (one of :data:`TURN_IN_YAWS`, from the fixed seeds), and the sole's yaw [rad]; or None."""
+        inward = -1.0 if self.spec.foot == "left" else 1.0
+        for yaw in TURN_IN_YAWS:
+            turned = FrameOrientationTask(SOLE_FRAME[self.spec.foot], yaw_rotation(inward * yaw), weight=1.0)
+            tasks: list[Task] = [*self.posture_tasks, turned, FramePositionTask(TOE_FRAME[self.spec.foot], point)]
+            q, _ = self._solve_from(tasks, self.seeds)
+            if q is not None:  # _verdict ran the forward kinematics of q last
+                rotation = self.kin.frame_placement(SOLE_FRAME[self.spec.foot]).rotation
+                return q, math.atan2(rotation[1, 0], rotation[0, 0])
+        return None
+
+    def _solve_from(self, tasks: list[Task], seeds: list[FloatArray]) -> tuple[FloatArray | None, str]:
+        """The first converged, accepted posture from ``seeds`` in order, or None and why not."""
         reason = "no_ik_solution"
         for seed in seeds:
             result = solve_ik(self.kin, seed, tasks, self.active, self.tolerances, max_iterations=20)
@@ -218,22 +237,6 @@ class _CellChecker:
                     return q, "ok"
                 reason = verdict if reason == "no_ik_solution" else reason
         return None, reason
-
-    def solve_turned_in(self, point: FloatArray) -> tuple[FloatArray, float] | None:
-        """A reachable configuration with the kick point at ``point`` [m] and the kicking sole turned
-        in (one of :data:`TURN_IN_YAWS`, from the fixed seeds), and the sole's yaw [rad]; or None."""
-        inward = -1.0 if self.spec.foot == "left" else 1.0
-        for yaw in TURN_IN_YAWS:
-            turned = FrameOrientationTask(SOLE_FRAME[self.spec.foot], yaw_rotation(inward * yaw), weight=1.0)
-            tasks: list[Task] = [*self.fixed_tasks[:-1], turned, FramePositionTask(TOE_FRAME[self.spec.foot], point)]
-            for seed in self.seeds:
-                result = solve_ik(self.kin, seed, tasks, self.active, self.tolerances, max_iterations=20)
-                if result.converged:
-                    q = root_at_sole(self.kin, result.q, self.support)
-                    if self._verdict(q) == "ok":  # _verdict ran the forward kinematics of q
-                        rotation = self.kin.frame_placement(SOLE_FRAME[self.spec.foot]).rotation
-                        return q, math.atan2(rotation[1, 0], rotation[0, 0])
-        return None
 
     def reachable(self, point: FloatArray) -> bool:
         """Whether the kick point can be at ``point`` [m] in Σ_sup, from the fixed seeds."""
