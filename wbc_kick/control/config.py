@@ -101,6 +101,10 @@ class KickConfig:
         toe_lift: the toe centre meets the ball this far above its centre [m] (below the toe's
             half height, 15 mm, the ball still meets the toe's vertical side); the sole then
             clears the floor by r_b − 15 mm + toe_lift.
+        arm_abduction: how much further out than the stand posture both shoulders roll during
+            the kick [rad] (the stance's posture reference). Hanging as they stand, the hands were
+            hit by the swinging thigh in 171 of the 197 kicks of the nominal set, before the
+            ball; those kicks left 2.9° off against 1.7° for the other 26 (session 8).
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
@@ -159,6 +163,7 @@ class KickConfig:
     execution_acceleration: float = 25.0
     power: float = 1.0
     toe_lift: float = 0.005
+    arm_abduction: float = 0.3
     max_foot_yaw: float = 0.1
     turned_in_cells: bool = False
     approach_distance: float = 0.05
@@ -191,6 +196,8 @@ class KickConfig:
             raise ConfigError(f"retraction_mode must be 'climb', 'ascent' or 'argmax', got {self.retraction_mode!r}")
         if not (math.isfinite(self.toe_lift) and 0.0 <= self.toe_lift < 0.015):
             raise ConfigError(f"toe_lift must be within [0, 0.015) m (the toe's half height), got {self.toe_lift!r}")
+        if not (math.isfinite(self.arm_abduction) and 0.0 <= self.arm_abduction <= 0.8):
+            raise ConfigError(f"arm_abduction must be within [0, 0.8] rad, got {self.arm_abduction!r}")
         if self.max_qp_failures < 1:
             raise ConfigError(f"max_qp_failures must be ≥ 1, got {self.max_qp_failures}")
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",

@@ -38,7 +38,7 @@ from wbc_kick.control.wrapup import TOE_ABOVE_SOLE, BothFeetPolygon, WrapUp
 from wbc_kick.errors import InvalidRequestError
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import BallEstimate, SensorReading
-from wbc_kick.model.stance import other_foot, single_support_stance
+from wbc_kick.model.stance import arms_out, other_foot, single_support_stance
 from wbc_kick.model.support import SupportPolygon, sole_footprint
 from wbc_kick.reach.aim import AimedKick, aim_in_grid
 from wbc_kick.reach.grid import ReachableGrid
@@ -112,7 +112,7 @@ class KickController:
         self.foot_yaw = FootYawTarget(self.config.max_foot_yaw)
         self.cell_postures = CellPostures(self.kin, self.posture_grid or self._free_grid, self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
-        self.u_stance = self.kin.actuated_from_q(stance)
+        self.u_stance = arms_out(self.kin.actuated_from_q(stance), self.config.arm_abduction)
         tk = tick_kinematics(self.kin, self.u_stance, self.support)
         self.toe_stance = tk.toe.copy()
         self.com_support = tk.com[:2].copy()

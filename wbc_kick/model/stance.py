@@ -93,3 +93,14 @@ def single_support_stance(kin: NaoKinematics, support: str = "right", lift: floa
         active[6 + nd.ACTUATED_JOINT_NAMES.index(name)] = True
     result = solve_ik(kin, q, tasks, active, tolerances=(1e-5, 1e-4, 1e-4, 2e-2, 1e-4, 1e-3), max_iterations=200)
     return root_at_sole(kin, result.q, support)
+
+
+def arms_out(u: FloatArray, abduction: float) -> FloatArray:
+    """The actuated posture ``u`` [rad] (25) with both shoulders rolled ``abduction`` [rad] further
+    out, away from the legs (LShoulderRoll up, RShoulderRoll down; clipped to their limits)."""
+    names = nd.ACTUATED_JOINT_NAMES
+    out = np.asarray(u, dtype=float).copy()
+    for name, sign in (("LShoulderRoll", 1.0), ("RShoulderRoll", -1.0)):
+        joint = nd.ACTUATED_JOINTS[names.index(name)]
+        out[names.index(name)] = np.clip(out[names.index(name)] + sign * abduction, joint.lower, joint.upper)
+    return out
