@@ -50,6 +50,9 @@ from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_del
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
 BALL_AT_REST = 0.05
+#: The plan is kept while the ball estimate stays this close [m] to where it was planned (a tenth
+#: of a grid cell) and the direction is unchanged; a plan costs a third of a tick.
+PLAN_TOLERANCE = 1e-3
 
 
 @dataclass
@@ -96,12 +99,10 @@ class KickController:
         self._free_grid = self.grids[self.foot]
         # With an obstacle the kick plans in the grid without the cells whose foot would touch it.
         self.grid = self._free_grid if self.obstacle is None else mask_obstacle(self._free_grid, self.obstacle)
-        self.phase = Phase.PREPARATION
-        self.phase_start = 0.0
+        self.phase, self.phase_start = Phase.PREPARATION, 0.0
         self.phases: list[dict[str, Any]] = []
         self.abort_reason: str | None = None
-        self.withdrawn = False
-        self.qp_failures = 0
+        self.withdrawn, self.qp_failures = False, 0
         #: Ticks that raised inside the controller (each held the last command), and the last message.
         self.tick_errors = 0
         self.error_message: str | None = None
@@ -114,13 +115,13 @@ class KickController:
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self.u_stance = arms_out(self.kin.actuated_from_q(stance), self.config.arm_abduction)
         tk = tick_kinematics(self.kin, self.u_stance, self.support)
-        self.toe_stance = tk.toe.copy()
-        self.com_support = tk.com[:2].copy()
+        self.toe_stance, self.com_support = tk.toe.copy(), tk.com[:2].copy()
         self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
         self.qp = TickQP(self.kin, self.config, self.u_stance, self.dt, self.head_source)
         self.lower, self.upper, self.max_step = self.qp.lower, self.qp.upper, self.qp.max_step
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
+        self._planned_for: tuple[FloatArray, FloatArray] | None = None  # (ball, direction) of self.plan
         #: The execution's toe route (grid path to p_f and on through the ball).
         self.route: ToeRoute | None = None
         self.both_feet = BothFeetPolygon(self.support, self.foot)
@@ -142,8 +143,7 @@ class KickController:
         #: Whether this tick's targets keep the robot on the support foot alone.
         self.single_support = False
         self.t0 = 0.0
-        self.toe0 = self.toe_stance.copy()
-        self.com0 = self.com_support.copy()
+        self.toe0, self.com0 = self.toe_stance.copy(), self.com_support.copy()
         self.com_height = float(tk.com[2])
 
     # ------------------------------------------------------------------ public
@@ -248,7 +248,8 @@ class KickController:
             return self._execution(t, elapsed, tk)
         if self.phase is Phase.WRAP_UP:
             return self._wrap_up(t, tk)
-        return Targets(toe=self.toe0, com_xy=self.com0, polygon=self.both_feet.at(tk), toe_height_min=-1.0)
+        return Targets(toe=self.toe0, com_xy=self.com0, polygon=self.both_feet.at(tk), toe_height_min=-1.0,
+                       posture_reference=self.wrapup.stand_posture)  # done: stand as the kick began
 
     def _preparation(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
         """Shift the CoM over the support foot, lift the kicking foot, hold."""
@@ -355,6 +356,9 @@ class KickController:
         position = np.asarray(ball.position, dtype=float)
         if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
             position = np.array([position[0], position[1], self.ball_radius])
+        if (self._planned_for is not None and np.array_equal(self._planned_for[1], self.direction)
+                and float(np.linalg.norm(position - self._planned_for[0])) < PLAN_TOLERANCE):
+            return None
         try:
             request = KickRequest(position, self.direction, self.foot)
             plan = self._plan(request, self.grid)
@@ -370,7 +374,7 @@ class KickController:
                 return self._break_off("obstacle" if free is not None and free.reachable else "unreachable")
             blocked = free is not None and free.retraction.g_hat >= self.config.g_hat_min
             return self._break_off("obstacle" if blocked else "low_precision")
-        self.plan = plan
+        self.plan, self._planned_for = plan, (position, self.direction.copy())
         return None
 
     def _plan(self, request: KickRequest, grid: ReachableGrid) -> KickPlan:
