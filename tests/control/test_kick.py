@@ -175,3 +175,26 @@ def test_the_default_kick_with_the_kick_model_stays_strong_and_straight():
     assert abs(r["direction_commanded_deg"]) <= 1.0, r["direction_commanded_deg"]
     assert r["outcome"] == "kicked" and r["ball_speed_mps"] >= 1.8 and r["ball_distance_m"] >= 2.0, r
     assert abs(r["direction_error_deg"]) <= 2.0 * r["precision_predicted_deg"], r["direction_error_deg"]
+
+
+def test_the_plan_is_kept_while_the_request_stands_and_redone_when_it_changes():
+    session = KickSession(KickSetup(vision="truth", kick_model=None))
+    _step_until(session, "retraction", extra_ticks=2)
+    controller = session.controller
+    plans = []
+    plan = controller._plan
+
+    def counting_plan(request, grid):
+        plans.append(request.ball_position.copy())
+        return plan(request, grid)
+
+    controller._plan = counting_plan
+    for _ in range(10):
+        session.step()
+    assert plans == []  # the ball lies still: the same plan every tick
+    session.move_ball((0.165, 0.10))  # 5 mm: a new request
+    session.step()
+    assert len(plans) == 1
+    session.set_direction(10.0)
+    session.step()
+    assert len(plans) == 2 and controller.phase.value == "retraction"
