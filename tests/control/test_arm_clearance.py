@@ -1,4 +1,4 @@
-"""The kick's arm posture keeps the hands off the swinging legs (``KickConfig.arm_abduction``)."""
+"""Arms held out keep the hands off the swinging legs (``KickConfig.arm_abduction``, opt-in)."""
 
 from __future__ import annotations
 
@@ -39,8 +39,12 @@ def test_hands_hanging_as_they_stand_are_hit_by_the_thigh():
     assert ("LThigh", "l_wrist") in pairs
 
 
-def test_kick_arm_posture_keeps_the_hands_off_the_legs():
-    pairs, result = _arm_leg_contacts(KickConfig())
+def test_default_posture_leaves_the_hands_hanging():
+    assert KickConfig().arm_abduction == 0.0
+
+
+def test_arms_held_out_keep_the_hands_off_the_legs():
+    pairs, result = _arm_leg_contacts(KickConfig(arm_abduction=0.3))
     assert pairs == set()
     assert result["outcome"] == "kicked" and not result["fell"]
 

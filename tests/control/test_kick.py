@@ -157,44 +157,17 @@ def test_default_kick_is_strong_and_ends_in_the_stand_pose(strong_session):
     assert abs(r["direction_error_deg"]) <= 2.0, r["direction_error_deg"]
     assert r["retraction_point_error_m"] <= 0.03, r["retraction_point_error_m"]
     assert r["foot_speed_at_contact_mps"] >= 1.5, r["foot_speed_at_contact_mps"]
-    # The real ξ = c + ċ/ω leaves the sole by at most a millimetre, in the tick before the ball
-    # takes the leg's momentum (0.4 mm since the arms are held out and the foot is faster).
-    assert r["capture_point_margin_min_m"] > -0.001
+    assert r["capture_point_margin_min_m"] > 0.0
     c = strong_session.controller
     assert np.max(np.abs(c.u - c.wrapup.stand_posture)) < 0.1
 
 
 def test_the_default_kick_with_the_kick_model_stays_strong_and_straight():
-    """With the committed kick model the default kick stays strong, is re-aimed by at most 1°,
-    and leaves within twice the model's own predicted precision σ̂ of its direction (a degree-2
-    ridge model re-aimed it by 3° and sent it +3.9° off). The session-8 model (arms held out)
-    predicts +1.1° for the swing along the request, re-aims it by −1° and sends it −2.2° off, where
-    the swing along the request goes −0.9°: #12's 2° bar is missed by 0.2° with the model."""
+    """With the committed kick model the default kick keeps #12's bars: the model predicts almost
+    no turn for it, so it is not re-aimed (a degree-2 ridge model re-aimed it by 3° and sent it
+    +3.9° off; the spline does not)."""
     r = KickSession(KickSetup(vision="truth")).run()
     assert r["kick_model"] is not None and r["precision_predicted_deg"] > 0.0
     assert abs(r["direction_commanded_deg"]) <= 1.0, r["direction_commanded_deg"]
     assert r["outcome"] == "kicked" and r["ball_speed_mps"] >= 1.8 and r["ball_distance_m"] >= 2.0, r
-    assert abs(r["direction_error_deg"]) <= 2.0 * r["precision_predicted_deg"], r["direction_error_deg"]
-
-
-def test_the_plan_is_kept_while_the_request_stands_and_redone_when_it_changes():
-    session = KickSession(KickSetup(vision="truth", kick_model=None))
-    _step_until(session, "retraction", extra_ticks=2)
-    controller = session.controller
-    plans = []
-    plan = controller._plan
-
-    def counting_plan(request, grid):
-        plans.append(request.ball_position.copy())
-        return plan(request, grid)
-
-    controller._plan = counting_plan
-    for _ in range(10):
-        session.step()
-    assert plans == []  # the ball lies still: the same plan every tick
-    session.move_ball((0.165, 0.10))  # 5 mm: a new request
-    session.step()
-    assert len(plans) == 1
-    session.set_direction(10.0)
-    session.step()
-    assert len(plans) == 2 and controller.phase.value == "retraction"
+    assert abs(r["direction_error_deg"]) <= 2.0, r["direction_error_deg"]

@@ -203,10 +203,6 @@ def test_a_cop_pinned_at_the_fsr_edge_counts_as_the_sole_tipping():
 def test_the_sweep_kick_that_rocked_the_sole_over_now_stands():
     # (0.21, 0.09) stand frame, −30°: the follow-through rocked the support sole onto its inner edge,
     # the stabiliser integrated the pinned CoP and threw the robot over the outer edge (session 5's sweep).
-    # The scenario needs the hands as they stand: with the kick's arm posture this request (its p_r
-    # out of reach, the toe held at its clearance floor) scrapes the toe on the floor, twists the
-    # support foot, misses the ball and falls in wrap-up (session 8's closing note).
-    result = run_kick(KickSetup(ball_xy=(0.21, 0.09), direction_deg=-30.0, foot="auto", vision="truth",
-                                config=KickConfig(arm_abduction=0.0)))
+    result = run_kick(KickSetup(ball_xy=(0.21, 0.09), direction_deg=-30.0, foot="auto", vision="truth"))
     assert result["outcome"] == "kicked" and not result["fell"]
     assert result["com_margin_min_m"] > 0.0

@@ -43,11 +43,8 @@ def test_lost_ball_breaks_off_with_ball_lost():
 def test_a_ball_hidden_by_the_kicking_foot_in_the_retraction_is_kicked():
     # Close in front of the left foot the retracting foot hides the ball from the bottom camera for
     # about 0.6 s; the ball lies still where the filter predicts it, so it is not lost (session 5:
-    # 8 of the camera sweep's 102 kicks aborted ball_lost here). Whether the foot hides the ball
-    # depends on where it retracts to: the swing along the request (no kick model) at (0.15, 0.08)
-    # hides it for 41 frames since the arms are held out in the kick.
-    result = run_kick(KickSetup(vision="camera", foot="auto", ball_xy=(0.15, 0.08), direction_deg=0.0,
-                                kick_model=None))
+    # 8 of the camera sweep's 102 kicks aborted ball_lost here).
+    result = run_kick(KickSetup(vision="camera", foot="auto", ball_xy=(0.15, 0.09), direction_deg=0.0))
     assert result["outcome"] == "kicked", result["abort_reason"]
     assert result["detections_missed"] > 5  # it was hidden
     assert not result["fell"]

@@ -69,6 +69,14 @@ def float_within(low: float, high: float, low_open: bool = False) -> Callable[[s
     return parse
 
 
+def add_arm_abduction(parser: argparse.ArgumentParser) -> None:
+    """``--arm-abduction RAD``, :attr:`~wbc_kick.control.config.KickConfig.arm_abduction`."""
+    parser.add_argument("--arm-abduction", type=float_within(0.0, 0.8), default=0.0, metavar="RAD",
+                        help="roll both shoulders this much further out during the kick [rad, 0–0.8; default 0: "
+                             "as they stand]; pair it with a kick model trained so "
+                             "(benchmarks/results/kick_model_arms_out.json for 0.3)")
+
+
 def int_at_least(minimum: int) -> Callable[[str], int]:
     """An argparse type: an integer ≥ ``minimum``."""
 

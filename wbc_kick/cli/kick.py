@@ -8,6 +8,7 @@ import sys
 from typing import Any
 
 from wbc_kick.cli.args import (
+    add_arm_abduction,
     emit_json,
     finite_float,
     float_list,
@@ -31,6 +32,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     if args.obstacle is not None and len(args.obstacle) != 3:
         raise ConfigError(f"--obstacle takes X,Y,RADIUS [m], got {len(args.obstacle)} numbers")
     config = KickConfig(power=args.power, retraction_mode=args.retraction_mode, turned_in_cells=args.turned_in,
+                        arm_abduction=args.arm_abduction,
                         stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
@@ -89,6 +91,7 @@ def register(sub: Any) -> None:
                       help="the kick model that aims the swing (default: the committed one; none: no correction)")
     kick.add_argument("--turned-in", action="store_true",
                       help="also plan in the grids' turned-in cells (in front of the support toe; off by default)")
+    add_arm_abduction(kick)
     kick.add_argument("--seed", type=seed_int, default=0, help="seed of the sensor noise and mismatch (≥ 0)")
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     kick.add_argument("--video", type=output_file(*VIDEO_SUFFIXES), help="write an mp4/gif of the kick")

@@ -102,9 +102,12 @@ class KickConfig:
             half height, 15 mm, the ball still meets the toe's vertical side); the sole then
             clears the floor by r_b − 15 mm + toe_lift.
         arm_abduction: how much further out than the stand posture both shoulders roll during
-            the kick [rad] (the stance's posture reference). Hanging as they stand, the hands were
-            hit by the swinging thigh in 171 of the 197 kicks of the nominal set, before the
-            ball; those kicks left 2.9° off against 1.7° for the other 26 (session 8).
+            the kick [rad] (the stance's posture reference; done, they come back in). Hanging as
+            they stand, the hands are hit by the swinging thigh before the ball in 171 of the 197
+            kicked kicks of the nominal set; those leave 2.9° off against 1.7° for the other 26.
+            0.3 rad keeps them clear and the ball rolls 5.0 m instead of 3.4 m, but cross-body
+            kicks of a ball far in front of the kicking foot miss or fall more often, so it is off
+            by default (session 8; pair it with a kick model trained so).
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
@@ -163,7 +166,7 @@ class KickConfig:
     execution_acceleration: float = 25.0
     power: float = 1.0
     toe_lift: float = 0.005
-    arm_abduction: float = 0.3
+    arm_abduction: float = 0.0
     max_foot_yaw: float = 0.1
     turned_in_cells: bool = False
     approach_distance: float = 0.05

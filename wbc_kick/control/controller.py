@@ -50,9 +50,6 @@ from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_del
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
 BALL_AT_REST = 0.05
-#: The plan is kept while the ball estimate stays this close [m] to where it was planned (a tenth
-#: of a grid cell) and the direction is unchanged; a plan costs a third of a tick.
-PLAN_TOLERANCE = 1e-3
 
 
 @dataclass
@@ -121,7 +118,6 @@ class KickController:
         self.lower, self.upper, self.max_step = self.qp.lower, self.qp.upper, self.qp.max_step
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
-        self._planned_for: tuple[FloatArray, FloatArray] | None = None  # (ball, direction) of self.plan
         #: The execution's toe route (grid path to p_f and on through the ball).
         self.route: ToeRoute | None = None
         self.both_feet = BothFeetPolygon(self.support, self.foot)
@@ -248,8 +244,9 @@ class KickController:
             return self._execution(t, elapsed, tk)
         if self.phase is Phase.WRAP_UP:
             return self._wrap_up(t, tk)
+        # Done: the arms back in as they stand (the stance itself with arm_abduction 0).
         return Targets(toe=self.toe0, com_xy=self.com0, polygon=self.both_feet.at(tk), toe_height_min=-1.0,
-                       posture_reference=self.wrapup.stand_posture)  # done: stand as the kick began
+                       posture_reference=arms_out(self.u_stance, -self.config.arm_abduction))
 
     def _preparation(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
         """Shift the CoM over the support foot, lift the kicking foot, hold."""
@@ -356,9 +353,6 @@ class KickController:
         position = np.asarray(ball.position, dtype=float)
         if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
             position = np.array([position[0], position[1], self.ball_radius])
-        if (self._planned_for is not None and np.array_equal(self._planned_for[1], self.direction)
-                and float(np.linalg.norm(position - self._planned_for[0])) < PLAN_TOLERANCE):
-            return None
         try:
             request = KickRequest(position, self.direction, self.foot)
             plan = self._plan(request, self.grid)
@@ -374,7 +368,7 @@ class KickController:
                 return self._break_off("obstacle" if free is not None and free.reachable else "unreachable")
             blocked = free is not None and free.retraction.g_hat >= self.config.g_hat_min
             return self._break_off("obstacle" if blocked else "low_precision")
-        self.plan, self._planned_for = plan, (position, self.direction.copy())
+        self.plan = plan
         return None
 
     def _plan(self, request: KickRequest, grid: ReachableGrid) -> KickPlan:
