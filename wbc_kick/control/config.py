@@ -105,7 +105,7 @@ class KickConfig:
             the kick [rad] (the stance's posture reference; done, they come back in). Hanging as
             they stand, the hands are hit by the swinging thigh before the ball in 171 of the 197
             kicked kicks of the nominal set; those leave 2.9° off against 1.7° for the other 26.
-            0.3 rad keeps them clear and the ball rolls 5.0 m instead of 3.4 m, but cross-body
+            0.3 rad keeps them clear and the ball rolls 4.9 m instead of 3.4 m, but cross-body
             kicks of a ball far in front of the kicking foot miss or fall more often, so it is off
             by default (session 8; pair it with a kick model trained so).
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
