@@ -23,8 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from wbc_kick.cli.args import add_arm_abduction, kick_model_choice
-from wbc_kick.control.config import KickConfig
+from wbc_kick.cli.args import add_swing_options, kick_model_choice, swing_config
 from wbc_kick.experiments.sweep import (
     json_block,
     markdown_table,
@@ -72,12 +71,11 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results/nominal"))
     parser.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE")
     parser.add_argument("--turned-in", action="store_true", help="also plan in the grids' turned-in cells")
-    add_arm_abduction(parser)
+    add_swing_options(parser)
     parser.add_argument("--resume", action="store_true",
                         help="keep the rows of <out>.csv made by this code for these set-ups, run the rest")
     args = parser.parse_args()
-    base = KickSetup(foot="auto", kick_model=args.kick_model, config=KickConfig(turned_in_cells=args.turned_in,
-                                                                                  arm_abduction=args.arm_abduction))
+    base = KickSetup(foot="auto", kick_model=args.kick_model, config=swing_config(args, turned_in_cells=args.turned_in))
     setups, draws = random_reachable_setups(args.kicks, args.seed, base)
     rows = run_sweep(setups, jobs=args.jobs, csv_path=args.out.with_suffix(".csv"), resume=args.resume)
     kicked = [r for r in rows if r["outcome"] == "kicked"]
@@ -91,6 +89,7 @@ def main() -> None:
                **predictors,
                "kick_model": str(args.kick_model) if args.kick_model is not None else None,
                "turned_in_cells": args.turned_in, "arm_abduction_rad": args.arm_abduction,
+               "yaw_momentum_weight": args.yaw_momentum,
                "bar_zero_falls": "met" if not any(r["fell"] for r in rows) else "MISSED"}
     text = [f"# Nominal randomized set ({len(rows)} kicks)", "",
             f"{len(rows)} kicks drawn uniformly (balls x 0.14–0.22 m, y −0.10–0.10 m in the stand frame, "

@@ -7,15 +7,19 @@ what is allowed; argparse turns it into exit status 2.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import re
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from wbc_kick.errors import ConfigError
 from wbc_kick.paths import check_output_path
+
+if TYPE_CHECKING:
+    from wbc_kick.control.config import KickConfig
 
 Handler = Callable[[argparse.Namespace], int]
 
@@ -69,12 +73,27 @@ def float_within(low: float, high: float, low_open: bool = False) -> Callable[[s
     return parse
 
 
-def add_arm_abduction(parser: argparse.ArgumentParser) -> None:
-    """``--arm-abduction RAD``, :attr:`~wbc_kick.control.config.KickConfig.arm_abduction`."""
+def add_swing_options(parser: argparse.ArgumentParser) -> None:
+    """``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`) and
+    ``--yaw-momentum W`` (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`)."""
+    from wbc_kick.control.config import TaskWeights
+
     parser.add_argument("--arm-abduction", type=float_within(0.0, 0.8), default=0.0, metavar="RAD",
                         help="roll both shoulders this much further out during the kick [rad, 0–0.8; default 0: "
-                             "as they stand]; pair it with a kick model trained so "
-                             "(benchmarks/results/kick_model_arms_out.json for 0.3)")
+                             "as they stand]; pair it with a kick model trained so (the arms-out variant: "
+                             "--arm-abduction 0.3 --yaw-momentum 20 --kick-model "
+                             "benchmarks/results/kick_model_arms_out.json)")
+    parser.add_argument("--yaw-momentum", type=float_within(0.0, 1000.0), default=TaskWeights().yaw_momentum,
+                        metavar="W", help="weight of the tick's vertical angular momentum in the QP "
+                                          f"[per (kg·m²/s)², default {TaskWeights().yaw_momentum:g}]")
+
+
+def swing_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
+    """The :class:`~wbc_kick.control.config.KickConfig` of :func:`add_swing_options`' flags and ``fields``."""
+    from wbc_kick.control.config import KickConfig, TaskWeights
+
+    return KickConfig(arm_abduction=args.arm_abduction,
+                      weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum), **fields)
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from wbc_kick.cli.args import (
-    add_arm_abduction,
+    add_swing_options,
     emit_json,
     finite_float,
     float_list,
@@ -15,6 +15,7 @@ from wbc_kick.cli.args import (
     kick_model_choice,
     output_file,
     seed_int,
+    swing_config,
 )
 from wbc_kick.paths import FIGURE_SUFFIXES
 
@@ -33,14 +34,13 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def _cmd_accuracy(args: argparse.Namespace) -> int:
-    from wbc_kick.control.config import KickConfig
     from wbc_kick.experiments.accuracy import run_accuracy, save_accuracy_figure
     from wbc_kick.session.setup import KickSetup
     from wbc_kick.sim.world import NoiseConfig
 
     base = KickSetup(foot="auto", vision=args.vision, noise=NoiseConfig.realistic(), mismatch=args.mismatch,
                      formulation=args.formulation, kick_model=args.kick_model,
-                     config=KickConfig(arm_abduction=args.arm_abduction))
+                     config=swing_config(args))
     report = run_accuracy(args.kicks, jobs=args.jobs, seed=args.seed, csv_path=args.resume or args.csv,
                           backend=args.backend, scheduler=args.scheduler, base=base, resume=args.resume is not None)
     if args.plot is not None:
@@ -52,11 +52,10 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from wbc_kick.control.config import KickConfig
     from wbc_kick.experiments.accuracy_map import public, run_accuracy_map, save_accuracy_map
     from wbc_kick.session.setup import KickSetup
 
-    config = KickConfig(turned_in_cells=args.turned_in, arm_abduction=args.arm_abduction)
+    config = swing_config(args, turned_in_cells=args.turned_in)
     report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation,
                                              kick_model=args.kick_model, config=config),
                               jobs=args.jobs, csv_path=args.resume or args.csv, resume=args.resume is not None)
@@ -124,7 +123,7 @@ def register(sub: Any) -> None:
     acc.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
     acc.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
                         help="the kick model that aims the swing (none: no correction)")
-    add_arm_abduction(acc)
+    add_swing_options(acc)
     acc.add_argument("--seed", type=seed_int, default=0)
     acc.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES))
     acc.add_argument("--json", type=output_file(".json"), help="the summary and every kick (with its ball trace)")
@@ -138,7 +137,7 @@ def register(sub: Any) -> None:
     amap.add_argument("--vision", choices=("camera", "truth"), default="truth")
     amap.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
     amap.add_argument("--turned-in", action="store_true", help="also plan in the grids' turned-in cells")
-    add_arm_abduction(amap)
+    add_swing_options(amap)
     amap.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
                         help="the kick model that aims the swing (none: no correction)")
     amap.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="the three heatmaps (.png/.svg/.pdf)")

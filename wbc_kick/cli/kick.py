@@ -8,7 +8,7 @@ import sys
 from typing import Any
 
 from wbc_kick.cli.args import (
-    add_arm_abduction,
+    add_swing_options,
     emit_json,
     finite_float,
     float_list,
@@ -16,12 +16,13 @@ from wbc_kick.cli.args import (
     kick_model_choice,
     output_file,
     seed_int,
+    swing_config,
 )
 from wbc_kick.paths import FIGURE_SUFFIXES, TRAJECTORY_SUFFIXES, VIDEO_SUFFIXES
 
 
 def _cmd_kick(args: argparse.Namespace) -> int:
-    from wbc_kick.control.config import KickConfig, StabilizerConfig
+    from wbc_kick.control.config import StabilizerConfig
     from wbc_kick.errors import ConfigError
     from wbc_kick.reach.obstacle import Obstacle
     from wbc_kick.session.kick_session import KickSession
@@ -31,9 +32,8 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         raise ConfigError(f"--ball takes X,Y [m], got {len(args.ball)} numbers")
     if args.obstacle is not None and len(args.obstacle) != 3:
         raise ConfigError(f"--obstacle takes X,Y,RADIUS [m], got {len(args.obstacle)} numbers")
-    config = KickConfig(power=args.power, retraction_mode=args.retraction_mode, turned_in_cells=args.turned_in,
-                        arm_abduction=args.arm_abduction,
-                        stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
+    config = swing_config(args, power=args.power, retraction_mode=args.retraction_mode,
+                          turned_in_cells=args.turned_in, stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
                       ball=args.ball_model, vision=args.vision, grid_stage=args.grid,
@@ -91,7 +91,7 @@ def register(sub: Any) -> None:
                       help="the kick model that aims the swing (default: the committed one; none: no correction)")
     kick.add_argument("--turned-in", action="store_true",
                       help="also plan in the grids' turned-in cells (in front of the support toe; off by default)")
-    add_arm_abduction(kick)
+    add_swing_options(kick)
     kick.add_argument("--seed", type=seed_int, default=0, help="seed of the sensor noise and mismatch (≥ 0)")
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     kick.add_argument("--video", type=output_file(*VIDEO_SUFFIXES), help="write an mp4/gif of the kick")

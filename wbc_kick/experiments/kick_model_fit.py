@@ -34,14 +34,14 @@ TRAINING_COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "outco
 
 
 def training_setups(kicks: int, seed: int = TRAINING_SEED, aim_with: Path | None = None,
-                    arm_abduction: float = 0.0) -> list[KickSetup]:
+                    config: KickConfig | None = None) -> list[KickSetup]:
     """``kicks`` seeded training set-ups (module doc), checked disjoint from the evaluation sets;
     ``aim_with`` a kick model that aims them (None: the swing along the request);
-    ``arm_abduction`` [rad] the kick's :attr:`~wbc_kick.control.config.KickConfig.arm_abduction`."""
+    ``config`` the kick's configuration (None: the default)."""
     if seed in EVALUATION_SEEDS:
         raise ConfigError(f"seed {seed} draws the evaluation sets; pick another training seed "
                           f"(not one of {EVALUATION_SEEDS})")
-    base = KickSetup(foot="auto", kick_model=aim_with, config=KickConfig(arm_abduction=arm_abduction))
+    base = KickSetup(foot="auto", kick_model=aim_with, config=config or KickConfig())
     setups = random_reachable_setups(kicks, seed, base)[0]
     evaluation = random_reachable_setups(200, EVALUATION_SEEDS[0], KickSetup(foot="auto", kick_model=None))[0]
     assert_disjoint(setups, evaluation)
@@ -134,9 +134,18 @@ def read_training_rows(path: Path) -> list[Row]:
             raise ConfigError(f"{path}: a non-numeric cell in a number column: {exc}") from None
 
 
+def _swing_info(config: KickConfig | None) -> dict[str, float]:
+    """The training kicks' arm abduction and yaw-momentum weight, where they are not the defaults."""
+    config, default = config or KickConfig(), KickConfig()
+    info = {"arm_abduction_rad": config.arm_abduction} if config.arm_abduction != default.arm_abduction else {}
+    if config.weights.yaw_momentum != default.weights.yaw_momentum:
+        info["yaw_momentum_weight"] = config.weights.yaw_momentum
+    return info
+
+
 def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: int = -1, progress: bool = True,
                                    csv_path: Path | None = None, aim_with: Path | None = None,
-                                   include: tuple[Path, ...] = (), arm_abduction: float = 0.0) -> KickModel:
+                                   include: tuple[Path, ...] = (), config: KickConfig | None = None) -> KickModel:
     """Run the training set (:func:`training_setups`, aimed by ``aim_with`` if given) and fit the
     model to its rows and those of the training CSVs ``include`` (an earlier round's kicks: a model
     refitted on kicks it aimed itself learns the swings it commands). ``kicks`` 0 refits the
@@ -144,10 +153,10 @@ def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: 
     if kicks == 0 and not include:
         raise ConfigError("a fit with no new kicks (--kicks 0) needs the rows of an earlier round (--include CSV)")
     earlier = [row for path in include for row in read_training_rows(path)]
-    rows = [] if kicks == 0 else run_training(training_setups(kicks, seed, aim_with, arm_abduction), jobs=jobs,
+    rows = [] if kicks == 0 else run_training(training_setups(kicks, seed, aim_with, config), jobs=jobs,
                                               progress=progress, csv_path=csv_path)
     info: dict[str, Any] = {"seed": seed if kicks else None, "requested_kicks": kicks,
                             "aimed_with": None if aim_with is None else Path(aim_with).name,
                             "included": [Path(p).name for p in include], "included_rows": len(earlier),
-                            **({"arm_abduction_rad": arm_abduction} if kicks and arm_abduction else {})}
+                            **(_swing_info(config) if kicks else {})}
     return fit_from_rows(earlier + rows, info)
