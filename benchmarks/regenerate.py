@@ -53,8 +53,9 @@ def _run_power_sweep(powers: list[float]) -> None:
 #: (file suffix, label, CLI flag). A variant whose file is missing has no row.
 RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"),
                        ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"),
-                       ("_arms_out", "arms held 0.3 rad further out, kick model trained so",
-                        " --arm-abduction 0.3 --kick-model benchmarks/results/kick_model_arms_out.json"))
+                       ("_arms_out", "arms held 0.3 rad further out, yaw-momentum weight 20, kick model trained so",
+                        " --arm-abduction 0.3 --yaw-momentum 20"
+                        " --kick-model benchmarks/results/kick_model_arms_out.json"))
 
 
 def _result_files(stem: str, suffix: str) -> str:

@@ -139,6 +139,9 @@ def test_negative_numbers_parse_for_every_number_option(capsys):
     (["tune", "--trials", "0"], r"--trials: expected an integer ≥ 1, got '0'"),
     (["kick", "--power", "abc"], r"--power: expected a number within \(0, 1\], got 'abc'"),
     (["kick", "--power", "0"], r"--power: expected a number within \(0, 1\], got '0'"),
+    (["kick", "--arm-abduction", "1"], r"--arm-abduction: expected a number within \[0, 0.8\], got '1'"),
+    (["experiment", "map", "--yaw-momentum", "-2"], r"--yaw-momentum: expected a number within \[0, 1000\]"),
+    (["kickmodel", "fit", "--arm-abduction", "x"], r"--arm-abduction: expected a number within \[0, 0.8\]"),
 ])
 def test_bad_cli_values_name_what_is_allowed(argv, match, capsys):
     code, err = _cli(argv, capsys)
@@ -474,3 +477,14 @@ def test_kickmodel_fit_refuses_bad_options_before_any_kick(tmp_path, capsys):
             main(["kickmodel", "fit", *argv])
         assert exc.value.code == 2
         assert match in capsys.readouterr().err
+
+
+def test_swing_flags_make_the_kick_config():
+    from wbc_kick.cli.args import swing_config
+    from wbc_kick.cli.main import build_parser
+    from wbc_kick.control.config import KickConfig
+
+    args = build_parser().parse_args(["kick", "--arm-abduction", "0.3", "--yaw-momentum", "20"])
+    config = swing_config(args, power=0.5)
+    assert config.arm_abduction == 0.3 and config.weights.yaw_momentum == 20.0 and config.power == 0.5
+    assert swing_config(build_parser().parse_args(["kick"])) == KickConfig()  # the defaults are the kick's
