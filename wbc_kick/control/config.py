@@ -105,9 +105,10 @@ class KickConfig:
             the kick [rad] (the stance's posture reference; done, they come back in). Hanging as
             they stand, the hands are hit by the swinging thigh before the ball in 171 of the 197
             kicked kicks of the nominal set; those leave 2.9° off against 1.7° for the other 26.
-            0.3 rad keeps them clear and the ball rolls 4.9 m instead of 3.4 m, but cross-body
-            kicks of a ball far in front of the kicking foot miss or fall more often, so it is off
-            by default (session 8; pair it with a kick model trained so).
+            0.3 rad keeps them clear. Alone it lets the support foot turn in cross-body swings of a
+            ball far in front of the kicking foot (they miss or fall); with ``weights.yaw_momentum``
+            20 the nominal set is kicked 200/200 with no fall. Off by default until every result
+            is regenerated with it (session 8; pair it with a kick model trained so).
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
