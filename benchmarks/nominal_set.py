@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from wbc_kick.cli.args import add_swing_options, kick_model_choice, swing_config
+from wbc_kick.cli.args import add_kick_options, kick_config, kick_model_choice
 from wbc_kick.experiments.sweep import (
     json_block,
     markdown_table,
@@ -70,12 +70,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results/nominal"))
     parser.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE")
-    parser.add_argument("--turned-in", action="store_true", help="also plan in the grids' turned-in cells")
-    add_swing_options(parser)
+    add_kick_options(parser)
     parser.add_argument("--resume", action="store_true",
                         help="keep the rows of <out>.csv made by this code for these set-ups, run the rest")
     args = parser.parse_args()
-    base = KickSetup(foot="auto", kick_model=args.kick_model, config=swing_config(args, turned_in_cells=args.turned_in))
+    base = KickSetup(foot="auto", kick_model=args.kick_model, config=kick_config(args))
     setups, draws = random_reachable_setups(args.kicks, args.seed, base)
     rows = run_sweep(setups, jobs=args.jobs, csv_path=args.out.with_suffix(".csv"), resume=args.resume)
     kicked = [r for r in rows if r["outcome"] == "kicked"]

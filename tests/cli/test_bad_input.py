@@ -479,12 +479,16 @@ def test_kickmodel_fit_refuses_bad_options_before_any_kick(tmp_path, capsys):
         assert match in capsys.readouterr().err
 
 
-def test_swing_flags_make_the_kick_config():
-    from wbc_kick.cli.args import swing_config
+def test_kick_flags_make_the_kick_config():
+    from wbc_kick.cli.args import kick_config, kick_flags
     from wbc_kick.cli.main import build_parser
     from wbc_kick.control.config import KickConfig
 
-    args = build_parser().parse_args(["kick", "--arm-abduction", "0.3", "--yaw-momentum", "20"])
-    config = swing_config(args, power=0.5)
-    assert config.arm_abduction == 0.3 and config.weights.yaw_momentum == 20.0 and config.power == 0.5
-    assert swing_config(build_parser().parse_args(["kick"])) == KickConfig()  # the defaults are the kick's
+    argv = ["kick", "--turned-in", "--arm-abduction", "0.3", "--yaw-momentum", "20"]
+    args = build_parser().parse_args(argv)
+    config = kick_config(args, power=0.5)
+    assert config.turned_in_cells and config.arm_abduction == 0.3 and config.weights.yaw_momentum == 20.0
+    assert config.power == 0.5
+    assert kick_flags(args) == " " + " ".join(argv[1:])
+    default = build_parser().parse_args(["kick"])
+    assert kick_config(default) == KickConfig() and kick_flags(default) == ""  # the defaults are the kick's

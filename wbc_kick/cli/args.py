@@ -73,11 +73,14 @@ def float_within(low: float, high: float, low_open: bool = False) -> Callable[[s
     return parse
 
 
-def add_swing_options(parser: argparse.ArgumentParser) -> None:
-    """``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`) and
-    ``--yaw-momentum W`` (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`)."""
+def add_kick_options(parser: argparse.ArgumentParser) -> None:
+    """The opt-in kick variants: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
+    ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`) and ``--yaw-momentum W``
+    (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`)."""
     from wbc_kick.control.config import TaskWeights
 
+    parser.add_argument("--turned-in", action="store_true",
+                        help="also plan in the grids' turned-in cells (in front of the support toe; off by default)")
     parser.add_argument("--arm-abduction", type=float_within(0.0, 0.8), default=0.0, metavar="RAD",
                         help="roll both shoulders this much further out during the kick [rad, 0–0.8; default 0: "
                              "as they stand]; pair it with a kick model trained so (the arms-out variant: "
@@ -88,12 +91,22 @@ def add_swing_options(parser: argparse.ArgumentParser) -> None:
                                           f"[per (kg·m²/s)², default {TaskWeights().yaw_momentum:g}]")
 
 
-def swing_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
-    """The :class:`~wbc_kick.control.config.KickConfig` of :func:`add_swing_options`' flags and ``fields``."""
+def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
+    """The :class:`~wbc_kick.control.config.KickConfig` of :func:`add_kick_options`' flags and ``fields``."""
     from wbc_kick.control.config import KickConfig, TaskWeights
 
-    return KickConfig(arm_abduction=args.arm_abduction,
+    return KickConfig(turned_in_cells=args.turned_in, arm_abduction=args.arm_abduction,
                       weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum), **fields)
+
+
+def kick_flags(args: argparse.Namespace) -> str:
+    """:func:`add_kick_options`' flags that differ from their defaults, as a command line would give them."""
+    from wbc_kick.control.config import TaskWeights
+
+    flags = " --turned-in" if args.turned_in else ""
+    flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction else ""
+    return flags + (f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != TaskWeights().yaw_momentum
+                    else "")
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:

@@ -6,16 +6,16 @@ import argparse
 from typing import Any
 
 from wbc_kick.cli.args import (
-    add_swing_options,
+    add_kick_options,
     emit_json,
     finite_float,
     float_list,
     int_at_least,
     jobs_count,
+    kick_config,
     kick_model_choice,
     output_file,
     seed_int,
-    swing_config,
 )
 from wbc_kick.paths import FIGURE_SUFFIXES
 
@@ -40,7 +40,7 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
 
     base = KickSetup(foot="auto", vision=args.vision, noise=NoiseConfig.realistic(), mismatch=args.mismatch,
                      formulation=args.formulation, kick_model=args.kick_model,
-                     config=swing_config(args))
+                     config=kick_config(args))
     report = run_accuracy(args.kicks, jobs=args.jobs, seed=args.seed, csv_path=args.resume or args.csv,
                           backend=args.backend, scheduler=args.scheduler, base=base, resume=args.resume is not None)
     if args.plot is not None:
@@ -55,7 +55,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
     from wbc_kick.experiments.accuracy_map import public, run_accuracy_map, save_accuracy_map
     from wbc_kick.session.setup import KickSetup
 
-    config = swing_config(args, turned_in_cells=args.turned_in)
+    config = kick_config(args)
     report = run_accuracy_map(base=KickSetup(foot="auto", vision=args.vision, formulation=args.formulation,
                                              kick_model=args.kick_model, config=config),
                               jobs=args.jobs, csv_path=args.resume or args.csv, resume=args.resume is not None)
@@ -123,7 +123,7 @@ def register(sub: Any) -> None:
     acc.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
     acc.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
                         help="the kick model that aims the swing (none: no correction)")
-    add_swing_options(acc)
+    add_kick_options(acc)
     acc.add_argument("--seed", type=seed_int, default=0)
     acc.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES))
     acc.add_argument("--json", type=output_file(".json"), help="the summary and every kick (with its ball trace)")
@@ -136,8 +136,7 @@ def register(sub: Any) -> None:
                       help="resume from this CSV: keep its rows made by this code for these set-ups, run the rest")
     amap.add_argument("--vision", choices=("camera", "truth"), default="truth")
     amap.add_argument("--formulation", choices=formulations.names(), default=formulations.DEFAULT)
-    amap.add_argument("--turned-in", action="store_true", help="also plan in the grids' turned-in cells")
-    add_swing_options(amap)
+    add_kick_options(amap)
     amap.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
                         help="the kick model that aims the swing (none: no correction)")
     amap.add_argument("--plot", type=output_file(*FIGURE_SUFFIXES), help="the three heatmaps (.png/.svg/.pdf)")

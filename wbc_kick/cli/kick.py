@@ -8,15 +8,15 @@ import sys
 from typing import Any
 
 from wbc_kick.cli.args import (
-    add_swing_options,
+    add_kick_options,
     emit_json,
     finite_float,
     float_list,
     float_within,
+    kick_config,
     kick_model_choice,
     output_file,
     seed_int,
-    swing_config,
 )
 from wbc_kick.paths import FIGURE_SUFFIXES, TRAJECTORY_SUFFIXES, VIDEO_SUFFIXES
 
@@ -32,8 +32,8 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         raise ConfigError(f"--ball takes X,Y [m], got {len(args.ball)} numbers")
     if args.obstacle is not None and len(args.obstacle) != 3:
         raise ConfigError(f"--obstacle takes X,Y,RADIUS [m], got {len(args.obstacle)} numbers")
-    config = swing_config(args, power=args.power, retraction_mode=args.retraction_mode,
-                          turned_in_cells=args.turned_in, stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
+    config = kick_config(args, power=args.power, retraction_mode=args.retraction_mode,
+                         stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
                       ball=args.ball_model, vision=args.vision, grid_stage=args.grid,
@@ -89,9 +89,7 @@ def register(sub: Any) -> None:
                       help="which committed reachable grids the kick plans in (default: physically verified)")
     kick.add_argument("--kick-model", type=kick_model_choice, default="default", metavar="default|none|FILE",
                       help="the kick model that aims the swing (default: the committed one; none: no correction)")
-    kick.add_argument("--turned-in", action="store_true",
-                      help="also plan in the grids' turned-in cells (in front of the support toe; off by default)")
-    add_swing_options(kick)
+    add_kick_options(kick)
     kick.add_argument("--seed", type=seed_int, default=0, help="seed of the sensor noise and mismatch (≥ 0)")
     kick.add_argument("--ball-model", choices=sorted(BALLS), default="orange")
     kick.add_argument("--video", type=output_file(*VIDEO_SUFFIXES), help="write an mp4/gif of the kick")

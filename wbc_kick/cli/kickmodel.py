@@ -8,21 +8,18 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from wbc_kick.cli.args import add_swing_options, int_at_least, jobs_count, output_file, swing_config
+from wbc_kick.cli.args import add_kick_options, int_at_least, jobs_count, kick_config, kick_flags, output_file
 
 
 def _cmd_fit(args: argparse.Namespace) -> int:
-    from wbc_kick.control.config import TaskWeights
     from wbc_kick.experiments.kick_model_fit import fit_kick_model_from_simulation
     from wbc_kick.reach.kick_model import default_kick_model_file
 
     out = args.out if args.out is not None else default_kick_model_file()
     include = tuple(args.include or ())
     model = fit_kick_model_from_simulation(args.kicks, seed=args.seed, jobs=args.jobs, csv_path=args.csv,
-                                           aim_with=args.aim_with, include=include, config=swing_config(args))
-    command = f"wbc-kick kickmodel fit --kicks {args.kicks} --seed {args.seed}"
-    command += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction else ""
-    command += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != TaskWeights().yaw_momentum else ""
+                                           aim_with=args.aim_with, include=include, config=kick_config(args))
+    command = f"wbc-kick kickmodel fit --kicks {args.kicks} --seed {args.seed}{kick_flags(args)}"
     command += f" --aim-with {args.aim_with}" if args.aim_with is not None else ""
     command += "".join(f" --include {p}" for p in include)
     model = replace(model, training={**model.training, "command": command})
@@ -65,7 +62,7 @@ def register(sub: Any) -> None:
     fit.add_argument("--out", type=output_file(".json"),
                      help="model file (default: the committed models/nao/kick_model.json)")
     fit.add_argument("--csv", type=output_file(".csv"), help="also write the training kicks here")
-    add_swing_options(fit)
+    add_kick_options(fit)
     fit.add_argument("--aim-with", type=existing_file, metavar="MODEL",
                      help="aim the training kicks with this kick model (a refit on the swings it commands)")
     fit.add_argument("--include", type=existing_file, action="append", metavar="CSV",

@@ -110,7 +110,8 @@ class KickController:
         self.foot_yaw = FootYawTarget(self.config.max_foot_yaw)
         self.cell_postures = CellPostures(self.kin, self.posture_grid or self._free_grid, self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
-        self.u_stance = arms_out(self.kin.actuated_from_q(stance), self.config.arm_abduction)
+        self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand
+        self.u_stance = arms_out(self._u_arms_in, self.config.arm_abduction)
         tk = tick_kinematics(self.kin, self.u_stance, self.support)
         self.toe_stance, self.com_support = tk.toe.copy(), tk.com[:2].copy()
         self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
@@ -244,9 +245,8 @@ class KickController:
             return self._execution(t, elapsed, tk)
         if self.phase is Phase.WRAP_UP:
             return self._wrap_up(t, tk)
-        # Done: the arms back in as they stand (the stance itself with arm_abduction 0).
         return Targets(toe=self.toe0, com_xy=self.com0, polygon=self.both_feet.at(tk), toe_height_min=-1.0,
-                       posture_reference=arms_out(self.u_stance, -self.config.arm_abduction))
+                       posture_reference=self._u_arms_in)
 
     def _preparation(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
         """Shift the CoM over the support foot, lift the kicking foot, hold."""

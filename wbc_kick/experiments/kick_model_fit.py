@@ -134,13 +134,14 @@ def read_training_rows(path: Path) -> list[Row]:
             raise ConfigError(f"{path}: a non-numeric cell in a number column: {exc}") from None
 
 
-def _swing_info(config: KickConfig | None) -> dict[str, float]:
-    """The training kicks' arm abduction and yaw-momentum weight, where they are not the defaults."""
+def _variant_info(config: KickConfig | None) -> dict[str, Any]:
+    """The training kicks' opt-in variant (turned-in cells, arm abduction, yaw-momentum weight)
+    where it is not the default."""
     config, default = config or KickConfig(), KickConfig()
-    info = {"arm_abduction_rad": config.arm_abduction} if config.arm_abduction != default.arm_abduction else {}
-    if config.weights.yaw_momentum != default.weights.yaw_momentum:
-        info["yaw_momentum_weight"] = config.weights.yaw_momentum
-    return info
+    values = {"turned_in_cells": (config.turned_in_cells, default.turned_in_cells),
+              "arm_abduction_rad": (config.arm_abduction, default.arm_abduction),
+              "yaw_momentum_weight": (config.weights.yaw_momentum, default.weights.yaw_momentum)}
+    return {name: value for name, (value, standard) in values.items() if value != standard}
 
 
 def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: int = -1, progress: bool = True,
@@ -158,5 +159,5 @@ def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: 
     info: dict[str, Any] = {"seed": seed if kicks else None, "requested_kicks": kicks,
                             "aimed_with": None if aim_with is None else Path(aim_with).name,
                             "included": [Path(p).name for p in include], "included_rows": len(earlier),
-                            **(_swing_info(config) if kicks else {})}
+                            **(_variant_info(config) if kicks else {})}
     return fit_from_rows(earlier + rows, info)

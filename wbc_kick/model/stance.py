@@ -97,8 +97,7 @@ def single_support_stance(kin: NaoKinematics, support: str = "right", lift: floa
 
 def arms_out(u: FloatArray, abduction: float) -> FloatArray:
     """The actuated posture ``u`` [rad] (25) with both shoulders rolled ``abduction`` [rad] further
-    out, away from the legs (LShoulderRoll up, RShoulderRoll down; clipped to their limits); a
-    negative ``abduction`` rolls them back in."""
+    out, away from the legs (LShoulderRoll up, RShoulderRoll down; clipped to their limits)."""
     names = nd.ACTUATED_JOINT_NAMES
     out = np.asarray(u, dtype=float).copy()
     for name, sign in (("LShoulderRoll", 1.0), ("RShoulderRoll", -1.0)):
