@@ -1,8 +1,10 @@
 """``osqp``: the default formulation, one persistent OSQP workspace over the whole kick.
 
 The workspace is set up on the first tick; every later tick only ``update``s the numbers of
-P, q, A, l, u (the sparsity pattern is kept dense and fixed) and warm-starts from the last
-solution. A change of the problem's shape (it does not happen within a kick) re-creates it.
+P, q, A, l, u and warm-starts from the last solution. The matrices are stored with the entries that
+have been non-zero so far (A is less than half full: a joint-limit row touches one joint, the toe's
+rows only the two legs'); a tick with a non-zero outside that pattern, or a change of the problem's
+shape, sets the workspace up again with the union (a few times per kick, ``setups``).
 
 The per-tick updates and the solve call OSQP's compiled solver directly (``OSQP._solver``, the
 workspace the Python wrapper itself drives): the wrapper's ``update``/``solve`` add bookkeeping for
@@ -41,19 +43,31 @@ def _upper_pattern(n: int) -> tuple[np.ndarray, np.ndarray]:
     return rows, cols
 
 
-def _dense_csc(matrix: np.ndarray, upper: bool = False) -> sp.csc_matrix:
-    """A csc matrix that stores every entry (or the upper triangle), zeros included."""
-    rows, cols = matrix.shape
-    if upper:
-        pattern = _upper_pattern(cols)
-        indices = pattern[0]
-        indptr = np.concatenate([[0], np.cumsum(np.arange(1, cols + 1))])
-        data = matrix[pattern]
-    else:
-        indices = np.tile(np.arange(rows), cols)
-        indptr = np.arange(0, rows * cols + 1, rows)
-        data = matrix.ravel(order="F")
-    return sp.csc_matrix((data, indices, indptr), shape=matrix.shape)
+class _Pattern:
+    """The stored entries of one matrix: (row, column) in csc order, kept as the union of every
+    non-zero seen (``upper``: within the upper triangle)."""
+
+    def __init__(self, shape: tuple[int, int], upper: bool) -> None:
+        rows, cols = _upper_pattern(shape[1]) if upper else np.nonzero(np.ones(shape[::-1], dtype=bool))[::-1]
+        self.shape = shape
+        self._candidates = (np.asarray(rows), np.asarray(cols))  # every entry it may store, csc order
+        self._stored = np.zeros(len(rows), dtype=bool)
+        self.index = self._candidates
+
+    def grow(self, matrix: np.ndarray) -> bool:
+        """Add ``matrix``'s non-zeros to the pattern; whether it grew."""
+        nonzero = matrix[self._candidates] != 0.0
+        grown = bool(np.any(nonzero & ~self._stored))
+        if grown:
+            self._stored |= nonzero
+            self.index = (self._candidates[0][self._stored], self._candidates[1][self._stored])
+        return grown
+
+    def csc(self, matrix: np.ndarray) -> sp.csc_matrix:
+        """``matrix`` with exactly the pattern's entries stored (zeros included)."""
+        rows, cols = self.index
+        indptr = np.searchsorted(cols, np.arange(self.shape[1] + 1))
+        return sp.csc_matrix((matrix[rows, cols], rows, indptr), shape=self.shape)
 
 
 class OsqpFormulation:
@@ -64,35 +78,46 @@ class OsqpFormulation:
     def __init__(self, **settings: object) -> None:
         self.settings = {**SETTINGS, **settings}
         self._solver: osqp.OSQP | None = None
-        self._shape: tuple[int, int] | None = None
+        self._patterns: tuple[_Pattern, _Pattern] | None = None
         self.setups = 0
-        self._upper: tuple[np.ndarray, np.ndarray] | None = None
         self._infinity = 1e30
 
     def reset(self) -> None:
         self._solver = None
-        self._shape = None
+        self._patterns = None
+
+    def _setup(self, problem: TickProblem, P: _Pattern, A: _Pattern) -> osqp.OSQP:
+        """A new workspace over the patterns, warm-started from the last solution if there is one."""
+        last = self._solver._solver.solution.x if self._solver is not None else None
+        solver = self._solver = osqp.OSQP()
+        solver.setup(P=P.csc(problem.H), q=problem.c, A=A.csc(problem.A), l=problem.lower, u=problem.upper,
+                     **self.settings)
+        if last is not None and len(last) == problem.n:
+            solver.warm_start(x=last)
+        self._infinity = float(solver.constant("OSQP_INFTY"))
+        self.setups += 1
+        return solver
 
     def solve(self, problem: TickProblem) -> TickSolution:
         t0 = time.perf_counter()
         try:
-            if self._solver is None or self._shape != (problem.m, problem.n):
-                self._solver = osqp.OSQP()
-                self._solver.setup(P=_dense_csc(problem.H, upper=True), q=problem.c, A=_dense_csc(problem.A),
-                                   l=problem.lower, u=problem.upper, **self.settings)
-                self._shape = (problem.m, problem.n)
-                self._upper = _upper_pattern(problem.n)
-                self._infinity = float(self._solver.constant("OSQP_INFTY"))
-                self.setups += 1
+            solver, patterns = self._solver, self._patterns
+            if solver is None or patterns is None or patterns[1].shape != problem.A.shape:
+                patterns = self._patterns = (_Pattern(problem.H.shape, upper=True), _Pattern(problem.A.shape, False))
+                patterns[0].grow(problem.H)
+                patterns[1].grow(problem.A)
+                self._solver = None
+                solver = self._setup(problem, *patterns)
+            elif patterns[0].grow(problem.H) | patterns[1].grow(problem.A):
+                solver = self._setup(problem, *patterns)
             else:
-                assert self._upper is not None
-                workspace = self._solver._solver
+                workspace = solver._solver
                 workspace.update_data_vec(q=problem.c, l=np.maximum(problem.lower, -self._infinity),
                                           u=np.minimum(problem.upper, self._infinity))
-                workspace.update_data_mat(P_x=problem.H[self._upper], P_i=None,
-                                          A_x=problem.A.ravel(order="F"), A_i=None)
+                workspace.update_data_mat(P_x=problem.H[patterns[0].index], P_i=None,
+                                          A_x=problem.A[patterns[1].index], A_i=None)
             t1 = time.perf_counter()
-            workspace = self._solver._solver
+            workspace = solver._solver
             workspace.solve()
             info = workspace.info
             t2 = time.perf_counter()

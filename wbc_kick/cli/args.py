@@ -77,18 +77,19 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     """The opt-in kick variants: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
     ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`) and ``--yaw-momentum W``
     (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`)."""
-    from wbc_kick.control.config import TaskWeights
+    from wbc_kick.control.config import KickConfig
 
     parser.add_argument("--turned-in", action="store_true",
                         help="also plan in the grids' turned-in cells (in front of the support toe; off by default)")
-    parser.add_argument("--arm-abduction", type=float_within(0.0, 0.8), default=0.0, metavar="RAD",
-                        help="roll both shoulders this much further out during the kick [rad, 0–0.8; default 0: "
-                             "as they stand]; pair it with a kick model trained so (the arms-out variant: "
-                             "--arm-abduction 0.3 --yaw-momentum 20 --kick-model "
-                             "benchmarks/results/kick_model_arms_out.json)")
-    parser.add_argument("--yaw-momentum", type=float_within(0.0, 1000.0), default=TaskWeights().yaw_momentum,
+    default = KickConfig()
+    parser.add_argument("--arm-abduction", type=float_within(0.0, 0.8), default=default.arm_abduction, metavar="RAD",
+                        help="roll both shoulders this much further out than they stand during the kick [rad, "
+                             f"0–0.8; default {default.arm_abduction:g}; 0: hanging as they stand, the variant "
+                             "--arm-abduction 0 --yaw-momentum 2 --kick-model "
+                             "benchmarks/results/kick_model_hands_hanging.json]")
+    parser.add_argument("--yaw-momentum", type=float_within(0.0, 1000.0), default=default.weights.yaw_momentum,
                         metavar="W", help="weight of the tick's vertical angular momentum in the QP "
-                                          f"[per (kg·m²/s)², default {TaskWeights().yaw_momentum:g}]")
+                                          f"[per (kg·m²/s)², default {default.weights.yaw_momentum:g}]")
 
 
 def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
@@ -101,12 +102,13 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
 
 def kick_flags(args: argparse.Namespace) -> str:
     """:func:`add_kick_options`' flags that differ from their defaults, as a command line would give them."""
-    from wbc_kick.control.config import TaskWeights
+    from wbc_kick.control.config import KickConfig
 
+    default = KickConfig()
     flags = " --turned-in" if args.turned_in else ""
-    flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction else ""
-    return flags + (f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != TaskWeights().yaw_momentum
-                    else "")
+    flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
+    return flags + (f" --yaw-momentum {args.yaw_momentum:g}"
+                    if args.yaw_momentum != default.weights.yaw_momentum else "")
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:

@@ -30,7 +30,7 @@ class TaskWeights:
     com: float = 200.0  # CoM ground projection towards its phase target, per m²
     com_height: float = 50.0  # CoM height kept at its stand value, per m²
     retraction: float = 200.0  # f_δ ascent trust term (same scale as ``foot``)
-    yaw_momentum: float = 2.0  # the tick's vertical angular momentum, per (kg·m²/s)²
+    yaw_momentum: float = 20.0  # the tick's vertical angular momentum, per (kg·m²/s)² (see KickConfig.arm_abduction)
     posture_legs: float = 1e-4
     posture_wrapup: float = 0.05  # legs towards the stance, then the stand posture in wrap-up, per rad²
     posture_upper: float = 0.5  # arms and head towards the stance posture, per rad²
@@ -103,12 +103,13 @@ class KickConfig:
             clears the floor by r_b − 15 mm + toe_lift.
         arm_abduction: how much further out than the stand posture both shoulders roll during
             the kick [rad] (the stance's posture reference; done, they come back in). Hanging as
-            they stand, the hands are hit by the swinging thigh before the ball in 171 of the 197
-            kicked kicks of the nominal set; those leave 2.9° off against 1.7° for the other 26.
-            0.3 rad keeps them clear. Alone it lets the support foot turn in cross-body swings of a
-            ball far in front of the kicking foot (they miss or fall); with ``weights.yaw_momentum``
-            20 the nominal set is kicked 200/200 with no fall. Off by default until every result
-            is regenerated with it (session 8; pair it with a kick model trained so).
+            they stand (0), the hands are hit by the swinging thigh before the ball in 171 of the 197
+            kicked kicks of the nominal set (session 8); those leave 2.9° off against 1.7° for the
+            other 26. 0.3 rad keeps them clear. Alone it lets the support foot turn in cross-body
+            swings of a ball far in front of the kicking foot (they miss or fall); the default
+            ``weights.yaw_momentum`` 20 (2 before) holds it. The committed kick model is trained
+            with these defaults; hands hanging is the variant ``arm_abduction=0`` with
+            ``yaw_momentum=2`` and benchmarks/results/kick_model_hands_hanging.json.
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
@@ -139,6 +140,8 @@ class KickConfig:
             p_r otherwise runs the real toe 6 mm beside the planned line (default kick at 2 m/s:
             direction error 7.6° without, −1.0° with it).
         max_qp_failures: consecutive failed solves before breaking off.
+        replan_distance: the tick keeps its kick plan while the ball estimate stays this close to the
+            position it was planned for [m] (:mod:`~wbc_kick.control.plan_memo`); 0: replan every tick.
         cell_posture: in retraction, the legs' posture reference is the stage-1 joint solution of
             the grid cell ahead of the toe (weight ``weights.posture_cell``), and the foot's yaw, the
             CoM height and the torso attitude that solution's (:mod:`wbc_kick.control.cell_posture`),
@@ -167,7 +170,7 @@ class KickConfig:
     execution_acceleration: float = 25.0
     power: float = 1.0
     toe_lift: float = 0.005
-    arm_abduction: float = 0.0
+    arm_abduction: float = 0.3
     max_foot_yaw: float = 0.1
     turned_in_cells: bool = False
     approach_distance: float = 0.05
@@ -181,6 +184,7 @@ class KickConfig:
     hold_retraction: bool = False
     servo_feedforward: bool = True
     max_qp_failures: int = 5
+    replan_distance: float = 0.001
     cell_posture: bool = False
     planar: bool = True
     weights: TaskWeights = field(default_factory=TaskWeights)
@@ -209,4 +213,4 @@ class KickConfig:
                                "wrapup_speed"))
         _check_positive(self, ("max_foot_yaw", "capture_point_margin", "approach_distance", "com_margin_lost",
                                "clearance", "hold_time", "retraction_min_time", "follow_through", "execution_dwell",
-                               "wrapup_settle_time"), allow_zero=True)
+                               "wrapup_settle_time", "replan_distance"), allow_zero=True)

@@ -27,6 +27,7 @@ from wbc_kick.control.feedforward import ServoFeedforward
 from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.control.formulation import Formulation, TickSolution
 from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord
+from wbc_kick.control.plan_memo import PlanMemo
 from wbc_kick.control.problem import TickQP
 from wbc_kick.control.proprioception import Proprioception
 from wbc_kick.control.qp import TickProblem
@@ -119,6 +120,7 @@ class KickController:
         self.lower, self.upper, self.max_step = self.qp.lower, self.qp.upper, self.qp.max_step
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
+        self.plans = PlanMemo(self.config.replan_distance)
         #: The execution's toe route (grid path to p_f and on through the ball).
         self.route: ToeRoute | None = None
         self.both_feet = BothFeetPolygon(self.support, self.foot)
@@ -374,8 +376,8 @@ class KickController:
     def _plan(self, request: KickRequest, grid: ReachableGrid) -> KickPlan:
         """The reference plan of ``request`` in ``grid`` (no path search: it runs every tick)."""
         c = self.config
-        return plan_for_foot(request, self.foot, grid, self.ball_radius, c.delta, c.planar, with_path=False,
-                             toe_lift=c.toe_lift)
+        return self.plans.plan(request, grid, lambda r, g: plan_for_foot(
+            r, self.foot, g, self.ball_radius, c.delta, c.planar, with_path=False, toe_lift=c.toe_lift))
 
     def _check_balance(self, t: float, com_meas: FloatArray, targets: Targets) -> None:
         single_support = targets.polygon is self.support_polygon
