@@ -49,17 +49,14 @@ def _run_power_sweep(powers: list[float]) -> None:
     print(f"wrote {path}")
 
 
-#: The rows run with the committed kick model, without one, and the opt-in variants (turned-in cells,
-#: arms held out):
+#: The rows run with the committed kick model, without one, and the variants (turned-in cells; the
+#: hands hanging as they stand, the default before session 9, with the kick model trained so):
 #: (file suffix, label, CLI flag). A variant whose file is missing has no row.
 RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"),
-                       ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"),
-                       ("_arms_out", "arms held 0.3 rad further out, yaw-momentum weight 20, kick model trained so",
-                        " --arm-abduction 0.3 --yaw-momentum 20"
-                        " --kick-model benchmarks/results/kick_model_arms_out.json"),
-                       ("_turned_in_arms_out", "turned-in cells too, arms held out, yaw-momentum weight 20",
-                        " --turned-in --arm-abduction 0.3 --yaw-momentum 20"
-                        " --kick-model benchmarks/results/kick_model_arms_out.json"))
+                   ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"),
+                   ("_hands_hanging", "hands hanging as they stand, yaw-momentum weight 2, kick model trained so",
+                    " --arm-abduction 0 --yaw-momentum 2"
+                    " --kick-model benchmarks/results/kick_model_hands_hanging.json"))
 
 
 def _result_files(stem: str, suffix: str) -> str:

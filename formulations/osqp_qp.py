@@ -44,30 +44,30 @@ def _upper_pattern(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 class _Pattern:
-    """The stored entries of one matrix: (row, column) in csc order, kept as the union of every
-    non-zero seen (``upper``: within the upper triangle)."""
+    """The stored entries of one matrix, kept as the union of every non-zero seen (``upper``: within
+    the upper triangle). ``flat`` indexes them in the row-major matrix, in csc order."""
 
     def __init__(self, shape: tuple[int, int], upper: bool) -> None:
         rows, cols = _upper_pattern(shape[1]) if upper else np.nonzero(np.ones(shape[::-1], dtype=bool))[::-1]
         self.shape = shape
-        self._candidates = (np.asarray(rows), np.asarray(cols))  # every entry it may store, csc order
-        self._stored = np.zeros(len(rows), dtype=bool)
-        self.index = self._candidates
+        self._candidates = np.asarray(rows) * shape[1] + np.asarray(cols)  # every entry it may store, csc order
+        self._stored = np.zeros(len(self._candidates), dtype=bool)
+        self.flat = self._candidates[:0]
+        self._unstored = self._candidates
 
     def grow(self, matrix: np.ndarray) -> bool:
         """Add ``matrix``'s non-zeros to the pattern; whether it grew."""
-        nonzero = matrix[self._candidates] != 0.0
-        grown = bool(np.any(nonzero & ~self._stored))
-        if grown:
-            self._stored |= nonzero
-            self.index = (self._candidates[0][self._stored], self._candidates[1][self._stored])
-        return grown
+        if not matrix.take(self._unstored).any():
+            return False
+        self._stored |= matrix.take(self._candidates) != 0.0
+        self.flat, self._unstored = self._candidates[self._stored], self._candidates[~self._stored]
+        return True
 
     def csc(self, matrix: np.ndarray) -> sp.csc_matrix:
         """``matrix`` with exactly the pattern's entries stored (zeros included)."""
-        rows, cols = self.index
+        rows, cols = np.divmod(self.flat, self.shape[1])
         indptr = np.searchsorted(cols, np.arange(self.shape[1] + 1))
-        return sp.csc_matrix((matrix[rows, cols], rows, indptr), shape=self.shape)
+        return sp.csc_matrix((matrix.take(self.flat), rows, indptr), shape=self.shape)
 
 
 class OsqpFormulation:
@@ -114,8 +114,8 @@ class OsqpFormulation:
                 workspace = solver._solver
                 workspace.update_data_vec(q=problem.c, l=np.maximum(problem.lower, -self._infinity),
                                           u=np.minimum(problem.upper, self._infinity))
-                workspace.update_data_mat(P_x=problem.H[patterns[0].index], P_i=None,
-                                          A_x=problem.A[patterns[1].index], A_i=None)
+                workspace.update_data_mat(P_x=problem.H.take(patterns[0].flat), P_i=None,
+                                          A_x=problem.A.take(patterns[1].flat), A_i=None)
             t1 = time.perf_counter()
             workspace = solver._solver
             workspace.solve()

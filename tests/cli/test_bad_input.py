@@ -484,10 +484,10 @@ def test_kick_flags_make_the_kick_config():
     from wbc_kick.cli.main import build_parser
     from wbc_kick.control.config import KickConfig
 
-    argv = ["kick", "--turned-in", "--arm-abduction", "0.3", "--yaw-momentum", "20"]
+    argv = ["kick", "--turned-in", "--arm-abduction", "0", "--yaw-momentum", "2"]  # hands hanging
     args = build_parser().parse_args(argv)
     config = kick_config(args, power=0.5)
-    assert config.turned_in_cells and config.arm_abduction == 0.3 and config.weights.yaw_momentum == 20.0
+    assert config.turned_in_cells and config.arm_abduction == 0.0 and config.weights.yaw_momentum == 2.0
     assert config.power == 0.5
     assert kick_flags(args) == " " + " ".join(argv[1:])
     default = build_parser().parse_args(["kick"])

@@ -1,11 +1,11 @@
-"""Arms held out keep the hands off the swinging legs (``KickConfig.arm_abduction``, opt-in)."""
+"""Arms held out keep the hands off the swinging legs (``KickConfig.arm_abduction``, 0.3 rad by default)."""
 
 from __future__ import annotations
 
 import mujoco
 import pytest
 
-from wbc_kick.control.config import KickConfig
+from wbc_kick.control.config import KickConfig, TaskWeights
 from wbc_kick.errors import ConfigError
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
@@ -35,16 +35,16 @@ def _arm_leg_contacts(config: KickConfig) -> tuple[set[tuple[str, str]], dict]:
 
 
 def test_hands_hanging_as_they_stand_are_hit_by_the_thigh():
-    pairs, _ = _arm_leg_contacts(KickConfig(arm_abduction=0.0))
+    pairs, _ = _arm_leg_contacts(KickConfig(arm_abduction=0.0, weights=TaskWeights(yaw_momentum=2.0)))
     assert ("LThigh", "l_wrist") in pairs
 
 
-def test_default_posture_leaves_the_hands_hanging():
-    assert KickConfig().arm_abduction == 0.0
+def test_default_posture_holds_the_arms_out():
+    assert KickConfig().arm_abduction == 0.3 and KickConfig().weights.yaw_momentum == 20.0
 
 
 def test_arms_held_out_keep_the_hands_off_the_legs():
-    pairs, result = _arm_leg_contacts(KickConfig(arm_abduction=0.3))
+    pairs, result = _arm_leg_contacts(KickConfig())
     assert pairs == set()
     assert result["outcome"] == "kicked" and not result["fell"]
 
