@@ -20,6 +20,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
@@ -57,6 +59,10 @@ RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", "
                    ("_hands_hanging", "hands hanging as they stand, yaw-momentum weight 2, kick model trained so",
                     " --arm-abduction 0 --yaw-momentum 2"
                     " --kick-model benchmarks/results/kick_model_hands_hanging.json"))
+
+
+#: The map row also counts the requests kicked within this many degrees of their direction.
+MAP_WITHIN_DEG = 10.0
 
 
 def _result_files(stem: str, suffix: str) -> str:
@@ -144,9 +150,13 @@ def table() -> str:
         amap = _load(f"map{suffix}.json")
         if amap is not None:
             s = amap["summary"]
+            errors = [abs(r["direction_error_deg"]) for r in amap["requests"] if r["outcome"] == "kicked"]
+            within = sum(e <= MAP_WITHIN_DEG for e in errors)
+            spread = f", p90 {float(np.percentile(errors, 90)):.1f}°" if errors else ""
             map_rows.append((f"Accuracy map: 18 balls × 7 directions (±45°), every request run, true ball ({note})",
                              f"{s['kicked']}/{s['requests']} kicked, {s['fell']} fell, {s['missed']} missed, "
-                             f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']:.2f}°",
+                             f"{s['aborted']} aborted; direction error median {s['direction_error_deg_median']:.2f}°"
+                             f"{spread}; kicked within {MAP_WITHIN_DEG:g}° of the request: {within}/{s['requests']}",
                              f"`wbc-kick experiment map --jobs 2{flag} {_result_files('map', suffix)}`"))
     rows.extend(map_rows)
     moving = _load("moving_ball.json")

@@ -1,0 +1,91 @@
+"""The tick's plan memo (``KickConfig.replan_distance``) and the OSQP workspace's growing sparsity pattern."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+import formulations
+from wbc_kick.control.config import KickConfig
+from wbc_kick.control.plan_memo import PlanMemo
+from wbc_kick.control.qp import TickProblem
+from wbc_kick.errors import ConfigError
+from wbc_kick.reach.request import KickRequest
+
+
+class _Planner:
+    """Counts the plans it makes; a plan is the request's ball position."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def __call__(self, request, grid):
+        self.calls += 1
+        return tuple(request.ball_position)
+
+
+def _request(x: float, direction: tuple[float, float, float] = (1.0, 0.0, 0.0)) -> KickRequest:
+    return KickRequest(np.array([x, 0.1, 0.05]), np.array(direction), "left")
+
+
+def test_the_plan_is_kept_while_the_ball_stays_within_the_tolerance():
+    memo, make, grid = PlanMemo(0.001), _Planner(), object()
+    first = memo.plan(_request(0.16), grid, make)
+    assert memo.plan(_request(0.1609), grid, make) == first  # 0.9 mm: kept
+    assert make.calls == 1 and memo.reused == 1
+    assert memo.plan(_request(0.1612), grid, make) != first  # 1.2 mm from where it was planned
+    assert make.calls == 2
+
+
+def test_a_new_direction_or_another_grid_replans():
+    memo, make, grid = PlanMemo(0.001), _Planner(), object()
+    memo.plan(_request(0.16), grid, make)
+    memo.plan(_request(0.16, (1.0, 0.1, 0.0)), grid, make)
+    memo.plan(_request(0.16, (1.0, 0.1, 0.0)), object(), make)
+    assert make.calls == 3 and memo.reused == 0
+
+
+def test_tolerance_zero_replans_every_tick():
+    memo, make, grid = PlanMemo(0.0), _Planner(), object()
+    for _ in range(3):
+        memo.plan(_request(0.16), grid, make)
+    assert make.calls == 3
+
+
+def test_replan_distance_is_validated():
+    with pytest.raises(ConfigError, match="replan_distance"):
+        KickConfig(replan_distance=-0.001)
+
+
+def _problem(A: np.ndarray, seed: int) -> TickProblem:
+    rng = np.random.default_rng(seed)
+    n = A.shape[1]
+    M = rng.normal(size=(n, n))
+    H = M @ M.T + n * np.eye(n)
+    return TickProblem(H, rng.normal(size=n), A, -np.ones(A.shape[0]), np.ones(A.shape[0]),
+                       {"rows": slice(0, A.shape[0])}, ("cost",), np.ones(n))
+
+
+def _reference(problem: TickProblem) -> np.ndarray:
+    constraints = [{"type": "ineq", "fun": lambda x: problem.upper - problem.A @ x},
+                   {"type": "ineq", "fun": lambda x: problem.A @ x - problem.lower}]
+    result = minimize(problem.cost, np.zeros(problem.n), jac=lambda x: problem.H @ x + problem.c,
+                      constraints=constraints, method="SLSQP", options={"ftol": 1e-12, "maxiter": 500})
+    return np.asarray(result.x)
+
+
+def test_osqp_sets_up_again_when_a_new_entry_becomes_non_zero():
+    """Tick 1 stores A's diagonal only; tick 2 has an off-diagonal entry too: the workspace is set
+    up again with the union, and both ticks match a dense reference solve."""
+    n = 6
+    A1 = np.diag(np.full(n, 3.0))
+    A2 = A1.copy()
+    A2[0, n - 1] = 2.0
+    osqp = formulations.create("osqp", eps_abs=1e-8, eps_rel=1e-8)
+    for tick, (A, seed) in enumerate([(A1, 1), (A2, 2), (A1, 3)], start=1):
+        problem = _problem(A, seed)
+        solution = osqp.solve(problem)
+        assert solution.status == "solved"
+        np.testing.assert_allclose(solution.x, _reference(problem), atol=1e-5)
+        assert osqp.setups == (1 if tick == 1 else 2)  # tick 3's zeros fit the grown pattern
