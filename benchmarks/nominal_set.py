@@ -36,7 +36,8 @@ from wbc_kick.session.setup import KickSetup
 
 
 def precision_predictors(kicked: list[dict[str, Any]], figure: Path) -> dict[str, Any]:
-    """Spearman's ρ (and p) of ĝ(p_r) and of σ̂ against |direction error|, and their scatter plot."""
+    """Spearman's ρ (and p) of ĝ(p_r), of σ̂ and of the kick model's predicted |direction error| against
+    the real |direction error|, and their scatter plots."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -45,9 +46,10 @@ def precision_predictors(kicked: list[dict[str, Any]], figure: Path) -> dict[str
 
     errors = np.abs([float(r["direction_error_deg"]) for r in kicked])
     summary: dict[str, Any] = {}
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     for ax, key, name, label in ((axes[0], "g_hat", "g_hat", "ĝ(p_r)"),
-                                 (axes[1], "precision_predicted_deg", "precision", "predicted σ̂ [deg]")):
+                                 (axes[1], "precision_predicted_deg", "precision", "predicted σ̂ [deg]"),
+                                 (axes[2], "error_predicted_deg", "error_predicted", "predicted |error| [deg]")):
         values = np.array([np.nan if r.get(key) in (None, "") else float(r[key]) for r in kicked])
         ok = np.isfinite(values)
         rho = spearmanr(values[ok], errors[ok]) if ok.sum() > 2 else None

@@ -102,6 +102,13 @@ def _kick_cell(result: dict[str, Any]) -> str:
     return ", ".join(cells)
 
 
+def _breakoff_cell(t: dict[str, Any]) -> str:
+    """One threshold of benchmarks/precision_breakoff.py's table (None: the set as run)."""
+    label = "as run" if t["threshold_deg"] is None else f"above {t['threshold_deg']:g}°"
+    return (f"{label}: {t['kicked']}/{t['requests']} kicked, {t['direction_error_deg_median']}° / "
+            f"{t['direction_error_deg_p90']}°")
+
+
 def _outcomes(summary: dict[str, Any]) -> str:
     return ", ".join(f"{n} {name}" for name, n in summary["outcomes"].items())
 
@@ -127,6 +134,8 @@ def table() -> str:
                 predictors = f"; Spearman ρ(ĝ(p_r), \\|error\\|) {nominal['g_hat_spearman']}"
             if nominal.get("precision_spearman") is not None:
                 predictors += f", ρ(σ̂, \\|error\\|) {nominal['precision_spearman']}"
+            if nominal.get("error_predicted_spearman") is not None:
+                predictors += f", ρ(predicted \\|error\\|, \\|error\\|) {nominal['error_predicted_spearman']}"
             out = "" if not suffix else f" --out benchmarks/results/nominal{suffix}"
             rows.append((f"Nominal set: 200 kicks drawn inside the reachable region, true ball ({note})",
                          f"{nominal['kicked']} kicked, {nominal['missed']} missed, {nominal['aborted']} aborted, "
@@ -159,6 +168,13 @@ def table() -> str:
                              f"{spread}; kicked within {MAP_WITHIN_DEG:g}° of the request: {within}/{s['requests']}",
                              f"`wbc-kick experiment map --jobs 2{flag} {_result_files('map', suffix)}`"))
     rows.extend(map_rows)
+    breakoff = _load("precision_breakoff.json")
+    if breakoff is not None:
+        cells = [f"{name}: " + "; ".join(_breakoff_cell(t) for t in table_rows)
+                 for name, table_rows in breakoff["sets"].items()]
+        rows.append(("Break-off on the kick model's predicted \\|error\\| (`precision_max_deg`; off by default), "
+                     "counted from the rows: kicked, \\|direction error\\| median / p90", " — ".join(cells),
+                     f"`{breakoff['command']}`"))
     moving = _load("moving_ball.json")
     if moving is not None:
         s = moving["summary"]

@@ -80,7 +80,10 @@ class KickConfig:
         delta: δ of f_δ (paper: 1 − 1e-3).
         g_hat_min: break off when ĝ(p_r) is below this (the kick would miss its direction).
         precision_max_deg: with a kick model, break off (``low_precision``) when the swing about to
-            start has a predicted precision σ̂ above this [deg]; inf (default): never.
+            start has a predicted |direction error| above this [deg]
+            (:attr:`~wbc_kick.reach.aim.AimedKick.error_deg`: the predicted miss and σ̂); inf
+            (default): never. The break-off comes before the ball is touched, so its effect on a
+            kick set can be read off the set's rows (benchmarks/precision_breakoff.py).
         com_margin: the CoM rows keep the CoM this far inside the support polygon [m].
         capture_point_margin: the QP's capture-point rows keep ξ = c + ċ/ω this far inside the
             support polygon [m] (dynamic balance, :func:`~wbc_kick.control.limits.capture_point_constraint`).

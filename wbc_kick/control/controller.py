@@ -304,7 +304,7 @@ class KickController:
     def _start_execution(self, t: float, tk: TickKinematics) -> None:
         assert self.plan is not None
         self.swing = geometry = self.swing_geometry(tk.toe)
-        if self.aim is not None and self.aim.precision_deg > self.config.precision_max_deg:
+        if self.aim is not None and self.aim.error_deg > self.config.precision_max_deg:
             return self._break_off("low_precision")  # the kick model expects this swing to miss its direction
         self.execution_start_toe = tk.toe.copy()
         self.route = execution_route(self.grid, tk.toe, geometry, self.config,

@@ -30,7 +30,8 @@ from wbc_kick.session.setup import KickSetup
 COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "formulation", "seed", "outcome", "abort_reason",
            "fell", "g_hat", "direction_error_deg", "lateral_deviation_max_m", "rolled_2m", "ball_distance_m",
            "ball_speed_mps", "foot_speed_at_contact_mps", "com_margin_min_m", "qp_failures", "tick_us_p50",
-           "tick_us_p99", "direction_commanded_deg", "direction_predicted_deg", "precision_predicted_deg", "kick_model")
+           "tick_us_p99", "direction_commanded_deg", "direction_predicted_deg", "precision_predicted_deg",
+           "error_predicted_deg", "kick_model")
 BACKENDS = ("loky", "threading", "dask")
 
 Row = dict[str, Any]

@@ -57,8 +57,9 @@ class AimedKick:
         geometry: p_h, p_f, v_h of the commanded direction.
         commanded_deg: θ_c [deg] in Σ_sup.
         predicted_deg: the model's predicted outgoing direction θ_c + e(θ_c) [deg].
-        precision_deg: the model's predicted precision σ̂ [deg] at θ_c.
+        precision_deg: the model's predicted precision σ̂ [deg] at θ_c (its expected |residual|).
         corrected: whether θ_c differs from the request (False also when no candidate was usable).
+        requested_deg: the requested direction θ* [deg].
     """
 
     geometry: KickGeometry
@@ -66,6 +67,14 @@ class AimedKick:
     predicted_deg: float
     precision_deg: float
     corrected: bool
+    requested_deg: float
+
+    @property
+    def error_deg(self) -> float:
+        """The predicted |direction error| [deg]: √((θ_pred − θ*)² + σ̂²), the miss the model expects
+        when no usable command reaches the request, and its scatter. Over the nominal set its Spearman ρ
+        against the real |error| is 0.74, σ̂'s alone 0.23 and ĝ(p_r)'s −0.39 (session 9)."""
+        return math.hypot(self.predicted_deg - self.requested_deg, self.precision_deg)
 
 
 def support_clearance(point: FloatArray, footprint: FloatArray) -> float:
@@ -111,10 +120,11 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
     usable = model.in_domain(features) & straight & clear & np.array([reachable(g) for g in geometries])
     nominal = geometries[0]  # offset 0 comes first
     if not usable.any():
-        return AimedKick(nominal, wanted, float(predicted[0]), float(spread[0]), False)
+        return AimedKick(nominal, wanted, float(predicted[0]), float(spread[0]), False, wanted)
     miss = np.where(usable, np.abs(predicted - wanted), np.inf)
     best = int(np.argmin(miss))  # the first minimum: the smallest correction among equals
-    return AimedKick(geometries[best], candidates[best], float(predicted[best]), float(spread[best]), best != 0)
+    return AimedKick(geometries[best], candidates[best], float(predicted[best]), float(spread[best]), best != 0,
+                     wanted)
 
 
 def aim_in_grid(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,

@@ -98,12 +98,14 @@ def _retraction_distances(session: KickSession) -> dict[str, float | None]:
 
 def _swing_result(session: KickSession) -> dict[str, Any]:
     """The kick model's part: which model aimed (None: none), the commanded direction θ_c, the
-    predicted ball direction and precision σ̂ [deg], and the swing's features (what the model reads)."""
+    predicted ball direction, precision σ̂ and |direction error| [deg], and the swing's features
+    (what the model reads)."""
     c = session.controller
     model = session.kick_model
     record: dict[str, Any] = {"kick_model": None if model is None else model.identity,
                               "direction_commanded_deg": None, "direction_predicted_deg": None,
-                              "precision_predicted_deg": None, "swing_features": None}
+                              "precision_predicted_deg": None, "error_predicted_deg": None,
+                              "swing_features": None}
     if c.execution_start_toe is None or c.plan is None:
         return record
     geometry = c.swing if c.swing is not None else c.plan.geometry
@@ -113,6 +115,7 @@ def _swing_result(session: KickSession) -> dict[str, Any]:
     if c.aim is not None:
         record["direction_predicted_deg"] = _round(c.aim.predicted_deg)
         record["precision_predicted_deg"] = _round(c.aim.precision_deg)
+        record["error_predicted_deg"] = _round(c.aim.error_deg)
     return record
 
 
