@@ -204,8 +204,18 @@ def _fake_row(setup):
 
     row = dict.fromkeys(COLUMNS, 0.0)
     row.update(trial=trial_id(setup), foot="left", formulation="osqp", outcome="kicked", abort_reason=None,
-               fell=False, ball_x=setup.ball_xy[0], ball_y=setup.ball_xy[1])
+               fell=False, rolled_2m=True, kick_model=None, ball_x=setup.ball_xy[0], ball_y=setup.ball_xy[1])
     return row
+
+
+def test_a_sweep_csv_reads_back_what_was_written(tmp_path):
+    from wbc_kick.experiments.sweep import grid_setups, read_rows, run_sweep
+
+    setups = grid_setups([(0.16, 0.10), (0.17, 0.10)], [0.0])
+    csv_path = tmp_path / "sweep.csv"
+    written = run_sweep(setups, jobs=1, progress=False, csv_path=csv_path, backend="threading", row=_fake_row)
+    read = read_rows(csv_path)
+    assert read == written and read[0]["rolled_2m"] is True and read[0]["fell"] is False
 
 
 def test_resume_from_a_csv_drops_a_truncated_line_refuses_garbage_and_bad_cells(tmp_path):

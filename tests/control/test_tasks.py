@@ -231,4 +231,4 @@ def test_yaw_momentum_row_matches_finite_differences(kin, support):
         inertia = R0 @ kin.model.inertias[i + 1].inertia @ R0.T
         momentum += m * np.cross(c0 - com, (c1 - c0) / h) + inertia @ omega
     tk = tick_kinematics(kin, u0, support)
-    assert float(tk.J_yaw_momentum @ du) == pytest.approx(momentum[2], abs=1e-5)
+    assert float((tk.J_yaw_momentum @ du)[0]) == pytest.approx(momentum[2], abs=1e-5)

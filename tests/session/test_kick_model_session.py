@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -35,6 +36,11 @@ def test_an_aimed_kick_commands_the_corrected_direction(turning_model):
     assert -2.5 <= result["direction_commanded_deg"] < 0.0
     assert result["direction_predicted_deg"] == pytest.approx(result["direction_commanded_deg"] + 5.0, abs=0.3)
     assert result["precision_predicted_deg"] > 0.0
+    # The predicted |error|: the miss the correction leaves (≈ 3°, the swing may not turn further) and σ̂.
+    miss = result["direction_predicted_deg"] - 0.0
+    assert result["error_predicted_deg"] == pytest.approx(math.hypot(miss, result["precision_predicted_deg"]),
+                                                          abs=1e-5)
+    assert result["error_predicted_deg"] > 1.0
     assert set(result["swing_features"]) == {"direction_rad", "lateral_offset_m", "along_m", "target_x_m",
                                              "target_y_m"}
 
@@ -43,6 +49,7 @@ def test_without_a_model_the_swing_follows_the_request_and_says_so():
     result = run_kick(KickSetup(vision="truth", kick_model=None, ball_xy=(0.17, 0.09), direction_deg=10.0))
     assert result["outcome"] == "kicked"
     assert result["kick_model"] is None and result["precision_predicted_deg"] is None
+    assert result["error_predicted_deg"] is None
     assert result["direction_commanded_deg"] == pytest.approx(10.0, abs=1e-6)
 
 
@@ -70,3 +77,12 @@ def test_a_swing_predicted_imprecise_breaks_off_before_it_starts(turning_model):
     assert result["outcome"] == "aborted" and result["abort_reason"] == "low_precision"
     assert [p["name"] for p in result["phases"]][:3] == ["preparation", "retraction", "wrap-up"]
     assert result["ball_distance_m"] < 0.01
+
+
+def test_the_break_off_reads_the_predicted_error_not_the_spread_alone(turning_model):
+    """σ̂ of the turning model is ≈ 0.1°, but the swing cannot turn the full 5° (predicted error ≈ 3°):
+    a 1° limit breaks the kick off."""
+    from wbc_kick.control.config import KickConfig
+
+    result = run_kick(KickSetup(vision="truth", kick_model=turning_model, config=KickConfig(precision_max_deg=1.0)))
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "low_precision"

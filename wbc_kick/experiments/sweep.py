@@ -136,6 +136,7 @@ def kick_row(setup: KickSetup) -> Row:
 
 
 #: Columns of a sweep row that hold text; "fell" holds True/False; every other column a number.
+BOOL_COLUMNS = ("fell", "rolled_2m")
 TEXT_COLUMNS = ("trial", "outcome", "abort_reason", "foot", "formulation", "kick_model")
 
 
@@ -181,9 +182,9 @@ def _parse_cell(path: Path, line: int, column: str, value: str) -> Any:
         return None if value in ("", "None") else value
     if value in ("", "None"):
         return None
-    if column == "fell":
+    if column in BOOL_COLUMNS:
         if value not in ("True", "False"):
-            raise ConfigError(f"{path}:{line}: column fell holds {value!r}, expected True or False")
+            raise ConfigError(f"{path}:{line}: column {column} holds {value!r}, expected True or False")
         return value == "True"
     try:
         return float(value)
