@@ -120,9 +120,9 @@ class KickConfig:
             (:mod:`~wbc_kick.control.foot_yaw`, with ``turned_in_cells``).
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
             toe, reached only with the sole turned in; off by default). They make 12 more of the
-            map's 126 requests kickable without a fall, but 6 of the 53 turned-in kicks of the
-            nominal set fell (tipped over the support sole at the end of the swing) and their
-            direction error has a median of 8.4° (benchmarks/results/*_turned_in.*).
+            map's 126 requests kickable without a fall (111 against 99), but on the nominal set 1
+            of 200 kicks fell with them and the direction error's p90 is 12.8° against 9.6° (the
+            kick model was trained without them; benchmarks/results/*_turned_in.*).
         approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
             (from a reachable point behind p_f), wherever the retraction ended.
         follow_through: how far past p_f the foot pushes along v_h [m].
