@@ -51,11 +51,14 @@ def _run_power_sweep(powers: list[float]) -> None:
     print(f"wrote {path}")
 
 
-#: The rows run with the committed kick model, without one, and the variants (turned-in cells; the
-#: hands hanging as they stand, the default before session 9, with the kick model trained so):
+#: The rows run with the committed kick model, without one, and the variants (turned-in cells, with the
+#: committed model and with one trained with them; the hands hanging as they stand, the default before
+#: session 9, with the kick model trained so):
 #: (file suffix, label, CLI flag). A variant whose file is missing has no row.
 RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"),
                    ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"),
+                   ("_turned_in_model", "turned-in cells too, kick model trained with them (round 11)",
+                    " --turned-in --kick-model benchmarks/results/kick_model_turned_in.json"),
                    ("_hands_hanging", "hands hanging as they stand, yaw-momentum weight 2, kick model trained so",
                     " --arm-abduction 0 --yaw-momentum 2"
                     " --kick-model benchmarks/results/kick_model_hands_hanging.json"))
