@@ -76,7 +76,8 @@ def main() -> None:
     parser.add_argument("--resume", action="store_true",
                         help="keep the rows of <out>.csv made by this code for these set-ups, run the rest")
     args = parser.parse_args()
-    base = KickSetup(foot="auto", kick_model=args.kick_model, config=kick_config(args))
+    config = kick_config(args)
+    base = KickSetup(foot="auto", kick_model=args.kick_model, config=config)
     setups, draws = random_reachable_setups(args.kicks, args.seed, base)
     rows = run_sweep(setups, jobs=args.jobs, csv_path=args.out.with_suffix(".csv"), resume=args.resume)
     kicked = [r for r in rows if r["outcome"] == "kicked"]
@@ -89,8 +90,7 @@ def main() -> None:
                "lateral_deviation_m_median": round(float(np.median(lateral)), 4) if lateral.size else None,
                **predictors,
                "kick_model": str(args.kick_model) if args.kick_model is not None else None,
-               "turned_in_cells": args.turned_in, "arm_abduction_rad": args.arm_abduction,
-               "yaw_momentum_weight": args.yaw_momentum,
+               **config.variant(),
                "bar_zero_falls": "met" if not any(r["fell"] for r in rows) else "MISSED"}
     text = [f"# Nominal randomized set ({len(rows)} kicks)", "",
             f"{len(rows)} kicks drawn uniformly (balls x 0.14–0.22 m, y −0.10–0.10 m in the stand frame, "

@@ -30,13 +30,11 @@ def breakoff_table(rows: list[dict[str, Any]], thresholds: list[float]) -> list[
     kicked, and the broken-off kicks' count and |error| median."""
     table = []
     for threshold in [np.inf, *thresholds]:
-        def stopped(r: dict[str, Any]) -> bool:
-            predicted = r["error_predicted_deg"]
-            return predicted is not None and float(predicted) > threshold  # noqa: B023 (used at once)
-
-        kept = [r for r in rows if not stopped(r)]
+        stopped = [r["error_predicted_deg"] is not None and float(r["error_predicted_deg"]) > threshold for r in rows]
+        kept = [r for r, stop in zip(rows, stopped, strict=True) if not stop]
         kicked = np.abs([float(r["direction_error_deg"]) for r in kept if r["outcome"] == "kicked"])
-        dropped = np.abs([float(r["direction_error_deg"]) for r in rows if stopped(r) and r["outcome"] == "kicked"])
+        dropped = np.abs([float(r["direction_error_deg"]) for r, stop in zip(rows, stopped, strict=True)
+                          if stop and r["outcome"] == "kicked"])
         table.append({
             "threshold_deg": None if np.isinf(threshold) else threshold, "requests": len(rows),
             "kicked": int(kicked.size), "fell": sum(bool(r["fell"]) for r in kept),

@@ -74,7 +74,7 @@ def float_within(low: float, high: float, low_open: bool = False) -> Callable[[s
 
 
 def add_kick_options(parser: argparse.ArgumentParser) -> None:
-    """The opt-in kick variants: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
+    """The kick variant flags: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
     ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`) and ``--yaw-momentum W``
     (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`)."""
     from wbc_kick.control.config import KickConfig

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 from wbc_kick.errors import ConfigError
 from wbc_kick.reach.retraction import DEFAULT_DELTA
@@ -217,3 +218,9 @@ class KickConfig:
         _check_positive(self, ("max_foot_yaw", "capture_point_margin", "approach_distance", "com_margin_lost",
                                "clearance", "hold_time", "retraction_min_time", "follow_through", "execution_dwell",
                                "wrapup_settle_time", "replan_distance"), allow_zero=True)
+
+    def variant(self) -> dict[str, Any]:
+        """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
+        ``--yaw-momentum``), as result files record them."""
+        return {"turned_in_cells": self.turned_in_cells, "arm_abduction_rad": self.arm_abduction,
+                "yaw_momentum_weight": self.weights.yaw_momentum}

@@ -135,13 +135,9 @@ def read_training_rows(path: Path) -> list[Row]:
 
 
 def _variant_info(config: KickConfig | None) -> dict[str, Any]:
-    """The training kicks' opt-in variant (turned-in cells, arm abduction, yaw-momentum weight)
-    where it is not the default."""
-    config, default = config or KickConfig(), KickConfig()
-    values = {"turned_in_cells": (config.turned_in_cells, default.turned_in_cells),
-              "arm_abduction_rad": (config.arm_abduction, default.arm_abduction),
-              "yaw_momentum_weight": (config.weights.yaw_momentum, default.weights.yaw_momentum)}
-    return {name: value for name, (value, standard) in values.items() if value != standard}
+    """The training kicks' variant (:meth:`KickConfig.variant`) where it is not the default."""
+    default = KickConfig().variant()
+    return {name: value for name, value in (config or KickConfig()).variant().items() if value != default[name]}
 
 
 def fit_kick_model_from_simulation(kicks: int, seed: int = TRAINING_SEED, jobs: int = -1, progress: bool = True,
