@@ -201,8 +201,10 @@ def table() -> str:
                      "benchmarks/results/stabilizer.png --json benchmarks/results/stabilizer.json`"))
     bench = _load("results.json")
     if bench is not None and bench.get("whole_tick"):
-        native = next((r for r in bench["rows"] if r["formulation"] == "placo-native"), None)
         whole = {r["formulation"]: r for r in bench["whole_tick"]}
+        # placo-native timed in the whole-tick loop itself (older reports: in the replay)
+        native = whole.get("placo-native") or next((r for r in bench["rows"] if r["formulation"] == "placo-native"),
+                                                   None)
         cells = [f"{name} p50 {w['tick_us_p50']:.0f} µs = {w['ratio_to_placo_native']:.1f}× placo-native, "
                  f"p99 / p50 {w['p99_over_p50']:.2f}" for name in ("osqp", "daqp") if (w := whole.get(name))]
         if native is not None:

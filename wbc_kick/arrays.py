@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import lapack
 
 from wbc_kick.errors import InvalidRequestError
 
@@ -37,3 +38,14 @@ def clip(value: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> FloatArray:
     upper): the same numbers (NaN kept) without np.clip's dispatch, which costs several µs a call
     in the control loop. Only a bound of exactly ±0 could differ in the sign of a zero result."""
     return np.minimum(np.maximum(value, lower), upper)  # type: ignore[no-any-return]
+
+
+def solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
+    """``np.linalg.solve(matrix, rhs)`` for a small square system (LU with partial pivoting,
+    LAPACK ``dgesv``) called directly: the same factorisation without numpy's generalised-ufunc
+    wrapper, which costs about three times the 6×6 solve itself. A singular matrix raises
+    ``np.linalg.LinAlgError``, as numpy's does."""
+    _, _, x, info = lapack.dgesv(matrix, rhs)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular matrix (dgesv info {info})")
+    return x  # type: ignore[no-any-return]

@@ -16,8 +16,12 @@ def test_benchmark_rows_for_both_formulations():
     assert [r["formulation"] for r in report.rows] == ["osqp", "daqp", "placo-native"]
     native = report.row("placo-native")
     assert native is not None and native["available"] and math.isfinite(native["tick_us_p50"]), native
-    assert [r["formulation"] for r in report.whole_tick] == ["osqp", "daqp"]
+    # placo-native is timed in the whole-tick loop too, once per tick the first controller built
+    assert [r["formulation"] for r in report.whole_tick] == ["osqp", "daqp", "placo-native"]
     assert all(r["ticks"] > 0 and r["ratio_to_placo_native"] > 0 for r in report.whole_tick), report.whole_tick
+    whole = {r["formulation"]: r for r in report.whole_tick}
+    assert whole["placo-native"]["ratio_to_placo_native"] == 1.0
+    assert 0 < whole["placo-native"]["ticks"] <= whole["osqp"]["ticks"]
     for row in report.rows[:2]:
         name = row["formulation"]
         assert row["available"] and row["ticks"] == sum(report.config["recorded_ticks"]) >= 10, row

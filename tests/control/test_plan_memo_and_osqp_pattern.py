@@ -10,8 +10,7 @@ import formulations
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.plan_memo import PlanMemo
 from wbc_kick.control.qp import TickProblem
-from wbc_kick.errors import ConfigError
-from wbc_kick.reach.request import KickRequest
+from wbc_kick.errors import ConfigError, InvalidRequestError
 
 
 class _Planner:
@@ -25,31 +24,40 @@ class _Planner:
         return tuple(request.ball_position)
 
 
-def _request(x: float, direction: tuple[float, float, float] = (1.0, 0.0, 0.0)) -> KickRequest:
-    return KickRequest(np.array([x, 0.1, 0.05]), np.array(direction), "left")
+def _request(x: float, direction: tuple[float, float, float] = (1.0, 0.0, 0.0)) -> tuple:
+    """(position, direction, foot) of a request, as the controller passes them to the memo."""
+    return np.array([x, 0.1, 0.05]), np.array(direction), "left"
 
 
 def test_the_plan_is_kept_while_the_ball_stays_within_the_tolerance():
     memo, make, grid = PlanMemo(0.001), _Planner(), object()
-    first = memo.plan(_request(0.16), grid, make)
-    assert memo.plan(_request(0.1609), grid, make) == first  # 0.9 mm: kept
+    first = memo.plan(*_request(0.16), grid, make)
+    assert memo.plan(*_request(0.1609), grid, make) == first  # 0.9 mm: kept
     assert make.calls == 1 and memo.reused == 1
-    assert memo.plan(_request(0.1612), grid, make) != first  # 1.2 mm from where it was planned
+    assert memo.plan(*_request(0.1612), grid, make) != first  # 1.2 mm from where it was planned
     assert make.calls == 2
 
 
 def test_a_new_direction_or_another_grid_replans():
     memo, make, grid = PlanMemo(0.001), _Planner(), object()
-    memo.plan(_request(0.16), grid, make)
-    memo.plan(_request(0.16, (1.0, 0.1, 0.0)), grid, make)
-    memo.plan(_request(0.16, (1.0, 0.1, 0.0)), object(), make)
+    memo.plan(*_request(0.16), grid, make)
+    memo.plan(*_request(0.16, (1.0, 0.1, 0.0)), grid, make)
+    memo.plan(*_request(0.16, (1.0, 0.1, 0.0)), object(), make)
     assert make.calls == 3 and memo.reused == 0
+
+
+def test_a_kept_plan_still_refuses_a_ball_below_the_ground():
+    memo, make, grid = PlanMemo(0.001), _Planner(), object()
+    memo.plan(np.array([0.16, 0.1, 0.0003]), np.array([1.0, 0.0, 0.0]), "left", grid, make)
+    with pytest.raises(InvalidRequestError, match="below the ground"):  # 0.5 mm away, but z < 0
+        memo.plan(np.array([0.16, 0.1, -0.0002]), np.array([1.0, 0.0, 0.0]), "left", grid, make)
+    assert make.calls == 1
 
 
 def test_tolerance_zero_replans_every_tick():
     memo, make, grid = PlanMemo(0.0), _Planner(), object()
     for _ in range(3):
-        memo.plan(_request(0.16), grid, make)
+        memo.plan(*_request(0.16), grid, make)
     assert make.calls == 3
 
 

@@ -11,7 +11,9 @@
 * ``whole-tick``: everything :meth:`KickController.tick` does (sensor reading → command: the phase
   logic, the plan, kinematics, the QP build, the solve, the servo command), timed per call on
   closed-loop kicks replayed from their recorded sensor readings and ball estimates, one
-  controller per formulation, interleaved tick by tick.
+  controller per formulation, interleaved tick by tick. placo-native runs in the same loop, on
+  the tick the first formulation's controller has just built, so that the whole tick's ratio to it
+  compares times taken at the same moment.
 """
 
 from __future__ import annotations
@@ -146,13 +148,36 @@ def record_inputs(scenario: KickScenario, formulation: str = "osqp") -> Recorded
     return RecordedInputs(scenario.label, inputs, make_controller)
 
 
-def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs],
-               advance: Callable[[int], object] = lambda n: None) -> dict[str, list[float]]:
-    """name → wall time [s] of every replayed ``KickController.tick`` call, interleaved tick by tick."""
+class _LastProblem:
+    """A formulation that keeps the last problem it was given (for the peer of :func:`whole_tick`)."""
+
+    def __init__(self, formulation: Any) -> None:
+        self.formulation = formulation
+        self.name = formulation.name
+        self.last: TickProblem | None = None
+
+    def solve(self, problem: TickProblem) -> TickSolution:
+        self.last = problem
+        return self.formulation.solve(problem)  # type: ignore[no-any-return]
+
+    def reset(self) -> None:
+        self.formulation.reset()
+
+
+def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs], advance: Callable[[int], object] = lambda n: None,
+               peer: Any = None) -> tuple[dict[str, list[float]], list[float]]:
+    """name → wall time [s] of every replayed ``KickController.tick`` call, interleaved tick by tick,
+    and the ``peer``'s time [s] (a :class:`PlacoNative`; none without one) on the problem the first
+    formulation's controller built in the same tick, timed right after that tick: machine speed drifts
+    by up to 2× within a run on a shared machine, so the ratio compares times taken at the same moment."""
     samples: dict[str, list[float]] = {name: [] for name in names}
+    peer_samples: list[float] = []
     counter = 0
     for kick in kicks:
         controllers = {name: kick.make_controller(name) for name in names}
+        capture = _LastProblem(controllers[names[0]].formulation) if peer is not None and names else None
+        if capture is not None:
+            controllers[names[0]].formulation = capture
         for reading, ball in kick.inputs:
             for name in rotated(list(names), counter):
                 controller = controllers[name]
@@ -161,18 +186,26 @@ def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs],
                 start = time.perf_counter()
                 controller.tick(reading, ball)
                 samples[name].append(time.perf_counter() - start)
+            if capture is not None and capture.last is not None:
+                solution = peer.solve(capture.last)
+                if solution.ok:
+                    peer_samples.append(solution.solve_time_s)
+                capture.last = None
             counter += 1
         advance(len(kick.inputs))
-    return samples
+    return samples, peer_samples
 
 
-def whole_tick_rows(samples: dict[str, list[float]], peer_p50_us: float | None) -> list[dict[str, Any]]:
-    """Report rows: p50/p90/p99/max [µs], p99/p50 and the p50 ratio to placo-native (same run)."""
+def whole_tick_rows(samples: dict[str, list[float]], peer_samples: Sequence[float]) -> list[dict[str, Any]]:
+    """Report rows: p50/p90/p99/max [µs], p99/p50 and the p50 ratio to placo-native timed in the same
+    loop (:func:`whole_tick`); then placo-native's own row (its solve + update_kinematics) if it ran."""
+    peer = percentiles_us(list(peer_samples)) if len(peer_samples) else None
+    peer_p50 = peer["p50"] if peer is not None else None
     rows = []
-    for name, times in samples.items():
+    for name, times in [*samples.items(), *([(PLACO_NATIVE, list(peer_samples))] if peer is not None else [])]:
         p = percentiles_us(times)
         p50, p99 = p["p50"], p["p99"]
         rows.append({"formulation": name, "ticks": len(times), **{f"tick_us_{k}": v for k, v in p.items()},
                      "p99_over_p50": p99 / p50 if p50 and p99 is not None else None,
-                     "ratio_to_placo_native": p50 / peer_p50_us if p50 is not None and peer_p50_us else None})
+                     "ratio_to_placo_native": p50 / peer_p50 if p50 is not None and peer_p50 else None})
     return rows

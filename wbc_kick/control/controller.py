@@ -47,7 +47,7 @@ from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
 from wbc_kick.reach.planner import KickPlan, plan_for_foot
 from wbc_kick.reach.request import KickGeometry, KickRequest
-from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta, f_delta_gradient, g_hat
+from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta_at, f_delta_gradient, g_hat
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
 BALL_AT_REST = 0.05
@@ -270,7 +270,7 @@ class KickController:
         plan = self.plan
         assert plan is not None  # _check_request set it or broke off
         p_f, v_h = plan.geometry.foot_target, plan.geometry.hit_direction
-        height = float(np.clip(p_f[2], self.grid.bounds[2, 0], self.grid.bounds[2, 1]))
+        height = min(max(float(p_f[2]), float(self.grid.bounds[2, 0])), float(self.grid.bounds[2, 1]))
         step = c.retraction_speed * self.dt
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
                           polygon=self.support_polygon, foot_yaw=self.foot_yaw(self.grid, plan.geometry),
@@ -356,8 +356,7 @@ class KickController:
         if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
             position = np.array([position[0], position[1], self.ball_radius])
         try:
-            request = KickRequest(position, self.direction, self.foot)
-            plan = self._plan(request, self.grid)
+            plan = self._plan(position, self.grid)
         except InvalidRequestError:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
         except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
@@ -365,7 +364,7 @@ class KickController:
             return self._break_off("error")
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
-            free = self._plan(request, self._free_grid) if self.obstacle is not None else None
+            free = self._plan(position, self._free_grid) if self.obstacle is not None else None
             if not plan.reachable:
                 return self._break_off("obstacle" if free is not None and free.reachable else "unreachable")
             blocked = free is not None and free.retraction.g_hat >= self.config.g_hat_min
@@ -373,11 +372,14 @@ class KickController:
         self.plan = plan
         return None
 
-    def _plan(self, request: KickRequest, grid: ReachableGrid) -> KickPlan:
-        """The reference plan of ``request`` in ``grid`` (no path search: it runs every tick)."""
+    def _plan(self, position: FloatArray, grid: ReachableGrid) -> KickPlan:
+        """The reference plan for the ball at ``position`` [m] in ``grid`` (no path search: it runs every tick)."""
+        return self.plans.plan(position, self.direction, self.foot, grid, self._make_plan)
+
+    def _make_plan(self, request: KickRequest, grid: ReachableGrid) -> KickPlan:
         c = self.config
-        return self.plans.plan(request, grid, lambda r, g: plan_for_foot(
-            r, self.foot, g, self.ball_radius, c.delta, c.planar, with_path=False, toe_lift=c.toe_lift))
+        return plan_for_foot(request, self.foot, grid, self.ball_radius, c.delta, c.planar, with_path=False,
+                             toe_lift=c.toe_lift)
 
     def _check_balance(self, t: float, com_meas: FloatArray, targets: Targets) -> None:
         single_support = targets.polygon is self.support_polygon
@@ -437,7 +439,7 @@ class KickController:
         gap = math.nan
         if self.plan is not None and self.phase is Phase.RETRACTION:
             geometry = self.plan.geometry
-            f_toe = float(f_delta(tk.toe, geometry.foot_target, geometry.hit_direction, self.config.delta))
+            f_toe = f_delta_at(tk.toe, geometry.foot_target, geometry.hit_direction, self.config.delta)
             gap = self.plan.retraction.f_delta - f_toe
         self.records.append(TickRecord(
             time=t, phase=self.phase.value, status=solution.status, build_time_s=solution.build_time_s,

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from wbc_kick.arrays import FloatArray, clip
+from wbc_kick.arrays import FloatArray, clip, solve
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.stance import SOLE_FRAME
@@ -45,7 +45,7 @@ def single_support_torques(kin: NaoKinematics, q: FloatArray, support: str, data
         pin.computeJointJacobians(kin.model, data, q)
         pin.updateFramePlacements(kin.model, data)
         J_sole = pin.getFrameJacobian(kin.model, data, kin.frame_id(SOLE_FRAME[support]), pin.LOCAL_WORLD_ALIGNED)
-    wrench = np.linalg.solve(J_sole[:, :6].T, gravity[:6])
+    wrench = solve(J_sole[:, :6].T, gravity[:6])
     return np.asarray(kin.selection.T @ (gravity - J_sole.T @ wrench))
 
 

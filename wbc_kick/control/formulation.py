@@ -54,7 +54,7 @@ def checked_solution(problem: TickProblem, x: FloatArray | None, status: str, bu
                      solve_time_s: float, iterations: int | None, message: str = "",
                      primal_residual: float | None = None) -> TickSolution:
     """A :class:`TickSolution` with the residual checks recomputed; non-finite x becomes "error"."""
-    if x is None or x.shape != (problem.n,) or not np.all(np.isfinite(x)):
+    if x is None or x.shape != (problem.n,) or not np.isfinite(x).all():
         return TickSolution(np.zeros(problem.n), "error" if status in USABLE else status, build_time_s,
                             solve_time_s, iterations, math.inf, math.inf, message or "no finite solution")
     violation = problem.violation(x)

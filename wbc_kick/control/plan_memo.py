@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from wbc_kick.arrays import FloatArray
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.planner import KickPlan
 from wbc_kick.reach.request import KickRequest
@@ -24,24 +25,28 @@ class PlanMemo:
 
     def __init__(self, tolerance: float) -> None:
         self.tolerance = tolerance
-        self._plans: dict[int, tuple[KickRequest, KickPlan]] = {}
+        self._plans: dict[int, tuple[FloatArray, FloatArray, str, KickPlan]] = {}
         #: Plans computed and plans reused (for profiles and tests).
         self.computed = 0
         self.reused = 0
 
-    def plan(self, request: KickRequest, grid: ReachableGrid,
+    def plan(self, position: FloatArray, direction: FloatArray, foot: str, grid: ReachableGrid,
              make: Callable[[KickRequest, ReachableGrid], KickPlan]) -> KickPlan:
-        """``make(request, grid)``, or the plan kept for ``grid`` when its request was this one
-        within the tolerance."""
+        """``make(KickRequest(position, direction, foot), grid)``, or the plan kept for ``grid`` when
+        it was made for this direction and foot and a ball within the tolerance of ``position``
+        [m]. The request is only built (and validated: it raises
+        :class:`~wbc_kick.errors.InvalidRequestError`) when a plan is made, which a kept plan's
+        position, within the tolerance of a valid one and not below the ground, never needs."""
         kept = self._plans.get(id(grid))
         if kept is not None and self.tolerance > 0.0:
-            old, plan = kept
-            moved = float(np.linalg.norm(request.ball_position - old.ball_position))
-            if (moved <= self.tolerance and request.foot == old.foot
-                    and np.array_equal(request.direction, old.direction)):
+            old_position, old_direction, old_foot, plan = kept
+            moved = float(np.linalg.norm(position - old_position))
+            if (moved <= self.tolerance and position[2] >= 0.0 and foot == old_foot
+                    and np.array_equal(direction, old_direction)):
                 self.reused += 1
                 return plan
+        request = KickRequest(position, direction, foot)
         plan = make(request, grid)
         self.computed += 1
-        self._plans[id(grid)] = (request, plan)
+        self._plans[id(grid)] = (request.ball_position, np.array(direction, dtype=float), foot, plan)
         return plan

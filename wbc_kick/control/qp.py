@@ -92,7 +92,8 @@ class TickProblem:
     def violation(self, x: FloatArray) -> float:
         """Largest constraint violation of x (≥ 0) [units of each row]."""
         ax = self.A @ x
-        return float(max(0.0, np.max(self.lower - ax, initial=0.0), np.max(ax - self.upper, initial=0.0)))
+        # One reduction over both sides, started at 0 (the same number as two maxima and 0).
+        return float(np.maximum.reduce(np.maximum(self.lower - ax, ax - self.upper), initial=0.0))
 
     def block_violation(self, x: FloatArray, name: str) -> float:
         """Largest violation of one named block."""
@@ -113,13 +114,13 @@ def assemble(objectives: Sequence[Objective], constraints: Sequence[Constraint],
         H += obj.H
         c += obj.c
     H = 0.5 * (H + H.T)
+    m = sum(con.rows for con in constraints)
+    A, lower, upper = np.empty((m, n)), np.empty(m), np.empty(m)
     blocks: dict[str, slice] = {}
     start = 0
-    for con in constraints:
-        blocks[con.name] = slice(start, start + con.rows)
+    for con in constraints:  # written in place: one allocation per array, not a stack of copies
+        block = blocks[con.name] = slice(start, start + con.rows)
+        A[block], lower[block], upper[block] = con.G, con.lower, con.upper
         start += con.rows
-    A = np.vstack([con.G for con in constraints]) if constraints else np.zeros((0, n))
-    lower = np.concatenate([con.lower for con in constraints]) if constraints else np.zeros(0)
-    upper = np.concatenate([con.upper for con in constraints]) if constraints else np.zeros(0)
     return TickProblem(H, c, A, lower, upper, blocks, tuple(o.name for o in objectives),
                        x_scale if x_scale is not None else np.zeros(n), context)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from wbc_kick.arrays import FloatArray, clip
+from wbc_kick.arrays import FloatArray
 from wbc_kick.control.config import StabilizerConfig
 
 
@@ -33,8 +33,15 @@ def measured_com(com_encoders: FloatArray, torso_rotation_encoders: FloatArray,
     return np.asarray(tilt @ com_encoders)
 
 
-def _dead_band(value: FloatArray, band: FloatArray) -> FloatArray:
-    return np.sign(value) * np.maximum(np.abs(value) - band, 0.0)
+def _dead_band(value: float, band: float) -> float:
+    """sign(v) max(|v| − band, 0)."""
+    sign = 1.0 if value > 0.0 else (-1.0 if value < 0.0 else 0.0)
+    return sign * max(abs(value) - band, 0.0)
+
+
+def _clip(value: float, limit: float) -> float:
+    """value clipped to ±limit."""
+    return min(max(value, -limit), limit)
 
 
 @dataclass
@@ -64,30 +71,44 @@ class BodyInclinationController:
     def update(self, com: FloatArray, target_xy: FloatArray,
                cop: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         """One tick: ``com`` the measured CoM [m] (Σ_sup), ``target_xy`` the polygon centre [m],
-        ``cop`` the support sole's FSR centre of pressure [m] (Σ_sup) or None when not loaded."""
-        if not self.config.enabled or not np.all(np.isfinite(com)):
+        ``cop`` the support sole's FSR centre of pressure [m] (Σ_sup) or None when not loaded.
+
+        The arithmetic is on the two axes' floats (numpy's per-call cost on 2-vectors is most of
+        this method's otherwise), in the same order as the vector form in the comments."""
+        c = self.config
+        cx, cy, cz = (float(v) for v in com)
+        if not c.enabled or not (math.isfinite(cx) and math.isfinite(cy) and math.isfinite(cz)):
             return self.inclination * 0.0, self.offset * 0.0
-        if cop is not None and np.all(np.isfinite(cop)):
+        tx, ty = float(target_xy[0]), float(target_xy[1])
+        ox, oy = float(self._cop_offset[0]), float(self._cop_offset[1])
+        if cop is not None and math.isfinite(float(cop[0])) and math.isfinite(float(cop[1])):
             # Mass and CoM errors of the model are invisible to the encoders but not to the FSRs:
             # standing still, the CoP is the real CoM's ground point, so its slow error is integrated.
-            self._cop_offset = clip(self._cop_offset - self.config.cop_gain * self.dt * (cop - target_xy),
-                                    -self.config.com_limit, self.config.com_limit)
-        error = com[:2] - target_xy
-        height = max(float(com[2]), 0.05)
-        angle_deg = np.degrees(np.arctan2(error, height))  # CoM offset seen from the sole
-        beyond = _dead_band(angle_deg, np.asarray(self.config.thresholds_deg))
-        k_pitch, k_roll = self.config.gains
-        limit = self.config.limit_deg
+            # Δc_cop ← clip(Δc_cop − k_cop dt (cop − target), ±com_limit)
+            k = c.cop_gain * self.dt
+            ox = _clip(ox - k * (float(cop[0]) - tx), c.com_limit)
+            oy = _clip(oy - k * (float(cop[1]) - ty), c.com_limit)
+            self._cop_offset = np.array([ox, oy])
+        ex, ey = cx - tx, cy - ty  # e = c_xy − target
+        height = max(cz, 0.05)
+        # The CoM offset seen from the sole [deg], beyond the thresholds (a dead band).
+        beyond_x = _dead_band(math.degrees(math.atan2(ex, height)), c.thresholds_deg[0])
+        beyond_y = _dead_band(math.degrees(math.atan2(ey, height)), c.thresholds_deg[1])
+        k_pitch, k_roll = c.gains
         # CoM behind (x < 0) → pitch forward (> 0); CoM too far left (y > 0) → roll right (> 0).
-        pitch = clip(k_pitch * beyond[0], -limit, limit)
-        roll = clip(-k_roll * beyond[1], -limit, limit)
-        self.inclination = np.radians(np.array([roll, pitch]))
-        correction = _dead_band(error, np.full(2, self.config.com_dead_band))
-        rate = np.zeros(2) if self._previous is None else (error - self._previous) / self.dt
-        self._previous = error
-        # PD on the CoM error moves the QP's CoM target against it (NaoTH's CoM PID, kI = 0).
-        self.offset = clip(-self.config.com_gain * correction - self.config.com_damping * rate + self._cop_offset,
-                           -self.config.com_limit, self.config.com_limit)
+        pitch = _clip(k_pitch * beyond_x, c.limit_deg)
+        roll = _clip(-k_roll * beyond_y, c.limit_deg)
+        self.inclination = np.array([math.radians(roll), math.radians(pitch)])
+        if self._previous is None:
+            rate_x = rate_y = 0.0
+        else:
+            rate_x, rate_y = (ex - float(self._previous[0])) / self.dt, (ey - float(self._previous[1])) / self.dt
+        self._previous = np.array([ex, ey])
+        # PD on the CoM error moves the QP's CoM target against it (NaoTH's CoM PID, kI = 0):
+        # Δc = clip(−k_com deadband(e) − k_d ė + Δc_cop, ±com_limit).
+        self.offset = np.array([
+            _clip(-c.com_gain * _dead_band(ex, c.com_dead_band) - c.com_damping * rate_x + ox, c.com_limit),
+            _clip(-c.com_gain * _dead_band(ey, c.com_dead_band) - c.com_damping * rate_y + oy, c.com_limit)])
         return self.inclination.copy(), self.offset.copy()
 
     def relax(self, time_constant: float = 0.2) -> tuple[FloatArray, FloatArray]:

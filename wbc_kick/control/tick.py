@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from wbc_kick.arrays import FloatArray
+from wbc_kick.arrays import FloatArray, solve
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.stance import SOLE_FRAME, TOE_FRAME, other_foot, root_at_sole
 from wbc_kick.model.support import SupportPolygon
@@ -120,7 +120,7 @@ def rooted_basis(kin: NaoKinematics, support: str, J_s: FloatArray | None = None
     if J_s is None:
         J_s = kin.frame_jacobian(SOLE_FRAME[support])
     JS = J_s @ kin.selection
-    xi = -np.linalg.solve(J_s[:, :6], JS)
+    xi = -solve(J_s[:, :6], JS)
     basis = kin.selection.copy()
     basis[:6] += xi
     return basis

@@ -80,14 +80,27 @@ class MeasuredKinematics:
 
     def poses(self, joint_positions: FloatArray, imu_quaternion: FloatArray, support: str) -> MeasuredPoses:
         """Encoder kinematics rooted at the ``support`` sole, rotated by the IMU's tilt about it."""
+        tilted, torso = self._tilted_torso(joint_positions, imu_quaternion, support)
+        # Only the two camera frames are placed (the same numbers as placing all ~100 frames).
+        model, data = self.kin.model, self._data
+        cameras = {c: tilted * pin.updateFramePlacement(model, data, fid) for c, fid in self._camera_frames.items()}
+        return MeasuredPoses(tilted * torso, cameras)
+
+    def torso(self, joint_positions: FloatArray, imu_quaternion: FloatArray, support: str) -> pin.SE3:
+        """The torso pose of :meth:`poses` alone (no camera frame placed: the head control's every-tick need)."""
+        tilted, torso = self._tilted_torso(joint_positions, imu_quaternion, support)
+        return tilted * torso
+
+    def _tilted_torso(self, joint_positions: FloatArray, imu_quaternion: FloatArray,
+                      support: str) -> tuple[pin.SE3, pin.SE3]:
+        """(the IMU's tilt about the support sole, the encoder torso pose rooted at the sole); the joint
+        placements of ``self._data`` are left at that configuration."""
         q = root_at_sole(self.kin, self.kin.q_from_naoqi(joint_positions), support)
-        pin.framesForwardKinematics(self.kin.model, self._data, q)
+        pin.forwardKinematics(self.kin.model, self._data, q)
         torso = self._data.oMi[1]
         # measured_com is p ↦ tilt · p; applied to the identity it yields the tilt itself.
         tilt = measured_com(np.eye(3), torso.rotation, imu_quaternion)
-        tilted = pin.SE3(tilt, np.zeros(3))
-        cameras = {c: tilted * self._data.oMf[fid] for c, fid in self._camera_frames.items()}
-        return MeasuredPoses(tilted * torso, cameras)
+        return pin.SE3(tilt, np.zeros(3)), torso
 
 
 @dataclass(frozen=True)
@@ -252,8 +265,8 @@ class CameraObserver:
 
     def _change_support(self, reading: SensorReading, old: str, new: str) -> None:
         """Re-express the track in Σ_sup of the new support foot (both soles from the encoders now)."""
-        torso_old = self.kinematics.poses(reading.joint_positions, reading.imu_orientation, old).torso
-        torso_new = self.kinematics.poses(reading.joint_positions, reading.imu_orientation, new).torso
+        torso_old = self.kinematics.torso(reading.joint_positions, reading.imu_orientation, old)
+        torso_new = self.kinematics.torso(reading.joint_positions, reading.imu_orientation, new)
         new_from_old = torso_new * torso_old.inverse()
         yaw = math.atan2(new_from_old.rotation[1, 0], new_from_old.rotation[0, 0])
         self.filter.change_frame(yaw_rotation(yaw)[:2, :2], np.asarray(new_from_old.translation[:2]))
@@ -320,7 +333,7 @@ class CameraObserver:
         target = None
         recent = self.filter.initialized and self.filter.age(now) <= 2.0 * self.filter.config.lost_timeout_s
         if recent:
-            torso = self.kinematics.poses(reading.joint_positions, reading.imu_orientation, support).torso
+            torso = self.kinematics.torso(reading.joint_positions, reading.imu_orientation, support)
             target = np.asarray(torso.actInv(estimate.position))
         self.head.update(now, target)
 

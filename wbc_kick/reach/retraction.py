@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from wbc_kick.arrays import as_vector3
+from wbc_kick.arrays import as_vector3, clip
 from wbc_kick.errors import InvalidRequestError
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.request import MIN_DIRECTION_NORM
@@ -70,7 +70,7 @@ def _points(points: ArrayLike) -> NDArray[np.float64]:
     array = np.asarray(points, dtype=np.float64)
     if array.ndim == 0 or array.shape[-1] != 3:
         raise InvalidRequestError(f"points must have shape (3,) or (N, 3), got shape {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise InvalidRequestError("points must be finite (no NaN or inf)")
     return array
 
@@ -82,19 +82,12 @@ def alignment(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.f
     value, because the foot cannot take a swing from the very spot it must hit, so the hitting spot
     itself must never be chosen as retraction point. ``v_h`` is normalised first.
     """
-    array = _points(points)
-    target = np.array(as_vector3(p_h, "p_h"))
-    direction = np.array(_unit3(v_h))
-    offset = target - array
-    distance = np.sqrt(np.einsum("...i,...i->...", offset, offset))
-    cosine = np.full(distance.shape, -1.0)
-    np.divide(offset @ direction, distance, out=cosine, where=distance >= COINCIDENT_DISTANCE)
-    return np.clip(cosine, -1.0, 1.0)
+    return _alignment(_points(points), np.array(as_vector3(p_h, "p_h")), np.array(_unit3(v_h)))
 
 
 def g_hat(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.float64]:
     """ĝ(p) = (1 + g(p)) / 2 of eq 5, in [0, 1] (clipped against rounding); shape (...)."""
-    return np.clip(0.5 * (1.0 + alignment(points, p_h, v_h)), 0.0, 1.0)
+    return clip(0.5 * (1.0 + alignment(points, p_h, v_h)), 0.0, 1.0)
 
 
 def f_delta(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
@@ -103,9 +96,39 @@ def f_delta(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DE
     ‖p − p_h‖ is in metres, ĝ in [0, 1]: δ = 1 − 10⁻³ makes 1 m of distance worth 10⁻³ of ĝ
     (see the module doc)."""
     weight = _check_delta(delta)
-    array = _points(points)
-    distance = np.linalg.norm(array - np.array(as_vector3(p_h, "p_h")), axis=-1)
-    return (1.0 - weight) * distance + weight * g_hat(array, p_h, v_h)
+    return _f_delta(_points(points), np.array(as_vector3(p_h, "p_h")), np.array(_unit3(v_h)), weight)
+
+
+def f_delta_at(point: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> float:
+    """f_δ of one point [m] with scalar math: the number :func:`f_delta` gives for it, within
+    rounding, at a tenth of the cost (the controller records f_δ(p_r) − f_δ(toe) every retraction tick)."""
+    return _f_and_g_hat(as_vector3(point, "point"), as_vector3(p_h, "p_h"), _unit3(v_h), _check_delta(delta))[0]
+
+
+# The checked functions above validate their arguments and call these; the per-tick hill-climb,
+# which validates once, calls them directly (the checks cost more than the math on a few cells).
+
+def _alignment(array: NDArray[np.float64], target: NDArray[np.float64],
+               direction: NDArray[np.float64]) -> NDArray[np.float64]:
+    """g of eq 4 for validated (..., 3) points, a (3,) p_h and a unit (3,) v_h."""
+    offset = target - array
+    distance = np.sqrt(np.einsum("...i,...i->...", offset, offset))
+    cosine = np.full(distance.shape, -1.0)
+    np.divide(offset @ direction, distance, out=cosine, where=distance >= COINCIDENT_DISTANCE)
+    return clip(cosine, -1.0, 1.0)
+
+
+def _distance(array: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
+    """‖p − p_h‖ [m] along the last axis (what ``np.linalg.norm(…, axis=-1)`` computes)."""
+    difference = array - target
+    return np.sqrt(np.add.reduce(difference * difference, axis=-1))  # type: ignore[no-any-return]
+
+
+def _f_delta(array: NDArray[np.float64], target: NDArray[np.float64], direction: NDArray[np.float64],
+             weight: float) -> NDArray[np.float64]:
+    """f_δ of eq 6 for validated points, p_h, unit v_h and δ."""
+    precision = clip(0.5 * (1.0 + _alignment(array, target, direction)), 0.0, 1.0)
+    return (1.0 - weight) * _distance(array, target) + weight * precision  # type: ignore[no-any-return]
 
 
 def f_delta_gradient(p: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
@@ -291,17 +314,20 @@ def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLi
     point = np.array(as_vector3(toe, "toe"), dtype=float)
     z = float(point[2] if height is None else height)
     layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
-    cells = np.argwhere(grid.occupancy[:, :, layer])
-    if cells.size == 0:
+    features = grid.z_slices[layer].features  # rows x, y, z, … of the layer's reachable cells, in C order
+    if features.shape[1] == 0:
         return None
-    centres = np.column_stack([grid.origin[0] + grid.resolution * cells[:, 0],
-                               grid.origin[1] + grid.resolution * cells[:, 1],
-                               np.full(len(cells), grid.origin[2] + grid.resolution * layer)])
-    start = int(np.argmin(np.sum((centres[:, :2] - point[:2]) ** 2, axis=1)))
-    near = np.flatnonzero(np.max(np.abs(cells - cells[start]), axis=1) <= radius_cells)
-    scores = f_delta(centres[near], p_h, v_h, weight)
+    x, y = features[0], features[1]
+    dx, dy = x - point[0], y - point[1]
+    start = int(np.argmin(dx * dx + dy * dy))
+    # Within radius_cells cells in x and y (the half-cell margin absorbs the centres' rounding).
+    reach = (radius_cells + 0.5) * grid.resolution
+    near = np.flatnonzero((np.abs(x - x[start]) <= reach) & (np.abs(y - y[start]) <= reach))
+    centres = features[:3].T
+    candidates, target = np.ascontiguousarray(centres[near]), np.array(as_vector3(p_h, "p_h"))
+    scores = _f_delta(candidates, target, np.array(_unit3(v_h)), weight)
     if max_distance is not None:  # the same candidates as the argmax (the start cell stays a fallback)
-        far = np.linalg.norm(centres[near] - np.array(as_vector3(p_h, "p_h")), axis=1) > max_distance
+        far = _distance(candidates, target) > max_distance
         scores = np.where(far & (near != start), -np.inf, scores)
     best = int(np.argmax(scores))
     # Stay on the start cell unless a neighbour is strictly better (no drift between equal cells).
