@@ -32,8 +32,13 @@ _STATUS = {
     "dual infeasible": "infeasible",
     "dual infeasible inaccurate": "infeasible",
 }
+#: ``scaling`` 0: OSQP's Ruiz equilibration is computed once, at setup, and kept for every later
+#: ``update``; the tick's matrices change every tick (the task weights by 100× between phases), so
+#: the setup's scaling soon misfits them. On 2,380 recorded ticks of four kicks, without it the
+#: iterations fall from p99 670 to 158 (p50 20 both), the solve from p99 3.6 ms to 1.5 ms, and the
+#: solution is as close to daqp's exact one (median relative difference 0.7 % against 0.9 %).
 SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-5, "eps_rel": 1e-5,
-            "max_iter": 4000, "adaptive_rho": True, "check_termination": 10}
+            "max_iter": 4000, "adaptive_rho": True, "check_termination": 10, "scaling": 0}
 
 
 def _upper_pattern(n: int) -> tuple[np.ndarray, np.ndarray]:
