@@ -9,6 +9,7 @@ import pytest
 
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.foot_yaw import FootYawTarget
+from wbc_kick.errors import ConfigError
 from wbc_kick.geometry import direction_vector
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.request import KickGeometry
@@ -34,6 +35,20 @@ def test_the_yaw_follows_v_h_within_the_limit():
     grid = _grid(turned=False)
     assert target(grid, _swing((0.10, 0.06, 0.04), 3.0)) == pytest.approx(math.radians(3.0))
     assert target(grid, _swing((0.10, 0.06, 0.04), -30.0)) == pytest.approx(-0.1)
+
+
+def test_across_the_body_the_yaw_may_turn_further():
+    """The toe turned towards the support foot (a kick across the body) has its own, larger limit."""
+    grid = _grid(turned=False)
+    left = FootYawTarget(max_foot_yaw=0.1, max_foot_yaw_in=0.6, foot="left")
+    assert left(grid, _swing((0.10, 0.06, 0.04), -30.0)) == pytest.approx(math.radians(-30.0))  # inward
+    assert left(grid, _swing((0.10, 0.06, 0.04), -45.0)) == pytest.approx(-0.6)
+    assert left(grid, _swing((0.10, 0.06, 0.04), 30.0)) == pytest.approx(0.1)  # outward
+    right = FootYawTarget(max_foot_yaw=0.1, max_foot_yaw_in=0.6, foot="right")
+    assert right(grid, _swing((0.10, -0.06, 0.04), 30.0)) == pytest.approx(math.radians(30.0))
+    assert right(grid, _swing((0.10, -0.06, 0.04), -30.0)) == pytest.approx(-0.1)
+    with pytest.raises(ConfigError, match="max_foot_yaw_in"):
+        KickConfig(max_foot_yaw_in=-0.1)
 
 
 def test_a_foot_target_in_a_turned_in_cell_takes_its_yaw():

@@ -102,3 +102,18 @@ def test_payload_settings_are_validated():
         MismatchConfig(payload=0.5, payload_offset=(0.0, 0.5, 0.0))
     with pytest.raises(ConfigError, match="payload"):
         mismatch_preset("default", payload=-1.0)
+
+
+def test_small_solve_is_numpys_solve_and_refuses_a_singular_matrix():
+    """wbc_kick.arrays.solve (LAPACK dgesv called directly, for the tick's 6×6 base systems)."""
+    from wbc_kick.arrays import solve
+
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        matrix = rng.normal(size=(6, 6)) + 3.0 * np.eye(6)
+        rhs = rng.normal(size=(6, 25))
+        np.testing.assert_allclose(solve(matrix, rhs), np.linalg.solve(matrix, rhs), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(solve(matrix, rhs[:, 0]), np.linalg.solve(matrix, rhs[:, 0]), rtol=1e-12,
+                                   atol=1e-12)
+    with pytest.raises(np.linalg.LinAlgError, match="singular"):
+        solve(np.zeros((6, 6)), np.ones(6))

@@ -298,3 +298,27 @@ def test_changing_the_support_foot_re_expresses_the_track(kin: NaoKinematics) ->
     # Stand: the left sole is 0.10 m to the left of the right one.
     assert right.valid and left.valid
     np.testing.assert_allclose(left.position[:2], right.position[:2] - np.array([0.0, 0.10]), atol=0.003)
+
+
+def test_measured_poses_place_only_the_frames_they_need(kin: NaoKinematics) -> None:
+    """The torso alone and the two camera frames are the numbers of placing every frame."""
+    import pinocchio as pin
+
+    from wbc_kick.control.stabilizer import measured_com
+    from wbc_kick.model.stance import root_at_sole
+    from wbc_kick.perception.camera_observer import MeasuredKinematics
+
+    measured = MeasuredKinematics(kin)
+    rng = np.random.default_rng(5)
+    joints = kin.naoqi_from_q(kin.random_configuration(rng))
+    imu = np.array([0.999, 0.02, -0.03, 0.01]) / np.linalg.norm([0.999, 0.02, -0.03, 0.01])
+    poses = measured.poses(joints, imu, "right")
+    data = kin.model.createData()
+    q = root_at_sole(kin, kin.q_from_naoqi(joints), "right")
+    pin.framesForwardKinematics(kin.model, data, q)
+    tilted = pin.SE3(measured_com(np.eye(3), data.oMi[1].rotation, imu), np.zeros(3))
+    assert np.array_equal(measured.torso(joints, imu, "right").homogeneous, (tilted * data.oMi[1]).homogeneous)
+    assert np.array_equal(poses.torso.homogeneous, (tilted * data.oMi[1]).homogeneous)
+    for camera, pose in poses.cameras.items():
+        frame = data.oMf[kin.frame_id(f"{camera}_frame")]
+        assert np.array_equal(pose.homogeneous, (tilted * frame).homogeneous), camera

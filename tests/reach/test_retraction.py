@@ -17,6 +17,7 @@ from wbc_kick.reach.retraction import (
     DEFAULT_DELTA,
     alignment,
     f_delta,
+    f_delta_at,
     f_delta_gradient,
     g_hat,
     retraction_point,
@@ -106,6 +107,18 @@ def test_f_delta_matches_eq_6() -> None:
     p_h, v_h, delta = np.array([0.2, 0.0, 0.05]), np.array([0.6, 0.8, 0.0]), 0.3
     expected = [brute_force_f(p, p_h, v_h, delta) for p in points]
     np.testing.assert_allclose(f_delta(points, p_h, v_h, delta), expected, rtol=1e-14)
+
+
+def test_scalar_f_delta_of_one_point_matches_the_array_form() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        point, p_h = rng.uniform(-0.3, 0.3, 3), rng.uniform(-0.3, 0.3, 3)
+        v_h, delta = rng.normal(size=3), float(rng.uniform(0.0, 1.0))
+        assert f_delta_at(point, p_h, v_h, delta) == pytest.approx(float(f_delta(point, p_h, v_h, delta)), abs=1e-15)
+    p_h = np.array([0.1, 0.0, 0.05])
+    assert f_delta_at(p_h, p_h, [1.0, 0.0, 0.0], 0.5) == 0.0  # the hitting spot itself: ĝ = 0 (g = −1)
+    with pytest.raises(InvalidRequestError):
+        f_delta_at([0.0, np.nan, 0.0], p_h, [1.0, 0.0, 0.0])
 
 
 def test_v_h_is_normalised() -> None:
@@ -354,3 +367,37 @@ def test_climb_reaches_the_grid_argmax(x: float, y: float, deg: float) -> None:
             break
         toe = cell
     np.testing.assert_allclose(toe, plan.retraction.point, atol=1e-9)
+
+
+def _climb_by_definition(grid: ReachableGrid, toe: np.ndarray, p_f: np.ndarray, v_h: np.ndarray, height: float,
+                         radius: int, max_distance: float) -> np.ndarray:
+    """climb_step as its docstring defines it, over integer cell indices (the reference of the test below)."""
+    layer = int(np.clip(grid.rounded_index(0.0, 0.0, height)[2], 0, grid.shape[2] - 1))
+    cells = np.argwhere(grid.occupancy[:, :, layer])
+    centres = grid.origin + grid.resolution * np.column_stack([cells, np.full(len(cells), layer)])
+    start = int(np.argmin(np.sum((centres[:, :2] - toe[:2]) ** 2, axis=1)))
+    near = np.flatnonzero(np.max(np.abs(cells - cells[start]), axis=1) <= radius)
+    scores = f_delta(centres[near], p_f, v_h, DEFAULT_DELTA)
+    far = np.linalg.norm(centres[near] - p_f, axis=1) > max_distance
+    scores = np.where(far & (near != start), -np.inf, scores)
+    best, own = int(np.argmax(scores)), int(np.flatnonzero(near == start)[0])
+    return centres[near[best]] if scores[best] > scores[own] + 1e-12 else centres[start]
+
+
+def test_climb_step_is_its_definition_over_cell_indices() -> None:
+    """The neighbourhood of radius r cells, taken on the centres' coordinates, is the one over indices."""
+    from wbc_kick.reach.planner import load_grids
+    from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step
+
+    grid = load_grids("physical")["left"]
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        toe = np.array([rng.uniform(0.0, 0.2), rng.uniform(0.0, 0.2), 0.03])
+        p_f = np.array([rng.uniform(0.1, 0.2), rng.uniform(0.05, 0.15), 0.04])
+        angle = rng.uniform(-0.8, 0.8)
+        v_h = np.array([math.cos(angle), math.sin(angle), 0.0])
+        for radius in (1, 4):
+            cell = climb_step(grid, toe, p_f, v_h, DEFAULT_DELTA, 0.03, radius, MAX_RETRACTION_DISTANCE)
+            assert cell is not None
+            expected = _climb_by_definition(grid, toe, p_f, v_h, 0.03, radius, MAX_RETRACTION_DISTANCE)
+            np.testing.assert_array_equal(cell, expected)

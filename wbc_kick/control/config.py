@@ -119,6 +119,11 @@ class KickConfig:
             its heel (or toe) into the support leg, outside the space the grid was verified for.
             A p_f in a cell stage 1 reached only turned in takes that cell's yaw instead
             (:mod:`~wbc_kick.control.foot_yaw`, with ``turned_in_cells``).
+        max_foot_yaw_in: the same limit for a toe turned towards the support foot (kicks across
+            the body) [rad]; there the heel swings away from the support foot. Left at 0.1: 0.4 kicked
+            the seven balls near the centre line kicked 31–43° across that fell of 300 drawn kicks
+            (seed 1), but tipped over three balls outside the kicking foot kicked 33–39° across in the
+            200-kick nominal set (session 10's closing note).
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
             toe, reached only with the sole turned in; off by default). They make 12 more of the
             map's 126 requests kickable without a fall (111 against 99), but on the nominal set 1
@@ -176,6 +181,7 @@ class KickConfig:
     toe_lift: float = 0.005
     arm_abduction: float = 0.3
     max_foot_yaw: float = 0.1
+    max_foot_yaw_in: float = 0.1
     turned_in_cells: bool = False
     approach_distance: float = 0.05
     follow_through: float = 0.06
@@ -215,9 +221,9 @@ class KickConfig:
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
                                "retraction_max_time", "execution_speed", "execution_acceleration", "execution_timeout",
                                "wrapup_speed"))
-        _check_positive(self, ("max_foot_yaw", "capture_point_margin", "approach_distance", "com_margin_lost",
-                               "clearance", "hold_time", "retraction_min_time", "follow_through", "execution_dwell",
-                               "wrapup_settle_time", "replan_distance"), allow_zero=True)
+        _check_positive(self, ("max_foot_yaw", "max_foot_yaw_in", "capture_point_margin", "approach_distance",
+                               "com_margin_lost", "clearance", "hold_time", "retraction_min_time", "follow_through",
+                               "execution_dwell", "wrapup_settle_time", "replan_distance"), allow_zero=True)
 
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,

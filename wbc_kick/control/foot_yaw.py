@@ -1,7 +1,12 @@
 """The kicking sole's yaw target: along the hit direction, or the yaw a turned-in cell needs.
 
 The toe is round, so the ball's direction does not depend on the sole's yaw, and a small yaw along
-v_h (clipped to ``max_foot_yaw``) keeps the swing clear of the support foot for most kicks. In
+v_h keeps the swing clear of the support foot for most kicks: clipped to ``max_foot_yaw`` outward
+(a yawed foot swings its heel towards the support leg) and to ``max_foot_yaw_in`` across the body.
+Across the body a straight foot moving diagonally sweeps its inner side over the support foot's
+toe: of 300 drawn kicks (seed 1 of the nominal set) the 7 that fell were balls near the centre line
+kicked 31–43° across, the kicking sole touching the support sole; a larger inward limit kicks those
+but tips over balls outside the kicking foot kicked across (see ``KickConfig.max_foot_yaw_in``). In
 front of the support foot's toe, though, a straight foot's heel hits the support foot: stage 1
 reaches those cells only with the sole turned in and stores that yaw in the grid's
 ``required_yaw`` (:mod:`~wbc_kick.reach.kinematic_grid`). A kick whose foot target p_f lies in such a
@@ -24,11 +29,19 @@ class FootYawTarget:
     """Yaw target [rad] of the kicking sole in Σ_sup, looked up once per swing geometry.
 
     Args:
-        max_foot_yaw: largest yaw along v_h [rad] outside turned-in cells.
+        max_foot_yaw: largest yaw along v_h [rad] outside turned-in cells, turning the toe away from
+            the support foot (outward: the heel then swings towards the support leg).
+        max_foot_yaw_in: the same turning the toe towards the support foot (a kick across the
+            body: the heel swings away from the support foot, and a straighter foot would sweep its
+            inner side over the support foot's toe); None: ``max_foot_yaw``.
+        foot: the kicking foot ("left": inward is a negative yaw).
     """
 
-    def __init__(self, max_foot_yaw: float) -> None:
+    def __init__(self, max_foot_yaw: float, max_foot_yaw_in: float | None = None, foot: str = "left") -> None:
         self.max_foot_yaw = max_foot_yaw
+        inward = max_foot_yaw if max_foot_yaw_in is None else max_foot_yaw_in
+        # (lowest, highest) yaw: the left foot turns in with a negative yaw, the right with a positive one
+        self._limits = (-inward, max_foot_yaw) if foot == "left" else (-max_foot_yaw, inward)
         self._key: tuple[ReachableGrid, KickGeometry] | None = None
         self._required: float | None = None
 
@@ -48,5 +61,5 @@ class FootYawTarget:
             self._required = self.required_yaw(grid, geometry.foot_target)
         if self._required is not None:
             return self._required
-        limit = self.max_foot_yaw
-        return float(np.clip(math.radians(direction_degrees(geometry.hit_direction)), -limit, limit))
+        lowest, highest = self._limits
+        return float(np.clip(math.radians(direction_degrees(geometry.hit_direction)), lowest, highest))

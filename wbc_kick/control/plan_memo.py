@@ -34,9 +34,9 @@ class PlanMemo:
              make: Callable[[KickRequest, ReachableGrid], KickPlan]) -> KickPlan:
         """``make(KickRequest(position, direction, foot), grid)``, or the plan kept for ``grid`` when
         it was made for this direction and foot and a ball within the tolerance of ``position``
-        [m]. The request is only built (and validated: it raises
-        :class:`~wbc_kick.errors.InvalidRequestError`) when a plan is made, which a kept plan's
-        position, within the tolerance of a valid one and not below the ground, never needs."""
+        [m]. The request is built, and validated (:class:`~wbc_kick.errors.InvalidRequestError`),
+        only when a plan is made: a kept plan's ball is within the tolerance of a validated one and
+        not below the ground."""
         kept = self._plans.get(id(grid))
         if kept is not None and self.tolerance > 0.0:
             old_position, old_direction, old_foot, plan = kept
