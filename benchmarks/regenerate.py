@@ -80,6 +80,22 @@ def _load(name: str) -> Any:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
+def _nominal_row(nominal: dict[str, Any], what: str, arguments: str) -> tuple[str, str, str]:
+    """The Results row of a nominal set's summary: outcomes, error, and the precision predictors' ρ."""
+    predictors = ""
+    if nominal.get("g_hat_spearman") is not None:
+        predictors = f"; Spearman ρ(ĝ(p_r), \\|error\\|) {nominal['g_hat_spearman']}"
+    if nominal.get("precision_spearman") is not None:
+        predictors += f", ρ(σ̂, \\|error\\|) {nominal['precision_spearman']}"
+    if nominal.get("error_predicted_spearman") is not None:
+        predictors += f", ρ(predicted \\|error\\|, \\|error\\|) {nominal['error_predicted_spearman']}"
+    return (f"Nominal set: {what}",
+            f"{nominal['kicked']} kicked, {nominal['missed']} missed, {nominal['aborted']} aborted, "
+            f"**{nominal['fell']} fell**; direction error median "
+            f"{nominal['direction_error_deg_median']:.2f}°, p90 {nominal['direction_error_deg_p90']:.2f}°{predictors}",
+            f"`python benchmarks/nominal_set.py {arguments}`")
+
+
 def _nominal_summary(name: str = "nominal.md") -> dict[str, Any] | None:
     """The summary block of ``name`` (written by benchmarks/nominal_set.py)."""
     path = RESULTS / name
@@ -132,20 +148,14 @@ def table() -> str:
     for suffix, note, flag in RESULT_VARIANTS:
         nominal = _nominal_summary(f"nominal{suffix}.md")
         if nominal is not None:
-            predictors = ""
-            if nominal.get("g_hat_spearman") is not None:
-                predictors = f"; Spearman ρ(ĝ(p_r), \\|error\\|) {nominal['g_hat_spearman']}"
-            if nominal.get("precision_spearman") is not None:
-                predictors += f", ρ(σ̂, \\|error\\|) {nominal['precision_spearman']}"
-            if nominal.get("error_predicted_spearman") is not None:
-                predictors += f", ρ(predicted \\|error\\|, \\|error\\|) {nominal['error_predicted_spearman']}"
             out = "" if not suffix else f" --out benchmarks/results/nominal{suffix}"
-            rows.append((f"Nominal set: 200 kicks drawn inside the reachable region, true ball ({note})",
-                         f"{nominal['kicked']} kicked, {nominal['missed']} missed, {nominal['aborted']} aborted, "
-                         f"**{nominal['fell']} fell**; direction error median "
-                         f"{nominal['direction_error_deg_median']:.2f}°, p90 {nominal['direction_error_deg_p90']:.2f}°"
-                         f"{predictors}",
-                         f"`python benchmarks/nominal_set.py --kicks 200 --jobs 2{flag}{out}`"))
+            rows.append(_nominal_row(nominal, f"200 kicks drawn inside the reachable region, true ball ({note})",
+                                     f"--kicks 200 --jobs 2{flag}{out}"))
+    second = _nominal_summary("nominal_seed1.md")
+    if second is not None:
+        kicks = second["kicks"]
+        rows.append(_nominal_row(second, f"a second draw, {kicks} kicks (seed 1), true ball (kick model aims)",
+                                 f"--kicks {kicks} --jobs 2 --seed 1 --out benchmarks/results/nominal_seed1"))
     map_rows: list[tuple[str, str, str]] = []  # after the VI.C rows
     for suffix, note, flag in RESULT_VARIANTS:
         accuracy = _load(f"accuracy{suffix}.json")
