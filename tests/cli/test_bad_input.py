@@ -141,6 +141,7 @@ def test_negative_numbers_parse_for_every_number_option(capsys):
     (["kick", "--power", "0"], r"--power: expected a number within \(0, 1\], got '0'"),
     (["kick", "--arm-abduction", "1"], r"--arm-abduction: expected a number within \[0, 0.8\], got '1'"),
     (["experiment", "map", "--yaw-momentum", "-2"], r"--yaw-momentum: expected a number within \[0, 1000\]"),
+    (["kick", "--max-foot-yaw-in", "1"], r"--max-foot-yaw-in: expected a number within \[0, 0.8\], got '1'"),
     (["kickmodel", "fit", "--arm-abduction", "x"], r"--arm-abduction: expected a number within \[0, 0.8\]"),
 ])
 def test_bad_cli_values_name_what_is_allowed(argv, match, capsys):
@@ -494,10 +495,11 @@ def test_kick_flags_make_the_kick_config():
     from wbc_kick.cli.main import build_parser
     from wbc_kick.control.config import KickConfig
 
-    argv = ["kick", "--turned-in", "--arm-abduction", "0", "--yaw-momentum", "2"]  # hands hanging
+    argv = ["kick", "--turned-in", "--arm-abduction", "0", "--yaw-momentum", "2", "--max-foot-yaw-in", "0.4"]
     args = build_parser().parse_args(argv)
     config = kick_config(args, power=0.5)
     assert config.turned_in_cells and config.arm_abduction == 0.0 and config.weights.yaw_momentum == 2.0
+    assert config.max_foot_yaw_in == 0.4
     assert config.power == 0.5
     assert kick_flags(args) == " " + " ".join(argv[1:])
     default = build_parser().parse_args(["kick"])

@@ -75,8 +75,9 @@ def float_within(low: float, high: float, low_open: bool = False) -> Callable[[s
 
 def add_kick_options(parser: argparse.ArgumentParser) -> None:
     """The kick variant flags: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
-    ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`) and ``--yaw-momentum W``
-    (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`)."""
+    ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`), ``--yaw-momentum W``
+    (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`) and ``--max-foot-yaw-in RAD``
+    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`)."""
     from wbc_kick.control.config import KickConfig
 
     parser.add_argument("--turned-in", action="store_true",
@@ -90,6 +91,9 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--yaw-momentum", type=float_within(0.0, 1000.0), default=default.weights.yaw_momentum,
                         metavar="W", help="weight of the tick's vertical angular momentum in the QP "
                                           f"[per (kg·m²/s)², default {default.weights.yaw_momentum:g}]")
+    parser.add_argument("--max-foot-yaw-in", type=float_within(0.0, 0.8), default=default.max_foot_yaw_in,
+                        metavar="RAD", help="largest yaw of the kicking sole turned towards the support foot, in "
+                                            f"kicks across the body [rad, 0–0.8; default {default.max_foot_yaw_in:g}]")
 
 
 def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
@@ -97,7 +101,8 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
     from wbc_kick.control.config import KickConfig, TaskWeights
 
     return KickConfig(turned_in_cells=args.turned_in, arm_abduction=args.arm_abduction,
-                      weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum), **fields)
+                      weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum),
+                      max_foot_yaw_in=args.max_foot_yaw_in, **fields)
 
 
 def kick_flags(args: argparse.Namespace) -> str:
@@ -107,8 +112,9 @@ def kick_flags(args: argparse.Namespace) -> str:
     default = KickConfig()
     flags = " --turned-in" if args.turned_in else ""
     flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
-    return flags + (f" --yaw-momentum {args.yaw_momentum:g}"
-                    if args.yaw_momentum != default.weights.yaw_momentum else "")
+    flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
+    return flags + (f" --max-foot-yaw-in {args.max_foot_yaw_in:g}"
+                    if args.max_foot_yaw_in != default.max_foot_yaw_in else "")
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:
