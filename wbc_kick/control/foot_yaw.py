@@ -38,7 +38,6 @@ class FootYawTarget:
     """
 
     def __init__(self, max_foot_yaw: float, max_foot_yaw_in: float | None = None, foot: str = "left") -> None:
-        self.max_foot_yaw = max_foot_yaw
         inward = max_foot_yaw if max_foot_yaw_in is None else max_foot_yaw_in
         # (lowest, highest) yaw: the left foot turns in with a negative yaw, the right with a positive one
         self._limits = (-inward, max_foot_yaw) if foot == "left" else (-max_foot_yaw, inward)

@@ -87,7 +87,7 @@ def alignment(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.f
 
 def g_hat(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike) -> NDArray[np.float64]:
     """ĝ(p) = (1 + g(p)) / 2 of eq 5, in [0, 1] (clipped against rounding); shape (...)."""
-    return clip(0.5 * (1.0 + alignment(points, p_h, v_h)), 0.0, 1.0)
+    return _g_hat(_points(points), np.array(as_vector3(p_h, "p_h")), np.array(_unit3(v_h)))
 
 
 def f_delta(points: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
@@ -124,11 +124,17 @@ def _distance(array: NDArray[np.float64], target: NDArray[np.float64]) -> NDArra
     return np.sqrt(np.add.reduce(difference * difference, axis=-1))  # type: ignore[no-any-return]
 
 
+def _g_hat(array: NDArray[np.float64], target: NDArray[np.float64],
+           direction: NDArray[np.float64]) -> NDArray[np.float64]:
+    """ĝ of eq 5 for validated points, p_h and a unit v_h."""
+    return clip(0.5 * (1.0 + _alignment(array, target, direction)), 0.0, 1.0)
+
+
 def _f_delta(array: NDArray[np.float64], target: NDArray[np.float64], direction: NDArray[np.float64],
-             weight: float) -> NDArray[np.float64]:
-    """f_δ of eq 6 for validated points, p_h, unit v_h and δ."""
-    precision = clip(0.5 * (1.0 + _alignment(array, target, direction)), 0.0, 1.0)
-    return (1.0 - weight) * _distance(array, target) + weight * precision  # type: ignore[no-any-return]
+             weight: float, distance: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """f_δ of eq 6 for validated points, p_h, unit v_h and δ (``distance``: ‖p − p_h‖ if the caller has it)."""
+    distance = _distance(array, target) if distance is None else distance
+    return (1.0 - weight) * distance + weight * _g_hat(array, target, direction)  # type: ignore[no-any-return]
 
 
 def f_delta_gradient(p: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA) -> NDArray[np.float64]:
@@ -325,9 +331,10 @@ def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLi
     near = np.flatnonzero((np.abs(x - x[start]) <= reach) & (np.abs(y - y[start]) <= reach))
     centres = features[:3].T
     candidates, target = np.ascontiguousarray(centres[near]), np.array(as_vector3(p_h, "p_h"))
-    scores = _f_delta(candidates, target, np.array(_unit3(v_h)), weight)
+    distance = _distance(candidates, target)
+    scores = _f_delta(candidates, target, np.array(_unit3(v_h)), weight, distance)
     if max_distance is not None:  # the same candidates as the argmax (the start cell stays a fallback)
-        far = _distance(candidates, target) > max_distance
+        far = distance > max_distance
         scores = np.where(far & (near != start), -np.inf, scores)
     best = int(np.argmax(scores))
     # Stay on the start cell unless a neighbour is strictly better (no drift between equal cells).
