@@ -1,12 +1,13 @@
-"""Vision benchmark: per-frame cost of render, detection and projection, the ball localisation
-error with and without multisampling, and what the camera observer costs a standing simulation
-(real-time factor with the observer on vs off, same run).
+"""Vision benchmark: per-frame cost of render, detection and projection, what a frame costs the
+control loop when it is exposed and developed a tick later (the observer's way) against a
+synchronous render, the ball localisation error with and without multisampling, and what the
+camera observer costs a standing simulation (real-time factor with the observer on vs off, same run).
 
 Prints medians and p99, and ratios against peers measured in the same run (these machines are
 noisy; compare ratios, not absolute times). Rendering is offscreen (``MUJOCO_GL=egl``).
 
     MUJOCO_GL=egl python benchmarks/bench_vision.py [--frames 300] [--seconds 3] [--repeats 3] [--points 80]
-        [--ball orange]
+        [--ball orange] [--controller-ms 0.75]
 """
 
 from __future__ import annotations
@@ -82,6 +83,47 @@ def frame_stages(frames: int, ball: str) -> dict[str, object]:
             "ratio_project_vs_render_p50": stats["project_ms"]["p50"] / render}
 
 
+def _busy(seconds: float) -> None:
+    """Keep this thread computing for ``seconds`` (a stand-in for the controller's tick)."""
+    end = time.perf_counter() + seconds
+    a = np.ones(64)
+    while time.perf_counter() < end:
+        a = a * 1.0000001
+
+
+def overlapped_frames(frames: int, ball: str, controller_ms: float) -> dict[str, object]:
+    """A frame's cost to the loop [ms]: exposed, three control ticks (physics plus ``controller_ms``
+    of computing on this thread, the controller's stand-in), developed; against a synchronous render
+    of the same camera, alternated frame by frame in one run.
+
+    The software rasteriser draws an exposed frame on its own threads while the loop goes on, so
+    only the exposure (scene update and submission) and the read-back are the loop's cost.
+    """
+    sim = _scene(ball)
+    command = sim.target.copy()
+    times: dict[str, list[float]] = {"sync_render_ms": [], "expose_ms": [], "develop_ms": [], "ticks_ms": []}
+    with CameraRenderer(sim, CameraConfig()) as renderer:
+        for _ in range(frames):
+            t0 = time.perf_counter()
+            renderer.render("CameraBottom")
+            t1 = time.perf_counter()
+            renderer.expose("CameraBottom")
+            t2 = time.perf_counter()
+            for _ in range(3):  # 30 Hz frames, 100 Hz ticks
+                _busy(controller_ms * 1e-3)
+                sim.step(command)
+            t3 = time.perf_counter()
+            renderer.develop()
+            t4 = time.perf_counter()
+            for key, dt in zip(times, (t1 - t0, t2 - t1, t4 - t3, t3 - t2), strict=True):
+                times[key].append(dt * 1e3)
+    stats = {key: _percentiles(values) for key, values in times.items()}
+    loop_cost = np.asarray(times["expose_ms"]) + np.asarray(times["develop_ms"])
+    return {**stats, "exposed_frame_ms": _percentiles(list(loop_cost)), "frames": frames,
+            "controller_ms": controller_ms,
+            "ratio_exposed_vs_sync_p50": float(np.median(loop_cost) / stats["sync_render_ms"]["p50"])}
+
+
 def localisation_error(points: int, ball: str) -> dict[str, object]:
     """Ball localisation error [mm] from rendered frames, with and without multisampling.
 
@@ -154,8 +196,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--ball", default="orange", choices=["orange", "spl"])
     parser.add_argument("--points", type=int, default=80, help="ball places of the localisation error")
+    parser.add_argument("--controller-ms", type=float, default=0.75,
+                        help="stand-in controller tick between an exposure and its development [ms] "
+                             "(the default kick's tick p50 is about 0.65-0.75 ms)")
     args = parser.parse_args()
     result = {"frame_stages": frame_stages(args.frames, args.ball),
+              "overlapped_frames": overlapped_frames(args.frames, args.ball, args.controller_ms),
               "localisation_error_mm": localisation_error(args.points, args.ball),
               "standing": standing_rtf(args.seconds, args.repeats, args.ball)}
     print(json.dumps(result, indent=2))

@@ -186,6 +186,23 @@ def test_antialias_uses_the_scene_multisampling() -> None:
     assert np.mean(np.any(smooth_image != hard_image, axis=2)) > 1e-3
 
 
+def test_an_exposed_frame_shows_the_exposed_instant(sim_and_renderer: tuple[Simulation, CameraRenderer]) -> None:
+    """expose + develop is render; the image is of the instant exposed, however the simulation
+    moves before the development, and a qpos given is rendered as it is; developing twice is refused."""
+    sim, renderer = sim_and_renderer
+    sim.reset()
+    _set_head(sim, 0.3, 0.4)
+    then = sim.data.qpos.copy()
+    expected = renderer.render("CameraBottom")
+    renderer.expose("CameraBottom")
+    _set_head(sim, -0.6, 0.0)
+    np.testing.assert_array_equal(renderer.develop(), expected)
+    np.testing.assert_array_equal(renderer.render("CameraBottom", then), expected)
+    assert np.any(renderer.render("CameraBottom") != expected)  # the head did turn
+    with pytest.raises(ConfigError, match="expose"):
+        renderer.develop()
+
+
 def test_rendering_does_not_touch_the_simulation(sim_and_renderer: tuple[Simulation, CameraRenderer]) -> None:
     sim, renderer = sim_and_renderer
     sim.reset()

@@ -32,13 +32,15 @@ class _Loop:
     """The standing robot holding its pose, the head following the observer's target."""
 
     def __init__(self, kin: NaoKinematics, ball_xy: tuple[float, float], config: CameraConfig | None = None,
-                 sim_config: SimConfig | None = None, velocity_xy: tuple[float, float] = (0.0, 0.0)) -> None:
+                 sim_config: SimConfig | None = None, velocity_xy: tuple[float, float] = (0.0, 0.0),
+                 keep_frames: bool = True) -> None:
         self.sim = Simulation(sim_config)
         self.to_world = support_from_world(*self.sim.sole_pose("right")).inverse()
         radius = self.sim.ball.radius
         self.sim.set_ball(transform_point(self.to_world, [*ball_xy, radius]),
                           transform_direction(self.to_world, [*velocity_xy, 0.0]))
-        self.observer = CameraObserver(self.sim, kin, self.sim.config.ball, config or CameraConfig(), keep_frames=True)
+        self.observer = CameraObserver(self.sim, kin, self.sim.config.ball, config or CameraConfig(),
+                                       keep_frames=keep_frames)
         self.command = self.sim.target.copy()
         self.reading = self.sim.read_sensors()
 
@@ -72,6 +74,29 @@ def _finite(estimate: BallEstimate) -> bool:
 
 
 # ---------------------------------------------------------------- perception in closed loop
+
+
+def test_frames_developed_a_tick_later_give_the_same_estimates(kin: NaoKinematics) -> None:
+    """Without ``keep_frames`` a frame is exposed at capture and developed when its detection is
+    due (the rasteriser draws it meanwhile); the estimates are bit for bit those of frames
+    developed at once, and so are the counters."""
+    runs = []
+    for keep_frames in (True, False):
+        loop = _Loop(kin, (0.30, -0.05), sim_config=SimConfig(noise=NoiseConfig.realistic()),
+                     velocity_xy=(-0.3, 0.1), keep_frames=keep_frames)
+        try:
+            history = loop.run(1.0)
+            runs.append(([(e.position.copy(), e.velocity.copy(), e.valid) for _, e, _ in history],
+                         dataclasses.asdict(loop.observer.stats)))
+        finally:
+            loop.close()
+    (at_once, stats_at_once), (later, stats_later) = runs
+    assert stats_later == stats_at_once and stats_later["frames_processed"] >= 25
+    assert sum(valid for _, _, valid in later) > 50
+    for a, b in zip(at_once, later, strict=True):
+        np.testing.assert_array_equal(a[0], b[0])
+        np.testing.assert_array_equal(a[1], b[1])
+        assert a[2] == b[2]
 
 
 @pytest.mark.parametrize("ball_xy, sensors", [

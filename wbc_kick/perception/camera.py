@@ -207,15 +207,22 @@ def _context_model(model: mujoco.MjModel, antialias: bool) -> tuple[mujoco.MjMod
 
 
 class CameraRenderer:
-    """Offscreen renderer of NAO's head cameras (one ``mujoco.Renderer`` reused for both).
+    """Offscreen renderer of NAO's head cameras (one OpenGL context reused for both).
 
-    The scene is posed on a private ``MjData`` from the simulation's current ``qpos`` (forward
+    The scene is posed on a private ``MjData`` from the simulation's ``qpos`` (forward
     kinematics only), so an image matches the encoders of the same instant and the simulation's
     own data is never written. Only the camera asked for is rendered, at the configured size.
     The OpenGL context comes from :func:`_context_model` (a finite floor, no multisampling unless
     ``config.antialias``): in software rendering a frame costs a third (bottom camera) to an
     eighth (top camera, which sees far) of what it costs with MuJoCo's defaults, and the image
     differs from theirs by at most 2 grey levels apart from the anti-aliased edges.
+
+    A frame can be taken in two halves, :meth:`expose` then :meth:`develop`. ``expose`` poses the
+    scene, submits it and flushes it to the driver; the software rasteriser (llvmpipe) draws it on
+    its own threads while the caller goes on, and ``develop`` reads the pixels back, ~0.2 ms
+    instead of the ~2.5 ms a synchronous read waits (``benchmarks/bench_vision.py``). The image
+    depends only on the exposed ``qpos``, so it is the same whenever it is developed.
+    :meth:`render` does both at once.
 
     Args:
         sim: the simulation whose scene is rendered.
@@ -236,7 +243,17 @@ class CameraRenderer:
                               f"{buffer[0]}×{buffer[1]} (visual/global offwidth, offheight)")
         self._data = mujoco.MjData(model)
         context_model, self._planes = _context_model(model, config.antialias)
-        self._renderer = mujoco.Renderer(context_model, height=config.height, width=config.width)
+        self._gl = mujoco.GLContext(config.width, config.height)
+        self._gl.make_current()
+        from OpenGL import GL  # after the context exists: PyOpenGL binds to MuJoCo's GL platform
+
+        self._gl_flush = GL.glFlush
+        self._context: mujoco.MjrContext | None = mujoco.MjrContext(
+            context_model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._context)
+        self._scene = mujoco.MjvScene(model, maxgeom=10_000)
+        self._rect = mujoco.MjrRect(0, 0, config.width, config.height)
+        self._exposed = False
         self._option = mujoco.MjvOption()
         self._cameras: dict[str, mujoco.MjvCamera] = {}
         for c in CAMERA_NAMES:
@@ -254,19 +271,39 @@ class CameraRenderer:
         except KeyError:
             raise UnknownNameError("camera", camera, CAMERA_NAMES) from None
 
-    def render(self, camera: str) -> ImageArray:
-        """The RGB image (H×W×3, uint8) that ``camera`` sees now."""
+    def render(self, camera: str, qpos: FloatArray | None = None) -> ImageArray:
+        """The RGB image (H×W×3, uint8) that ``camera`` sees at ``qpos`` (default: the simulation's now)."""
+        self.expose(camera, qpos)
+        return self.develop()
+
+    def expose(self, camera: str, qpos: FloatArray | None = None) -> None:
+        """Start the frame ``camera`` sees at ``qpos`` (default: the simulation's now); :meth:`develop`
+        returns it. A frame exposed and not developed is dropped."""
         if camera not in CAMERA_NAMES:
             raise UnknownNameError("camera", camera, CAMERA_NAMES)
+        if self._context is None:
+            raise ConfigError("the camera renderer is closed")
         model, data = self.sim.model, self._data
-        data.qpos[:] = self.sim.data.qpos
+        data.qpos[:] = self.sim.data.qpos if qpos is None else qpos
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)
-        scene = self._renderer.scene
         mujoco.mjv_updateScene(model, data, self._option, None, self._cameras[camera],
-                               mujoco.mjtCatBit.mjCAT_ALL, scene)
-        self._scale_plane_textures(scene)
-        return np.asarray(self._renderer.render())
+                               mujoco.mjtCatBit.mjCAT_ALL, self._scene)
+        self._scale_plane_textures(self._scene)
+        self._gl.make_current()
+        mujoco.mjr_render(self._rect, self._scene, self._context)
+        self._gl_flush()  # hand the frame to the rasteriser now, not at the read
+        self._exposed = True
+
+    def develop(self) -> ImageArray:
+        """The RGB image (H×W×3, uint8) of the last :meth:`expose` (waits for the rasteriser)."""
+        if not self._exposed or self._context is None:
+            raise ConfigError("no camera frame is exposed: call expose(camera) first")
+        self._exposed = False
+        image = np.empty((self.config.height, self.config.width, 3), dtype=np.uint8)
+        self._gl.make_current()
+        mujoco.mjr_readPixels(image, None, self._rect, self._context)
+        return np.flipud(image).copy()  # OpenGL's rows start at the bottom
 
     def _scale_plane_textures(self, scene: mujoco.MjvScene) -> None:
         """Keep the texture of the planes drawn finite as it is on the infinite plane.
@@ -291,8 +328,18 @@ class CameraRenderer:
                 geom.texrepeat[:] = np.where(planes[geom.objid], repeat * FLOOR_HALF_SIZE, repeat)
 
     def close(self) -> None:
-        """Free the OpenGL context."""
-        self._renderer.close()
+        """Free the OpenGL context (again: nothing)."""
+        if self._context is None:
+            return
+        with self._gl.as_current():  # a no-op once EGL has shut down (interpreter exit)
+            self._context.free()
+        self._context = None
+        self._gl.free()
+
+    def __del__(self) -> None:
+        # The MuJoCo context must be freed while its OpenGL context is alive and current.
+        if getattr(self, "_context", None) is not None:
+            self.close()
 
     def __enter__(self) -> CameraRenderer:
         return self

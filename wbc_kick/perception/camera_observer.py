@@ -164,6 +164,17 @@ class _Pending:
     imu_quaternion: FloatArray
 
 
+@dataclass(frozen=True)
+class _Exposure:
+    """A frame handed to the rasteriser and not yet developed: what its detection needs."""
+
+    reading: SensorReading
+    support: str
+    camera: str
+    qpos: FloatArray
+    noise: FloatArray
+
+
 @dataclass
 class VisionStats:
     """Counters of the camera pipeline."""
@@ -207,13 +218,20 @@ class CameraObserver:
         self.last_frame: ImageArray | None = None
         self.last_detection: Detection | None = None
         self.last_error: str | None = None
-        self.stats = VisionStats()
+        self._stats = VisionStats()
         self._rng = np.random.default_rng(self.config.seed)
         self._pending: deque[_Pending] = deque()
+        self._exposure: _Exposure | None = None
         self._next_frame: float | None = None
         self._support: str | None = None
 
     # ---------------------------------------------------------------- public
+
+    @property
+    def stats(self) -> VisionStats:
+        """The pipeline's counters, the frame in flight developed and counted first."""
+        self._develop()
+        return self._stats
 
     @property
     def frames_processed(self) -> int:
@@ -235,13 +253,17 @@ class CameraObserver:
             check_foot(support)
             return self._observe(reading, support)
         except Exception as exc:  # the control loop must go on; the error is counted and kept
-            self.stats.errors += 1
-            self.last_error = f"{type(exc).__name__}: {exc}"
+            self._count_error(exc)
             return self._estimate(reading.time if math.isfinite(reading.time) else 0.0)
 
     def close(self) -> None:
-        """Free the renderer."""
+        """Free the renderer (a frame in flight is dropped uncounted)."""
+        self._exposure = None
         self.renderer.close()
+
+    def _count_error(self, exc: Exception) -> None:
+        self._stats.errors += 1
+        self.last_error = f"{type(exc).__name__}: {exc}"
 
     # ---------------------------------------------------------------- pipeline
 
@@ -257,6 +279,8 @@ class CameraObserver:
             if self._next_frame <= now:  # fell behind (a jump in time): restart the frame clock
                 self._next_frame = now + self.config.period_s
             self._capture(reading, support)
+        if self._exposure is not None and self._exposure.reading.time + self.config.latency_s <= now + 1e-9:
+            self._develop()
         while self._pending and self._pending[0].release_time <= now + 1e-9:
             self._fuse(self._pending.popleft(), support)
         estimate = self._estimate(now)
@@ -272,20 +296,46 @@ class CameraObserver:
         self.filter.change_frame(yaw_rotation(yaw)[:2, :2], np.asarray(new_from_old.translation[:2]))
 
     def _capture(self, reading: SensorReading, support: str) -> None:
-        """Take one frame: dropout, render, detect (with fallback to the other camera), queue."""
-        s = self.stats
+        """Take one frame: dropout, then expose it; it is developed when its detection is due.
+
+        While the rasteriser draws the frame the control tick and the physics go on: the
+        detection waits out its latency anyway, and the image depends only on the ``qpos`` it
+        was exposed at, so developing it later gives the same pixels. With no latency (or
+        ``keep_frames``) it is developed at once.
+        """
+        s = self._stats
         s.frames_captured += 1
         dropped = self._rng.random() < self.config.dropout_probability
         noise = self._rng.normal(0.0, self.config.pixel_noise_px, 3)
         if dropped:
             s.frames_dropped += 1
             return
+        self._develop()  # one frame in flight: the renderer's buffer is reused
+        qpos = self.renderer.sim.data.qpos.copy()
         camera = self.head.camera
-        image = self.renderer.render(camera)
+        self.renderer.expose(camera, qpos)
+        self._exposure = _Exposure(reading, support, camera, qpos, noise)
+        if self.keep_frames or self.config.latency_s <= 0.0:
+            self._develop()
+
+    def _develop(self) -> None:
+        """Detect the ball in the frame in flight (falling back to the other camera) and queue the
+        detection for its release time; never raises (an error is counted)."""
+        exposure, self._exposure = self._exposure, None
+        if exposure is None:
+            return
+        try:
+            self._detect(exposure)
+        except Exception as exc:  # called from the stats too: the pipeline must go on
+            self._count_error(exc)
+
+    def _detect(self, exposure: _Exposure) -> None:
+        s, reading, camera = self._stats, exposure.reading, exposure.camera
+        image = self.renderer.develop()
         detection = detect_ball(image, self.ball.name)
         if detection is None and self.config.camera == "auto":
             camera = other_camera(camera)
-            image = self.renderer.render(camera)
+            image = self.renderer.render(camera, exposure.qpos)
             detection = detect_ball(image, self.ball.name)
         s.frames_processed += 1
         s.frames_per_camera[camera] += 1
@@ -293,22 +343,23 @@ class CameraObserver:
         if detection is None:
             s.detections_missed += 1
         else:
+            noise = exposure.noise
             noisy = Detection(detection.u + noise[0], detection.v + noise[1], max(detection.radius + noise[2], 0.5),
                               detection.confidence, detection.clipped)
             self._pending.append(_Pending(reading.time, reading.time + self.config.latency_s, camera, noisy,
                                           np.array(reading.joint_positions, dtype=float),
                                           np.array(reading.imu_orientation, dtype=float)))
         if self.keep_frames:
-            self.last_frame = self._annotate(image, camera, detection, reading, support)
+            self.last_frame = self._annotate(image, camera, detection, reading, exposure.support)
 
     def _fuse(self, item: _Pending, support: str) -> None:
         measurement = self._measure(item, support)
         if measurement is None:
-            self.stats.detections_rejected += 1
+            self._stats.detections_rejected += 1
             return
         status = self.filter.update(item.capture_time, *measurement)
         if status == "gated":
-            self.stats.measurements_gated += 1
+            self._stats.measurements_gated += 1
 
     def _measure(self, item: _Pending, support: str) -> tuple[FloatArray, FloatArray] | None:
         poses = self.kinematics.poses(item.joint_positions, item.imu_quaternion, support)
