@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -166,3 +167,68 @@ def test_aiming_keeps_the_foot_target_away_from_the_support_sole():
     assert support_clearance(kept.geometry.foot_target, support) >= support_clearance(nominal.foot_target, support)
     assert support_clearance(np.array([0.0, 0.0]), support) == 0.0  # inside the sole
     assert support_clearance(np.array([0.0, 0.1]), support) == pytest.approx(0.1 - 0.03877, abs=1e-4)
+
+
+def test_support_clearances_are_distances_to_the_outline():
+    """Each row's clearance is the distance to the sole's outline (sampled every 0.1 mm), 0 inside."""
+    from wbc_kick.model.support import sole_footprint
+    from wbc_kick.reach.aim import support_clearance, support_clearances
+
+    outline = sole_footprint("right")
+    corners = np.vstack([outline, outline[:1]])
+    samples = np.vstack([np.linspace(a, b, max(2, int(np.linalg.norm(b - a) / 1e-4)))
+                         for a, b in itertools.pairwise(corners)])
+    points = np.random.default_rng(3).uniform(-0.15, 0.15, (200, 2))
+    clearance = support_clearances(points, outline)
+    inside = np.array([support_clearance(p, outline) == 0.0 for p in points])
+    assert 5 < inside.sum() < 195
+    for p, c, is_inside in zip(points, clearance, inside, strict=True):
+        assert c == support_clearance(p, outline)
+        if not is_inside:
+            assert c == pytest.approx(np.min(np.linalg.norm(samples - p, axis=1)), abs=1e-4)
+
+
+def test_aiming_picks_the_best_usable_candidate_of_the_exhaustive_scan():
+    """The reachability is asked lazily, in the order of the predicted miss; the command is the one
+    the exhaustive definition picks: the smallest |θ_pred − θ*| among all usable candidates, the
+    smallest correction among equals."""
+    from wbc_kick.model.support import sole_footprint
+    from wbc_kick.reach.aim import MAX_EXTRA_OFFSET, MIN_SUPPORT_CLEARANCE, _geometry, support_clearance
+
+    model = _model()
+    rng = np.random.default_rng(7)
+    found = 0
+    for _ in range(12):
+        request = KickRequest(np.array([rng.uniform(0.13, 0.2), rng.uniform(0.0, 0.14), RADIUS]),
+                              direction_vector(rng.uniform(-40.0, 40.0)), "left")
+        nominal = kick_geometry(request, RADIUS)
+        toe = nominal.foot_target - rng.uniform(0.06, 0.14) * nominal.hit_direction
+        blocked = set(rng.integers(-40, 41, 30).tolist())  # some corrections (in 0.5° steps) unreachable
+        wanted = math.degrees(math.atan2(request.direction[1], request.direction[0]))
+        asked: list[float] = []
+
+        def reachable(g, _wanted=wanted, _asked=asked, _blocked=blocked):
+            turn = math.degrees(math.atan2(g.hit_direction[1], g.hit_direction[0])) - _wanted
+            _asked.append(turn)
+            return round(turn / 0.5) not in _blocked
+
+        aimed = aim_kick(model, request, toe, "left", RADIUS, reachable)
+        offsets = np.arange(-40, 41) * 0.5
+        offsets = offsets[np.argsort(np.abs(offsets), kind="stable")]
+        best, best_miss = None, math.inf
+        support = sole_footprint("right")
+        lateral0 = abs(swing_features(toe, nominal, "left")[1])
+        clear0 = support_clearance(nominal.foot_target, support)
+        for o in offsets:
+            g = _geometry(request, wanted + o, RADIUS, 0.0)
+            f = swing_features(toe, g, "left")
+            usable = (model.in_domain(f)[0] and abs(f[1]) <= lateral0 + MAX_EXTRA_OFFSET
+                      and support_clearance(g.foot_target, support) >= min(clear0, MIN_SUPPORT_CLEARANCE)
+                      and round(float(o) / 0.5) not in blocked)
+            miss = abs(wanted + o + float(model.error_deg(f)[0]) - wanted)
+            if usable and miss < best_miss:
+                best, best_miss = wanted + o, miss
+        assert aimed.commanded_deg == pytest.approx(wanted if best is None else best, abs=1e-9)
+        assert len(asked) < 81 or best is None
+        found += best is not None and best != wanted
+    assert found >= 6  # most requests are corrected, past some blocked candidates

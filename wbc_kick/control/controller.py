@@ -144,6 +144,8 @@ class KickController:
         self.t0 = 0.0
         self.toe0, self.com0 = self.toe_stance.copy(), self.com_support.copy()
         self.com_height = float(tk.com[2])
+        if self.kick_model is not None:
+            self.kick_model.prepare()  # its one-off solve belongs to the set-up, not to the execution's first tick
 
     # ------------------------------------------------------------------ public
 

@@ -62,7 +62,7 @@ class ServoFeedforward:
         """Offset [rad] (25) at the rooted configuration ``q_rooted``; ``support_share`` ∈ [0, 1] is
         the fraction of the weight on the support sole; ``J_sole`` the support sole's Jacobian at
         ``q_rooted`` if the caller has it (:func:`single_support_torques`)."""
-        share = float(np.clip(support_share, 0.0, 1.0))
+        share = min(max(float(support_share), 0.0), 1.0)  # a scalar: np.clip costs ~15 µs here
         if share == 0.0:
             return np.zeros(len(self.kp))
         torque = single_support_torques(self.kin, q_rooted, self.support, self._data, J_sole)

@@ -79,13 +79,21 @@ class AimedKick:
 
 def support_clearance(point: FloatArray, footprint: FloatArray) -> float:
     """Distance [m] of ``point``'s (x, y) from the convex ``footprint`` outline (K, 2) [m], 0 inside."""
-    p = np.asarray(point, dtype=float)[:2]
-    a, b = footprint, np.roll(footprint, -1, axis=0)
-    edge = b - a
-    s = np.clip(np.einsum("ij,ij->i", p - a, edge) / np.einsum("ij,ij->i", edge, edge), 0.0, 1.0)
-    nearest = float(np.min(np.linalg.norm(a + s[:, None] * edge - p, axis=1)))
-    cross = edge[:, 0] * (p[1] - a[:, 1]) - edge[:, 1] * (p[0] - a[:, 0])  # CCW: all ≥ 0 inside
-    return 0.0 if bool(np.all(cross >= 0.0)) else nearest
+    return float(support_clearances(np.asarray(point, dtype=float)[None, :2], footprint)[0])
+
+
+def support_clearances(points: FloatArray, footprint: FloatArray) -> FloatArray:
+    """:func:`support_clearance` of each row (x, y) of ``points`` (N, 2) [m]; (N,)."""
+    p = np.asarray(points, dtype=float)[:, None, :2]  # (N, 1, 2) against the K edges
+    a = np.asarray(footprint, dtype=float)
+    edge = np.roll(a, -1, axis=0) - a
+    d = p - a  # (N, K, 2)
+    s = np.clip((d[..., 0] * edge[:, 0] + d[..., 1] * edge[:, 1]) / (edge[:, 0] * edge[:, 0] + edge[:, 1] * edge[:, 1]),
+                0.0, 1.0)
+    gap = a + s[..., None] * edge - p
+    nearest = np.min(np.sqrt(gap[..., 0] * gap[..., 0] + gap[..., 1] * gap[..., 1]), axis=1)
+    cross = edge[:, 0] * d[..., 1] - edge[:, 1] * d[..., 0]  # CCW: all ≥ 0 inside
+    return np.where(np.all(cross >= 0.0, axis=1), 0.0, nearest)
 
 
 def _geometry(request: KickRequest, direction_deg: float, ball_radius: float, toe_lift: float) -> KickGeometry:
@@ -114,17 +122,19 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
     spread = model.spread_deg(features)
     lateral = np.abs(features[:, FEATURES.index("lateral_offset_m")])
     straight = lateral <= lateral[0] + max_extra_offset
-    support = sole_footprint(other_foot(foot))
-    clearance = np.array([support_clearance(g.foot_target, support) for g in geometries])
+    clearance = support_clearances(np.array([g.foot_target for g in geometries]), sole_footprint(other_foot(foot)))
     clear = clearance >= min(float(clearance[0]), min_support_clearance)
-    usable = model.in_domain(features) & straight & clear & np.array([reachable(g) for g in geometries])
-    nominal = geometries[0]  # offset 0 comes first
-    if not usable.any():
-        return AimedKick(nominal, wanted, float(predicted[0]), float(spread[0]), False, wanted)
-    miss = np.where(usable, np.abs(predicted - wanted), np.inf)
-    best = int(np.argmin(miss))  # the first minimum: the smallest correction among equals
-    return AimedKick(geometries[best], candidates[best], float(predicted[best]), float(spread[best]), best != 0,
-                     wanted)
+    miss = np.abs(predicted - wanted)
+    candidate = model.in_domain(features) & straight & clear & np.isfinite(miss)
+    # The swing's reachability (two grid look-ups) is asked in the order of the predicted miss,
+    # smallest correction first among equals, until one passes: that one is the best usable.
+    for best in np.argsort(np.where(candidate, miss, np.inf), kind="stable"):
+        if not candidate[best]:
+            break
+        if reachable(geometries[best]):
+            return AimedKick(geometries[best], candidates[best], float(predicted[best]), float(spread[best]),
+                             bool(best != 0), wanted)
+    return AimedKick(geometries[0], wanted, float(predicted[0]), float(spread[0]), False, wanted)  # offset 0 first
 
 
 def aim_in_grid(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,

@@ -152,6 +152,11 @@ class KickModel:
     def _spline(self) -> RBFInterpolator:
         return RBFInterpolator(self.centres, self.errors, smoothing=self.smoothing, kernel="thin_plate_spline")
 
+    def prepare(self) -> None:
+        """Solve the spline's linear system now (about 10 ms for ~600 centres) instead of at the first
+        prediction: a controller calls it when it is built, not in a control tick."""
+        _ = self._spline
+
     def error_deg(self, features: ArrayLike) -> NDArray[np.float64]:
         """Predicted e = θ_out − θ_c [deg] in the mirrored (left-foot) frame; (F,) or (N, F) → (N,)."""
         return np.asarray(self._spline(self._standard(features)))

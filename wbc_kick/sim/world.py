@@ -137,6 +137,11 @@ class Simulation:
         self._ball_qpos = self.model.joint("ball_root").qposadr[0]
         self._ball_dof = self.model.joint("ball_root").dofadr[0]
         self._sole_sites = {"left": self.model.site("l_sole").id, "right": self.model.site("r_sole").id}
+        # The reading's sensors gathered in one index: gyro 3, accelerometer 3, quaternion 4, FSRs.
+        self._reading_sensors = np.concatenate([np.arange(*self._span(n))
+                                                for n in ("gyro", "accelerometer", "imu_orientation")]
+                                               + [[self._sensor[n][0]] for n in FSR_NAMES])
+        self._noise_scale: tuple[NoiseConfig, FloatArray] | None = None
         self.target = np.zeros(len(nd.ACTUATED_JOINT_NAMES))
         #: mjtWarning names by index, looked up once (the session reads the counters every tick).
         self._warning_names = [mujoco.mjtWarning(i).name for i in range(len(self.data.warning))]
@@ -162,30 +167,48 @@ class Simulation:
         """Simulated time [s]."""
         return float(self.data.time)
 
-    def _sensor_data(self, name: str) -> FloatArray:
+    def _span(self, name: str) -> tuple[int, int]:
         adr, dim = self._sensor[name]
-        return self.data.sensordata[adr:adr + dim].copy()
+        return int(adr), int(adr + dim)
+
+    def _noise_scales(self, noise: NoiseConfig) -> FloatArray:
+        """Standard deviation of each draw of a reading, in draw order: joint positions, joint
+        velocities, (the orientation's axis 3 and angle 1 when it is noisy,) gyro, accelerometer, FSRs."""
+        if self._noise_scale is None or self._noise_scale[0] is not noise:
+            n = len(nd.JOINT_NAMES)
+            orientation = [1.0, 1.0, 1.0, noise.orientation] if noise.orientation > 0.0 else []
+            scale = np.array([noise.joint_position] * n + [noise.joint_velocity] * n + orientation
+                             + [noise.gyro] * 3 + [noise.accelerometer] * 3 + [noise.fsr] * len(FSR_NAMES))
+            self._noise_scale = (noise, scale)
+        return self._noise_scale[1]
 
     def read_sensors(self) -> SensorReading:
-        """The sensor reading now, with the configured noise."""
-        noise, rng = self.config.noise, self._rng
+        """The sensor reading now, with the configured noise.
+
+        All of a reading's noise is one draw of standard normals scaled per entry: the same numbers,
+        in the same order, as one ``normal(0, σ, size)`` per sensor (numpy's normal is loc + σ·z)."""
+        noise = self.config.noise
+        scale = self._noise_scales(noise)
+        z = scale * self._rng.standard_normal(len(scale))
         n = len(nd.JOINT_NAMES)
-        q = self.data.qpos[self._joint_qpos] + rng.normal(0.0, noise.joint_position, n)
-        dq = self.data.qvel[self._joint_dof] + rng.normal(0.0, noise.joint_velocity, n)
-        quat = self._sensor_data("imu_orientation")
+        q = self.data.qpos[self._joint_qpos] + z[:n]
+        dq = self.data.qvel[self._joint_dof] + z[n:2 * n]
+        sensors = self.data.sensordata[self._reading_sensors]
+        quat = sensors[6:10]
+        k = 2 * n
         if noise.orientation > 0.0:
             dquat = np.empty(4)
-            mujoco.mju_axisAngle2Quat(dquat, rng.normal(0.0, 1.0, 3) + 1e-12, noise.orientation * rng.normal())
+            mujoco.mju_axisAngle2Quat(dquat, z[k:k + 3] + 1e-12, float(z[k + 3]))
             quat = _quat_mul(quat, dquat)
-        fsr = np.array([self._sensor_data(name)[0] for name in FSR_NAMES])
+            k += 4
         return SensorReading(
             time=self.time,
             joint_positions=q,
             joint_velocities=dq,
-            gyro=self._sensor_data("gyro") + rng.normal(0.0, noise.gyro, 3),
-            accelerometer=self._sensor_data("accelerometer") + rng.normal(0.0, noise.accelerometer, 3),
-            imu_orientation=quat / np.linalg.norm(quat),
-            fsr=np.maximum(fsr + rng.normal(0.0, noise.fsr, len(fsr)), 0.0),
+            gyro=sensors[0:3] + z[k:k + 3],
+            accelerometer=sensors[3:6] + z[k + 3:k + 6],
+            imu_orientation=quat / math.sqrt(float(quat @ quat)),
+            fsr=np.maximum(sensors[10:] + z[k + 6:], 0.0),
         )
 
     # ---------------------------------------------------------------- stepping
@@ -202,25 +225,33 @@ class Simulation:
         goal = np.where(np.isfinite(command), command, self.target)
         lo, hi = self.model.actuator_ctrlrange[self._actuators].T
         goal = clip(goal, lo, hi)
-        dt = self.model.opt.timestep
-        opt = self.model.opt
         substeps = self.config.substeps
+        opt = self.model.opt
+        ctrl = self.data.ctrl
+        target = self.target.copy()  # stepped in place below; self.target is never aliased out
+        if self.config.servo_rate_limit:
+            max_step = self._max_speed * opt.timestep
+            low_step = -max_step
+            step = np.empty_like(target)
         # Only the last substep's sensors are read: the others skip MuJoCo's sensor stage (its
         # accelerometer and touch sensors cost a post-constraint RNE pass, ~10 % of a step). The
         # sensors only report, so the physics is bit-identical. A caller's own flags are kept.
         flags = opt.disableflags
         try:
             for k in range(substeps):
-                if self.config.servo_rate_limit:
-                    max_step = self._max_speed * dt
-                    self.target = self.target + clip(goal - self.target, -max_step, max_step)
+                if self.config.servo_rate_limit:  # target += clip(goal − target, ±max_step), in place
+                    np.subtract(goal, target, out=step)
+                    np.maximum(step, low_step, out=step)
+                    np.minimum(step, max_step, out=step)
+                    target += step
                 else:
-                    self.target = goal
-                self.data.ctrl[self._actuators] = self.target
+                    target[:] = goal
+                ctrl[self._actuators] = target
                 opt.disableflags = flags if k == substeps - 1 else flags | _SENSOR_BIT
                 mujoco.mj_step(self.model, self.data)
         finally:
             opt.disableflags = flags
+            self.target = target
         return self.read_sensors()
 
     def place_obstacle(self, x: float, y: float, radius: float, height: float = 0.3) -> None:
