@@ -51,6 +51,18 @@ def test_across_the_body_the_yaw_may_turn_further():
         KickConfig(max_foot_yaw_in=-0.1)
 
 
+def test_the_larger_inward_limit_holds_only_near_the_support_foot():
+    """``inward_lateral``: the inward limit holds while p_f lies at most that far from the support
+    sole towards the kicking side; a foot target farther out keeps the outward limit both ways."""
+    grid = _grid(turned=False)
+    left = FootYawTarget(max_foot_yaw=0.1, max_foot_yaw_in=0.4, foot="left", inward_lateral=0.09)
+    assert left(grid, _swing((0.10, 0.06, 0.04), -20.0)) == pytest.approx(math.radians(-20.0))
+    assert left(grid, _swing((0.10, 0.12, 0.04), -20.0)) == pytest.approx(-0.1)
+    right = FootYawTarget(max_foot_yaw=0.1, max_foot_yaw_in=0.4, foot="right", inward_lateral=0.09)
+    assert right(grid, _swing((0.10, -0.06, 0.04), 20.0)) == pytest.approx(math.radians(20.0))
+    assert right(grid, _swing((0.10, -0.12, 0.04), 20.0)) == pytest.approx(0.1)
+
+
 def test_a_foot_target_in_a_turned_in_cell_takes_its_yaw():
     target, grid = FootYawTarget(max_foot_yaw=0.1), _grid(turned=True)
     assert target(grid, _swing((0.101, 0.061, 0.041), -30.0)) == pytest.approx(-0.4)

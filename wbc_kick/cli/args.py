@@ -76,8 +76,9 @@ def float_within(low: float, high: float, low_open: bool = False) -> Callable[[s
 def add_kick_options(parser: argparse.ArgumentParser) -> None:
     """The kick variant flags: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
     ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`), ``--yaw-momentum W``
-    (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`) and ``--max-foot-yaw-in RAD``
-    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`)."""
+    (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`), ``--max-foot-yaw-in RAD``
+    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`) and ``--max-foot-yaw-in-lateral M``
+    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`)."""
     from wbc_kick.control.config import KickConfig
 
     parser.add_argument("--turned-in", action="store_true",
@@ -94,6 +95,11 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-foot-yaw-in", type=float_within(0.0, 0.8), default=default.max_foot_yaw_in,
                         metavar="RAD", help="largest yaw of the kicking sole turned towards the support foot, in "
                                             f"kicks across the body [rad, 0–0.8; default {default.max_foot_yaw_in:g}]")
+    parser.add_argument("--max-foot-yaw-in-lateral", type=float_within(0.0, 1.0),
+                        default=default.max_foot_yaw_in_lateral, metavar="M",
+                        help="--max-foot-yaw-in holds while the foot target lies at most this far from the "
+                             "support sole towards the kicking side; farther out the outward limit does "
+                             f"[m, 0–1; default {default.max_foot_yaw_in_lateral:g}]")
 
 
 def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
@@ -102,7 +108,8 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
 
     return KickConfig(turned_in_cells=args.turned_in, arm_abduction=args.arm_abduction,
                       weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum),
-                      max_foot_yaw_in=args.max_foot_yaw_in, **fields)
+                      max_foot_yaw_in=args.max_foot_yaw_in,
+                      max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, **fields)
 
 
 def kick_flags(args: argparse.Namespace) -> str:
@@ -113,8 +120,9 @@ def kick_flags(args: argparse.Namespace) -> str:
     flags = " --turned-in" if args.turned_in else ""
     flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
     flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
-    return flags + (f" --max-foot-yaw-in {args.max_foot_yaw_in:g}"
-                    if args.max_foot_yaw_in != default.max_foot_yaw_in else "")
+    flags += f" --max-foot-yaw-in {args.max_foot_yaw_in:g}" if args.max_foot_yaw_in != default.max_foot_yaw_in else ""
+    lateral = args.max_foot_yaw_in_lateral
+    return flags + (f" --max-foot-yaw-in-lateral {lateral:g}" if lateral != default.max_foot_yaw_in_lateral else "")
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:

@@ -182,6 +182,7 @@ class KickConfig:
     arm_abduction: float = 0.3
     max_foot_yaw: float = 0.1
     max_foot_yaw_in: float = 0.1
+    max_foot_yaw_in_lateral: float = 1.0
     turned_in_cells: bool = False
     approach_distance: float = 0.05
     follow_through: float = 0.06
@@ -227,6 +228,7 @@ class KickConfig:
 
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
-        ``--yaw-momentum``), as result files record them."""
+        ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``), as result files record them."""
         return {"turned_in_cells": self.turned_in_cells, "arm_abduction_rad": self.arm_abduction,
-                "yaw_momentum_weight": self.weights.yaw_momentum}
+                "yaw_momentum_weight": self.weights.yaw_momentum, "max_foot_yaw_in_rad": self.max_foot_yaw_in,
+                "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral}

@@ -108,7 +108,8 @@ class KickController:
         self.stabilizer = BodyInclinationController(self.config.stabilizer)
         self._feedforward = ServoFeedforward(self.kin, self.support)
         self.sensing = Proprioception(self.kin, self.support)
-        self.foot_yaw = FootYawTarget(self.config.max_foot_yaw, self.config.max_foot_yaw_in, self.foot)
+        self.foot_yaw = FootYawTarget(self.config.max_foot_yaw, self.config.max_foot_yaw_in, self.foot,
+                                      self.config.max_foot_yaw_in_lateral)
         self.cell_postures = CellPostures(self.kin, self.posture_grid or self._free_grid, self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand

@@ -35,12 +35,18 @@ class FootYawTarget:
             body: the heel swings away from the support foot, and a straighter foot would sweep its
             inner side over the support foot's toe); None: ``max_foot_yaw``.
         foot: the kicking foot ("left": inward is a negative yaw).
+        inward_lateral: ``max_foot_yaw_in`` holds while p_f lies at most this far [m] from the
+            support sole's x axis towards the kicking side (Σ_sup); farther out, ``max_foot_yaw``.
     """
 
-    def __init__(self, max_foot_yaw: float, max_foot_yaw_in: float | None = None, foot: str = "left") -> None:
+    def __init__(self, max_foot_yaw: float, max_foot_yaw_in: float | None = None, foot: str = "left",
+                 inward_lateral: float = math.inf) -> None:
         inward = max_foot_yaw if max_foot_yaw_in is None else max_foot_yaw_in
         # (lowest, highest) yaw: the left foot turns in with a negative yaw, the right with a positive one
         self._limits = (-inward, max_foot_yaw) if foot == "left" else (-max_foot_yaw, inward)
+        self._outer_limits = (-max_foot_yaw, max_foot_yaw)
+        self._side = 1.0 if foot == "left" else -1.0
+        self._inward_lateral = inward_lateral
         self._key: tuple[ReachableGrid, KickGeometry] | None = None
         self._required: float | None = None
 
@@ -60,5 +66,6 @@ class FootYawTarget:
             self._required = self.required_yaw(grid, geometry.foot_target)
         if self._required is not None:
             return self._required
-        lowest, highest = self._limits
+        inside = self._side * float(geometry.foot_target[1]) <= self._inward_lateral
+        lowest, highest = self._limits if inside else self._outer_limits
         return float(np.clip(math.radians(direction_degrees(geometry.hit_direction)), lowest, highest))
