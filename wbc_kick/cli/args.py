@@ -77,8 +77,9 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     """The kick variant flags: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
     ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`), ``--yaw-momentum W``
     (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`), ``--max-foot-yaw-in RAD``
-    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`) and ``--max-foot-yaw-in-lateral M``
-    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`)."""
+    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`), ``--max-foot-yaw-in-lateral M``
+    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`) and ``--aim-in-planning``
+    (:attr:`~wbc_kick.control.config.KickConfig.aim_in_planning`)."""
     from wbc_kick.control.config import KickConfig
 
     parser.add_argument("--turned-in", action="store_true",
@@ -100,6 +101,8 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
                         help="--max-foot-yaw-in holds while the foot target lies at most this far from the "
                              "support sole towards the kicking side; farther out the outward limit does "
                              f"[m, 0–1; default {default.max_foot_yaw_in_lateral:g}]")
+    parser.add_argument("--aim-in-planning", action="store_true",
+                        help="with a kick model, plan the retraction for the aimed hit line (off by default)")
 
 
 def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
@@ -109,7 +112,8 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
     return KickConfig(turned_in_cells=args.turned_in, arm_abduction=args.arm_abduction,
                       weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum),
                       max_foot_yaw_in=args.max_foot_yaw_in,
-                      max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, **fields)
+                      max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, aim_in_planning=args.aim_in_planning,
+                      **fields)
 
 
 def kick_flags(args: argparse.Namespace) -> str:
@@ -118,6 +122,7 @@ def kick_flags(args: argparse.Namespace) -> str:
 
     default = KickConfig()
     flags = " --turned-in" if args.turned_in else ""
+    flags += " --aim-in-planning" if args.aim_in_planning else ""
     flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
     flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
     flags += f" --max-foot-yaw-in {args.max_foot_yaw_in:g}" if args.max_foot_yaw_in != default.max_foot_yaw_in else ""

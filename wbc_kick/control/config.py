@@ -120,10 +120,21 @@ class KickConfig:
             A p_f in a cell stage 1 reached only turned in takes that cell's yaw instead
             (:mod:`~wbc_kick.control.foot_yaw`, with ``turned_in_cells``).
         max_foot_yaw_in: the same limit for a toe turned towards the support foot (kicks across
-            the body) [rad]; there the heel swings away from the support foot. Left at 0.1: 0.4 kicked
-            the seven balls near the centre line kicked 31–43° across that fell of 300 drawn kicks
-            (seed 1), but tipped over three balls outside the kicking foot kicked 33–39° across in the
-            200-kick nominal set (session 10's closing note).
+            the body) [rad], while p_f lies within ``max_foot_yaw_in_lateral`` [m] of the support
+            sole's x axis (farther out, ``max_foot_yaw``); there the heel swings away from the
+            support foot, where a straighter foot sweeps its inner side over the support foot's toe.
+            The fallen kicks of the nominal sets were balls in front of the support foot kicked
+            31–43° across with the sole at 0.1 rad: 1 of seed 0's 200, 7 of seed 1's 300, 6 of a third
+            draw's 300 (seed 2). 0.4 rad everywhere kicked seed 1's seven but tipped over three
+            balls outside the kicking foot kicked across (seed 0, session 10); 0.4 rad within 0.09 m
+            kicked seeds 0 and 1's eight (rerun alone) and then, on seed 2 drawn afresh, all 300
+            with none fallen (median error 2.71° → 2.62°, p90 8.7° → 8.3°; session 11).
+        aim_in_planning: with a kick model, plan the retraction for the hit line the model says
+            reaches the request (:mod:`~wbc_kick.control.aimed_planning`), not for the request's own
+            line; the aim at the execution's start then corrects from a toe already on that line.
+            Off by default: on the 300 kicks of the nominal set's seed 2 (session 11, the committed
+            model, trained on kicks aimed at the execution's start only) it cut the direction
+            error's median from 2.62° to 2.25° but raised its p90 from 8.3° to 10.3°.
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
             toe, reached only with the sole turned in; off by default). They make 12 more of the
             map's 126 requests kickable without a fall (111 against 99), but on the nominal set 1
@@ -181,8 +192,9 @@ class KickConfig:
     toe_lift: float = 0.005
     arm_abduction: float = 0.3
     max_foot_yaw: float = 0.1
-    max_foot_yaw_in: float = 0.1
-    max_foot_yaw_in_lateral: float = 1.0
+    max_foot_yaw_in: float = 0.4
+    max_foot_yaw_in_lateral: float = 0.09
+    aim_in_planning: bool = False
     turned_in_cells: bool = False
     approach_distance: float = 0.05
     follow_through: float = 0.06
@@ -228,7 +240,8 @@ class KickConfig:
 
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
-        ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``), as result files record them."""
+        ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--aim-in-planning``), as
+        result files record them."""
         return {"turned_in_cells": self.turned_in_cells, "arm_abduction_rad": self.arm_abduction,
                 "yaw_momentum_weight": self.weights.yaw_momentum, "max_foot_yaw_in_rad": self.max_foot_yaw_in,
-                "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral}
+                "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral, "aim_in_planning": self.aim_in_planning}

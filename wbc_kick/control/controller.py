@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.arrays import FloatArray, clip
+from wbc_kick.control.aimed_planning import AimedPlanner
 from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import execution_route
@@ -45,8 +46,8 @@ from wbc_kick.reach.aim import AimedKick, aim_in_grid
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
-from wbc_kick.reach.planner import KickPlan, plan_for_foot
-from wbc_kick.reach.request import KickGeometry, KickRequest
+from wbc_kick.reach.planner import KickPlan
+from wbc_kick.reach.request import KickGeometry
 from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta_at, f_delta_gradient, g_hat
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
@@ -122,6 +123,7 @@ class KickController:
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
         self.plans = PlanMemo(self.config.replan_distance)
+        self.planner = AimedPlanner(self.config, self.foot, self.ball_radius, self.kick_model)
         #: The execution's toe route (grid path to p_f and on through the ball).
         self.route: ToeRoute | None = None
         self.both_feet = BothFeetPolygon(self.support, self.foot)
@@ -377,12 +379,8 @@ class KickController:
 
     def _plan(self, position: FloatArray, grid: ReachableGrid) -> KickPlan:
         """The reference plan for the ball at ``position`` [m] in ``grid`` (no path search: it runs every tick)."""
-        return self.plans.plan(position, self.direction, self.foot, grid, self._make_plan)
+        return self.plans.plan(position, self.direction, self.foot, grid, self.planner)
 
-    def _make_plan(self, request: KickRequest, grid: ReachableGrid) -> KickPlan:
-        c = self.config
-        return plan_for_foot(request, self.foot, grid, self.ball_radius, c.delta, c.planar, with_path=False,
-                             toe_lift=c.toe_lift)
 
     def _check_balance(self, t: float, com_meas: FloatArray, targets: Targets) -> None:
         single_support = targets.polygon is self.support_polygon

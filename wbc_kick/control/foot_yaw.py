@@ -2,11 +2,12 @@
 
 The toe is round, so the ball's direction does not depend on the sole's yaw, and a small yaw along
 v_h keeps the swing clear of the support foot for most kicks: clipped to ``max_foot_yaw`` outward
-(a yawed foot swings its heel towards the support leg) and to ``max_foot_yaw_in`` across the body.
-Across the body a straight foot moving diagonally sweeps its inner side over the support foot's
-toe: of 300 drawn kicks (seed 1 of the nominal set) the 7 that fell were balls near the centre line
-kicked 31–43° across, the kicking sole touching the support sole; a larger inward limit kicks those
-but tips over balls outside the kicking foot kicked across (see ``KickConfig.max_foot_yaw_in``). In
+(a yawed foot swings its heel towards the support leg) and to ``max_foot_yaw_in`` across the body
+while p_f lies near the support foot (``inward_lateral``). There a straight foot moving diagonally
+sweeps its inner side over the support foot's toe: the kicks of the nominal sets that fell were
+balls in front of the support foot kicked 31–43° across, the kicking sole touching the support
+sole. Farther out the larger inward limit tipped balls outside the kicking foot kicked across
+over, so it holds only near the support foot (``KickConfig.max_foot_yaw_in``). In
 front of the support foot's toe, though, a straight foot's heel hits the support foot: stage 1
 reaches those cells only with the sole turned in and stores that yaw in the grid's
 ``required_yaw`` (:mod:`~wbc_kick.reach.kinematic_grid`). A kick whose foot target p_f lies in such a

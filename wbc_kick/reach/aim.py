@@ -138,7 +138,8 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
 
 
 def aim_in_grid(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
-                grid: ReachableGrid, follow_through: float, toe_lift: float = 0.0) -> AimedKick:
+                grid: ReachableGrid, follow_through: float, toe_lift: float = 0.0,
+                max_extra_offset: float = MAX_EXTRA_OFFSET) -> AimedKick:
     """:func:`aim_kick` with the swing checked against ``grid``: p_f and the follow-through's end
     (``follow_through`` [m] past p_f along v_h) each within a cell diagonal of a reachable cell."""
     near = grid.resolution * math.sqrt(3.0)
@@ -147,4 +148,28 @@ def aim_in_grid(model: KickModel, request: KickRequest, toe: FloatArray, foot: s
         ends = (g.foot_target, g.foot_target + follow_through * g.hit_direction)
         return all(grid.nearest_reachable(p, near) is not None for p in ends)
 
-    return aim_kick(model, request, toe, foot, ball_radius, swing_reachable, toe_lift=toe_lift)
+    return aim_kick(model, request, toe, foot, ball_radius, swing_reachable, toe_lift=toe_lift,
+                    max_extra_offset=max_extra_offset)
+
+
+def planning_turn(model: KickModel, request: KickRequest, retraction_point: FloatArray, foot: str,
+                  ball_radius: float, grid: ReachableGrid, follow_through: float, toe_lift: float = 0.0) -> float:
+    """The correction [deg] of the request's direction to plan the retraction for.
+
+    The aim at the start of the execution may only turn v_h a little: the toe waits at p_r on the
+    request's hit line, and a larger turn would start the swing beside the new line
+    (:data:`MAX_EXTRA_OFFSET`). Aimed here, at planning, the retraction is planned for the turned
+    line and the toe waits on it. The toe's place is not known yet: it is taken as the request's
+    p_r turned about the ball with the line (twice: the turn found first places the toe for the
+    second), and the swing's straightness is not asked (the toe will be on the line it aims for).
+    """
+    ball = np.asarray(request.ball_position, dtype=float)
+    arm = np.asarray(retraction_point, dtype=float) - ball
+    turn = 0.0
+    for _ in range(2):
+        c, s = math.cos(math.radians(turn)), math.sin(math.radians(turn))
+        toe = ball + np.array([c * arm[0] - s * arm[1], s * arm[0] + c * arm[1], arm[2]])
+        aimed = aim_in_grid(model, request, toe, foot, ball_radius, grid, follow_through, toe_lift,
+                            max_extra_offset=math.inf)
+        turn = aimed.commanded_deg - aimed.requested_deg if aimed.corrected else 0.0
+    return turn
