@@ -7,21 +7,26 @@ Prints medians and p99, and ratios against peers measured in the same run (these
 noisy; compare ratios, not absolute times). Rendering is offscreen (``MUJOCO_GL=egl``).
 
     MUJOCO_GL=egl python benchmarks/bench_vision.py [--frames 300] [--seconds 3] [--repeats 3] [--points 80]
-        [--ball orange] [--controller-ms 0.75]
+        [--ball orange] [--controller-ms 0.75] [--json PATH]
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
+import shlex
+import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # imported after MUJOCO_GL is set
 import numpy as np
 
+from wbc_kick.bench.setup import machine_info
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.frames import support_from_world, transform_point
 from wbc_kick.model.kinematics import NaoKinematics
@@ -199,12 +204,20 @@ def main() -> None:
     parser.add_argument("--controller-ms", type=float, default=0.75,
                         help="stand-in controller tick between an exposure and its development [ms] "
                              "(the default kick's tick p50 is about 0.65-0.75 ms)")
+    parser.add_argument("--json", type=Path, help="also write the result, with the command, date and machine")
     args = parser.parse_args()
+    if args.json is not None and not args.json.parent.is_dir():
+        parser.error(f"--json: folder {args.json.parent} does not exist")
     result = {"frame_stages": frame_stages(args.frames, args.ball),
               "overlapped_frames": overlapped_frames(args.frames, args.ball, args.controller_ms),
               "localisation_error_mm": localisation_error(args.points, args.ball),
               "standing": standing_rtf(args.seconds, args.repeats, args.ball)}
     print(json.dumps(result, indent=2))
+    if args.json is not None:
+        command = "MUJOCO_GL=egl python benchmarks/bench_vision.py " + shlex.join(sys.argv[1:])
+        stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+        args.json.write_text(json.dumps({"command": command, "date": stamp, "machine": machine_info(), **result},
+                                        indent=2) + "\n")
 
 
 if __name__ == "__main__":

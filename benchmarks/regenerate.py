@@ -151,11 +151,13 @@ def table() -> str:
             out = "" if not suffix else f" --out benchmarks/results/nominal{suffix}"
             rows.append(_nominal_row(nominal, f"200 kicks drawn inside the reachable region, true ball ({note})",
                                      f"--kicks 200 --jobs 2{flag}{out}"))
-    second = _nominal_summary("nominal_seed1.md")
-    if second is not None:
-        kicks = second["kicks"]
-        rows.append(_nominal_row(second, f"a second draw, {kicks} kicks (seed 1), true ball (kick model aims)",
-                                 f"--kicks {kicks} --jobs 2 --seed 1 --out benchmarks/results/nominal_seed1"))
+    for seed, draw in ((1, "a second"), (2, "a third")):
+        other = _nominal_summary(f"nominal_seed{seed}.md")
+        if other is not None:
+            kicks = other["kicks"]
+            arguments = f"--kicks {kicks} --jobs 2 --seed {seed} --out benchmarks/results/nominal_seed{seed}"
+            rows.append(_nominal_row(other, f"{draw} draw, {kicks} kicks (seed {seed}), true ball (kick model aims)",
+                                     arguments))
     map_rows: list[tuple[str, str, str]] = []  # after the VI.C rows
     for suffix, note, flag in RESULT_VARIANTS:
         accuracy = _load(f"accuracy{suffix}.json")
