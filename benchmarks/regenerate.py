@@ -59,8 +59,9 @@ RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", "
                    ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"),
                    ("_turned_in_model", "turned-in cells too, kick model trained with them (round 11)",
                     " --turned-in --kick-model benchmarks/results/kick_model_turned_in.json"),
-                   ("_hands_hanging", "hands hanging as they stand, yaw-momentum weight 2, kick model trained so",
-                    " --arm-abduction 0 --yaw-momentum 2"
+                   ("_hands_hanging", "hands hanging as they stand, yaw-momentum weight 2, the sole's yaw "
+                    "limited to 0.1 rad across the body too, kick model trained so",
+                    " --arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1"
                     " --kick-model benchmarks/results/kick_model_hands_hanging.json"))
 
 

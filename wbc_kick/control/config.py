@@ -113,7 +113,7 @@ class KickConfig:
             swings of a ball far in front of the kicking foot (they miss or fall); the default
             ``weights.yaw_momentum`` 20 (2 before) holds it. The committed kick model is trained
             with these defaults; hands hanging is the variant ``arm_abduction=0`` with
-            ``yaw_momentum=2`` and benchmarks/results/kick_model_hands_hanging.json.
+            ``yaw_momentum=2``, ``max_foot_yaw_in=0.1`` and benchmarks/results/kick_model_hands_hanging.json.
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.

@@ -2,7 +2,8 @@
 
 Per frame (``rate_hz``; rendered when the reading's time reaches the next frame time):
 
-1. render the chosen camera (:class:`~wbc_kick.perception.camera.CameraRenderer`); a frame may drop out;
+1. expose the chosen camera's frame (:class:`~wbc_kick.perception.camera.CameraRenderer`); a frame may
+   drop out. It is developed when its detection is due, so the rasteriser draws it meanwhile;
 2. detect the ball (:func:`~wbc_kick.perception.detection.detect_ball`), add the pixel noise;
 3. after the latency, project it: the camera pose comes from the MEASURED kinematics of the
    capture instant only, the encoders rooted at the support sole and tilted by the IMU like
