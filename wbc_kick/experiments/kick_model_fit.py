@@ -25,8 +25,11 @@ from wbc_kick.session.setup import KickSetup
 
 #: Seed of the committed model's training set.
 TRAINING_SEED = 2026
-#: Seeds the evaluation sets draw from (the nominal set and VI.C); a training set may not use them.
-EVALUATION_SEEDS = (0,)
+#: Seeds the evaluation sets draw from (the nominal set and VI.C: 0; the further nominal draws: 1, 2,
+#: 300 kicks each); a training set may not use them, nor repeat one of their requests.
+EVALUATION_SEEDS = (0, 1, 2)
+#: Requests each evaluation seed draws.
+EVALUATION_KICKS = {0: 200, 1: 300, 2: 300}
 #: Two requests closer than this in ball place [m] and direction [deg] count as the same.
 SAME_BALL_M, SAME_DIRECTION_DEG = 1e-3, 0.5
 TRAINING_COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "outcome", "direction_commanded_deg",
@@ -43,8 +46,10 @@ def training_setups(kicks: int, seed: int = TRAINING_SEED, aim_with: Path | None
                           f"(not one of {EVALUATION_SEEDS})")
     base = KickSetup(foot="auto", kick_model=aim_with, config=config or KickConfig())
     setups = random_reachable_setups(kicks, seed, base)[0]
-    evaluation = random_reachable_setups(200, EVALUATION_SEEDS[0], KickSetup(foot="auto", kick_model=None))[0]
-    assert_disjoint(setups, evaluation)
+    for evaluation_seed in EVALUATION_SEEDS:
+        evaluation = random_reachable_setups(EVALUATION_KICKS[evaluation_seed], evaluation_seed,
+                                             KickSetup(foot="auto", kick_model=None))[0]
+        assert_disjoint(setups, evaluation)
     return setups
 
 
