@@ -134,7 +134,9 @@ class KickConfig:
             line; the aim at the execution's start then corrects from a toe already on that line.
             Off by default: on the 300 kicks of the nominal set's seed 2 (session 11, the committed
             model, trained on kicks aimed at the execution's start only) it cut the direction
-            error's median from 2.62° to 2.25° but raised its p90 from 8.3° to 10.3°.
+            error's median from 2.62° to 2.25° but raised its p90 from 8.3° to 10.3°. A model refitted
+            with 300 kicks aimed this way (seed 2037, with rounds 9 and 10) did no better on seed 2:
+            2.35° / 10.5° with it, 2.69° / 8.9° without (not committed).
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
             toe, reached only with the sole turned in; off by default). They make 12 more of the
             map's 126 requests kickable without a fall (111 against 99), but on the nominal set 1
