@@ -378,9 +378,9 @@ class KickController:
         return None
 
     def _plan(self, position: FloatArray, grid: ReachableGrid) -> KickPlan:
-        """The reference plan for the ball at ``position`` [m] in ``grid`` (no path search: it runs every tick)."""
+        """The plan for the ball at ``position`` [m] in ``grid``: the reference plan, or aimed with
+        ``aim_in_planning`` (:mod:`~wbc_kick.control.aimed_planning`; no path search: it runs every tick)."""
         return self.plans.plan(position, self.direction, self.foot, grid, self.planner)
-
 
     def _check_balance(self, t: float, com_meas: FloatArray, targets: Targets) -> None:
         single_support = targets.polygon is self.support_polygon
