@@ -79,17 +79,17 @@ def _finite(estimate: BallEstimate) -> bool:
 def test_frames_developed_a_tick_later_give_the_same_estimates(kin: NaoKinematics) -> None:
     """Without ``keep_frames`` a frame is exposed at capture and developed when its detection is
     due (the rasteriser draws it meanwhile); the estimates are bit for bit those of frames
-    developed at once, and so are the counters."""
+    developed at once, and so are the counters (the frame in flight at the end counted by close)."""
     runs = []
     for keep_frames in (True, False):
         loop = _Loop(kin, (0.30, -0.05), sim_config=SimConfig(noise=NoiseConfig.realistic()),
                      velocity_xy=(-0.3, 0.1), keep_frames=keep_frames)
         try:
             history = loop.run(1.0)
-            runs.append(([(e.position.copy(), e.velocity.copy(), e.valid) for _, e, _ in history],
-                         dataclasses.asdict(loop.observer.stats)))
         finally:
-            loop.close()
+            loop.close()  # a frame still in flight is developed and counted
+        runs.append(([(e.position.copy(), e.velocity.copy(), e.valid) for _, e, _ in history],
+                     dataclasses.asdict(loop.observer.stats)))
     (at_once, stats_at_once), (later, stats_later) = runs
     assert stats_later == stats_at_once and stats_later["frames_processed"] >= 25
     assert sum(valid for _, _, valid in later) > 50

@@ -258,8 +258,9 @@ class CameraObserver:
             return self._estimate(reading.time if math.isfinite(reading.time) else 0.0)
 
     def close(self) -> None:
-        """Free the renderer (a frame in flight is dropped uncounted)."""
-        self._exposure = None
+        """Develop the frame in flight (the counters include it, as a frame processed at capture
+        would be), then free the renderer."""
+        self._develop()
         self.renderer.close()
 
     def _count_error(self, exc: Exception) -> None:
