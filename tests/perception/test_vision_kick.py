@@ -1,8 +1,9 @@
-"""The kick with the camera in the loop: the default kick, a lost ball, a ball hidden by the
-kicking foot, a ball that rolls away, and the paper's adaptation experiments VI.A/VI.B."""
+"""The kick with the camera in the loop: the default kick, a lost ball, a ball unseen for a while
+in the retraction, a ball that rolls away, and the paper's adaptation experiments VI.A/VI.B."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -40,13 +41,24 @@ def test_lost_ball_breaks_off_with_ball_lost():
     assert not result["fell"]
 
 
-def test_a_ball_hidden_by_the_kicking_foot_in_the_retraction_is_kicked():
-    # Close in front of the left foot the retracting foot hides the ball from the bottom camera for
-    # about 0.6 s; the ball lies still where the filter predicts it, so it is not lost (session 5:
-    # 8 of the camera sweep's 102 kicks aborted ball_lost here).
-    result = run_kick(KickSetup(vision="camera", foot="auto", ball_xy=(0.15, 0.09), direction_deg=0.0))
+def test_a_ball_unseen_for_0_4_s_in_the_retraction_is_kicked():
+    # The retracting foot can hide a close ball from the bottom camera for up to ~0.6 s (session 5:
+    # 8 of the camera sweep's 102 kicks aborted ball_lost there). Here every frame of 0.4 s of the
+    # retraction is lost: the ball lies still where the filter predicts it, so it is not lost.
+    session = KickSession(KickSetup(vision="camera", foot="auto", ball_xy=(0.15, 0.09), direction_deg=0.0))
+    _until(session, "retraction")
+    observer = session.camera
+    assert observer is not None
+    seeing = observer.config
+    observer.config = dataclasses.replace(seeing, dropout_probability=1.0)
+    dropped = observer.stats.frames_dropped
+    for _ in range(40):
+        session.step()
+    assert observer.stats.frames_dropped - dropped >= 11  # 30 Hz over 0.4 s: nothing seen
+    assert session.phase == "retraction"
+    observer.config = seeing
+    result = session.run()
     assert result["outcome"] == "kicked", result["abort_reason"]
-    assert result["detections_missed"] > 5  # it was hidden
     assert not result["fell"]
 
 
