@@ -328,7 +328,7 @@ class CameraRenderer:
                 geom.texrepeat[:] = np.where(planes[geom.objid], repeat * FLOOR_HALF_SIZE, repeat)
 
     def close(self) -> None:
-        """Free the OpenGL context (again: nothing)."""
+        """Free the OpenGL context (a second call does nothing)."""
         if self._context is None:
             return
         with self._gl.as_current():  # a no-op once EGL has shut down (interpreter exit)
