@@ -23,7 +23,7 @@ PlaCo has no task on the centroidal angular momentum, so the QP's yaw-momentum t
 swinging against the kicking leg) is absent here: placo's kicks twist the support foot more.
 
 Soft task weights are the TaskWeights as they are (PlaCo adds w ‖A Δq − b‖², the QP's
-``Objective.least_squares`` convention). One ``solver.solve(True)`` per tick; Δu is read back
+:class:`~wbc_kick.control.qp.LeastSquares` convention). One ``solver.solve(True)`` per tick; Δu is read back
 from the integrated joint angles (HipYawPitch from LHipYawPitch).
 """
 

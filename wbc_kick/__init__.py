@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from wbc_kick.control.config import KickConfig, StabilizerConfig, TaskWeights
     from wbc_kick.control.controller import KickController
     from wbc_kick.control.formulation import Formulation, TickSolution
-    from wbc_kick.control.qp import Constraint, Objective, TickProblem, assemble
+    from wbc_kick.control.qp import Constraint, LeastSquares, Objective, TickProblem, assemble
     from wbc_kick.model.kinematics import NaoKinematics
     from wbc_kick.perception.camera_observer import CameraObserver
     from wbc_kick.reach.grid import ReachableGrid
@@ -56,6 +56,7 @@ _LAZY = {
     "Simulation": "wbc_kick.sim.world",
     "NaoKinematics": "wbc_kick.model.kinematics",
     "Objective": "wbc_kick.control.qp",
+    "LeastSquares": "wbc_kick.control.qp",
     "Constraint": "wbc_kick.control.qp",
     "TickProblem": "wbc_kick.control.qp",
     "assemble": "wbc_kick.control.qp",
@@ -91,6 +92,7 @@ __all__ = [
     "KickRequest",
     "KickSession",
     "KickSetup",
+    "LeastSquares",
     "ModelError",
     "NaoKinematics",
     "Objective",

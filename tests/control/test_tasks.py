@@ -2,14 +2,37 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from formulations.osqp_qp import OsqpFormulation
+from wbc_kick.control.config import KickConfig
 from wbc_kick.control.formulation import TickSolution
-from wbc_kick.control.limits import POLYGON_ROWS, capture_point, capture_point_constraint, capture_point_gain
-from wbc_kick.control.qp import TickProblem
+from wbc_kick.control.limits import (
+    POLYGON_ROWS,
+    capture_point,
+    capture_point_constraint,
+    capture_point_gain,
+    clearance_constraint,
+    com_polygon_constraint,
+    joint_bounds,
+    reachable_box_constraint,
+)
+from wbc_kick.control.problem import TickQP
+from wbc_kick.control.qp import TickProblem, assemble
+from wbc_kick.control.tasks import (
+    com_objective,
+    foot_orientation_objective,
+    foot_position_objective,
+    posture_objective,
+    regularisation,
+    retraction_objective,
+    torso_objective,
+    yaw_momentum_objective,
+)
 from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
@@ -56,23 +79,92 @@ def test_support_sole_stays_fixed_under_the_rooted_basis(kin):
     assert np.allclose(kin.frame_placement("r_sole").translation, 0.0, atol=1e-12)
 
 
-@pytest.fixture(scope="module")
-def recorded():
-    """A session stepped into single support, with the problems it built."""
-    session = KickSession(KickSetup())
+def _record_builds(session: KickSession, calls: list[tuple] | None = None) -> list[TickProblem]:
+    """Wrap the controller's build_problem: every problem it builds (and, into ``calls``, its arguments)."""
     problems: list[TickProblem] = []
     build = session.controller.build_problem
 
     def capture(*args, **kwargs):
         problems.append(build(*args, **kwargs))
+        if calls is not None:
+            calls.append(args)
         return problems[-1]
 
     session.controller.build_problem = capture  # type: ignore[method-assign]
+    return problems
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    """A session stepped into single support, with the problems it built."""
+    session = KickSession(KickSetup())
+    problems = _record_builds(session)
     while session.controller.phase.value != "retraction":
         session.step()
     for _ in range(5):
         session.step()
     return session, problems
+
+
+def _typed_problem(qp: TickQP, tk, targets, torso_target) -> TickProblem:
+    """The tick's QP written as the sum of its typed tasks and the stack of its typed limits: what
+    TickQP.build must equal."""
+    w = qp.config.weights
+    com_height = targets.com_height
+    if targets.torso_attitude is not None:
+        torso_target = torso_target @ targets.torso_attitude
+    reference = qp.u_stance if targets.posture_reference is None else targets.posture_reference
+    posture_weights = np.where(qp.upper_body, w.posture_upper, targets.posture_legs or w.posture_legs)
+    objectives = [
+        foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
+        torso_objective(tk, torso_target, w.torso),
+        com_objective(tk, targets.com_xy, com_height, w.com, w.com_height),
+        yaw_momentum_objective(tk, w.yaw_momentum, qp.dt),
+        posture_objective(tk.u, reference, posture_weights),
+        regularisation(25, w.regularisation),
+    ]
+    if targets.ascent_gradient is not None:
+        height_target = np.array([tk.toe[0], tk.toe[1], targets.toe[2]])
+        objectives += [foot_position_objective(tk, height_target, w.foot, targets.toe_step),
+                       retraction_objective(tk, targets.ascent_gradient, targets.ascent_step, w.retraction)]
+    else:
+        objectives.append(foot_position_objective(tk, targets.toe, targets.foot_weight or w.foot, targets.toe_step))
+    constraints = [
+        joint_bounds(tk.u, qp.lower, qp.upper, qp.max_step),
+        com_polygon_constraint(tk, targets.polygon, qp.config.com_margin),
+        capture_point_constraint(tk, targets.polygon, qp.config.capture_point_margin, qp.dt),
+        clearance_constraint(tk, targets.toe_height_min),
+        reachable_box_constraint(tk, targets.grid),
+    ]
+    return assemble(objectives, constraints, 25)
+
+
+@pytest.mark.parametrize("retraction_mode", ["climb", "ascent"])
+def test_the_built_problem_is_its_typed_tasks_and_limits(retraction_mode):
+    """TickQP.build (one stacked residual, a fixed-shape template) against the typed pieces summed
+    and stacked by assemble, on every tick of the preparation and the retraction."""
+    session = KickSession(KickSetup(config=KickConfig(retraction_mode=retraction_mode)))
+    calls: list[tuple] = []
+    problems = _record_builds(session, calls)
+    while session.controller.phase.value != "retraction":
+        session.step()
+    for _ in range(20):
+        session.step()
+    qp = session.controller.qp
+    assert len(problems) > 100 and any(args[1].ascent_gradient is not None for args in calls) == (
+        retraction_mode == "ascent")
+    for problem, (tk, targets, torso_target) in zip(problems, calls, strict=True):
+        if targets.com_height is None:
+            targets = dataclasses.replace(targets, com_height=session.controller.com_height)
+        typed = _typed_problem(qp, tk, targets, torso_target)
+        assert problem.row_blocks == typed.row_blocks
+        assert set(problem.objectives) == set(typed.objectives)
+        scale = np.abs(typed.H).max()
+        np.testing.assert_allclose(problem.H, typed.H, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(problem.c, typed.c, rtol=0, atol=1e-12 * max(np.abs(typed.c).max(), scale))
+        np.testing.assert_allclose(problem.A, typed.A, rtol=1e-13, atol=1e-15)
+        np.testing.assert_array_equal(problem.lower, typed.lower)
+        np.testing.assert_array_equal(problem.upper, typed.upper)
 
 
 def test_built_matrices_have_the_documented_rows(recorded):

@@ -17,6 +17,11 @@ from wbc_kick.reach.grid import ReachableGrid
 POLYGON_ROWS = 16
 INF = 1e20  # OSQP's infinity
 
+#: Open sides (read-only; every constraint's bounds are copied into the assembled problem).
+_OPEN_LOWER = np.full(POLYGON_ROWS, -INF)
+_OPEN_UPPER = np.full(POLYGON_ROWS, INF)
+_OPEN_LOWER.flags.writeable = _OPEN_UPPER.flags.writeable = False
+
 #: A toe this close to the reachable cells [m] is held to them (farther: the rows are inactive).
 REACHABLE_CAPTURE = 0.05
 #: Largest inward CoM move the polygon rows demand in one tick when the CoM is outside [m].
@@ -42,8 +47,14 @@ def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: 
     G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
     upper = np.full(POLYGON_ROWS, INF)
     G[: len(A)] = AJ
-    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - Ac, -COM_RECOVERY_STEP)
-    return Constraint("com_polygon", G, np.full(POLYGON_ROWS, -INF), upper)
+    upper[: len(A)] = polygon_upper(polygon, margin, Ac)
+    return Constraint("com_polygon", G, _OPEN_LOWER, upper)
+
+
+def polygon_upper(polygon: SupportPolygon, margin: float, Ac: FloatArray) -> FloatArray:
+    """The upper bounds b − margin − A c of the polygon rows (``Ac``: A c of their half-planes) [m],
+    each at least −COM_RECOVERY_STEP: a row already violated asks for a bounded recovery."""
+    return np.maximum(polygon.b[: len(Ac)] - margin - Ac, -COM_RECOVERY_STEP)
 
 
 #: Standard gravity [m/s²].
@@ -79,8 +90,8 @@ def capture_point_constraint(tk: TickKinematics, polygon: SupportPolygon, margin
     G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
     upper = np.full(POLYGON_ROWS, INF)
     G[: len(A)] = k * AJ
-    upper[: len(A)] = np.maximum(polygon.b[: len(A)] - margin - Ac, -COM_RECOVERY_STEP)
-    return Constraint("capture_point", G, np.full(POLYGON_ROWS, -INF), upper)
+    upper[: len(A)] = polygon_upper(polygon, margin, Ac)
+    return Constraint("capture_point", G, _OPEN_LOWER, upper)
 
 
 def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: FloatArray,
@@ -90,51 +101,42 @@ def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: 
     If u is already outside a limit, the bound moves it back at most one velocity step.
     ``identity``: the rows' n×n identity where the caller keeps one (it never changes).
     """
-    lo = np.maximum(lower - u, -max_step)
-    hi = np.minimum(upper - u, max_step)
-    lo = np.minimum(lo, hi)
+    lo, hi = joint_step_bounds(u, lower, upper, max_step)
     return Constraint("joint_limits", np.eye(len(u)) if identity is None else identity, lo, hi)
+
+
+def joint_step_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray,
+                      max_step: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(lo, hi) of :func:`joint_bounds` [rad]."""
+    hi = np.minimum(upper - u, max_step)
+    return np.minimum(np.maximum(lower - u, -max_step), hi), hi
 
 
 def clearance_constraint(tk: TickKinematics, toe_height_min: float) -> Constraint:
     """Kicking toe at least ``toe_height_min`` [m] above the floor (sole parallel: sole + 15 mm)."""
-    return Constraint("clearance", tk.J_toe[2:3], np.array([toe_height_min - tk.toe[2]]), np.array([INF]))
+    return Constraint("clearance", tk.J_toe[2:3], np.array([toe_height_min - tk.toe[2]]), _OPEN_UPPER[:1])
 
 
 def reachable_box_constraint(tk: TickKinematics, grid: ReachableGrid | None) -> Constraint:
     """Keep the toe inside reachable cells: within the current cell's box, widened by one cell
-    towards each passable face neighbour. A toe outside the passable cells is held to the box
-    of the nearest reachable one within REACHABLE_CAPTURE (it may only move back in). Inactive
-    (±inf) when ``grid`` is None or no reachable cell is that near.
+    towards each passable face neighbour (:attr:`~wbc_kick.reach.grid.ReachableGrid.passable_boxes`).
+    A toe outside the passable cells is held to the box of the nearest reachable one within
+    REACHABLE_CAPTURE (it may only move back in). Inactive (±inf) when ``grid`` is None or no
+    reachable cell is that near.
 
     Passable are the reachable cells and, in a grid with stage-1 postures, the cells stage 1 reached
-    (collision-free, within the joint limits) that stage 2 did not verify: stage 2 leaves isolated
-    "short" holes without a blocking joint, and the toe must be able to pass them on its way to a
-    verified cell."""
-    G = tk.J_toe
-    lower, upper = np.full(3, -INF), np.full(3, INF)
-    with_postures = grid is not None and grid.postures is not None
+    that stage 2 did not verify: stage 2 leaves isolated "short" holes without a blocking joint, and
+    the toe must be able to pass them on its way to a verified cell."""
+    return Constraint("reachable_space", tk.J_toe, *reachable_box_bounds(tk, grid))
 
-    def open_cell(cell: tuple[int, ...]) -> bool:
-        assert grid is not None
-        return bool(grid.occupancy[cell] or (with_postures and grid.has_posture[cell]))
 
+def reachable_box_bounds(tk: TickKinematics, grid: ReachableGrid | None) -> tuple[FloatArray, FloatArray]:
+    """(lower, upper) of the toe's move J_toe Δu [m] in :func:`reachable_box_constraint`."""
     index = grid.index_of(tk.toe) if grid is not None else None
-    if grid is not None and (index is None or not open_cell(index)):
+    if grid is not None and (index is None or not grid.passable[index]):
         index = grid.nearest_reachable(tk.toe, REACHABLE_CAPTURE)
-    if grid is not None and index is not None and open_cell(index):
-        centre = grid.cell_center(index)
-        half = 0.5 * grid.resolution
-        for axis in range(3):
-            for sign in (-1, 1):
-                neighbour = list(index)
-                neighbour[axis] += sign
-                inside = 0 <= neighbour[axis] < grid.shape[axis] and open_cell(tuple(neighbour))
-                reach = half + (grid.resolution if inside else 0.0)
-                if sign < 0:
-                    lower[axis] = centre[axis] - reach - tk.toe[axis]
-                else:
-                    upper[axis] = centre[axis] + reach - tk.toe[axis]
-        lower = np.minimum(lower, 0.0)  # never infeasible: the toe may always stay where it is
-        upper = np.maximum(upper, 0.0)
-    return Constraint("reachable_space", G, lower, upper)
+    if grid is None or index is None:
+        return _OPEN_LOWER[:3], _OPEN_UPPER[:3]
+    low, high = grid.passable_boxes
+    # Never infeasible: the toe may always stay where it is.
+    return np.minimum(low[index] - tk.toe, 0.0), np.maximum(high[index] - tk.toe, 0.0)

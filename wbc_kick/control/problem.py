@@ -1,9 +1,17 @@
 """One tick's QP (paper §IV): the tasks and limits the phase's targets ask for, over Δu of the 25 joints.
 
 :class:`TickQP` holds what stays fixed over a kick (joint limits [rad], velocity steps [rad per
-tick], the posture reference and its weights [1/rad²]) and builds each tick's
+tick], the posture reference and its weights [1/rad²], the row layout) and builds each tick's
 :class:`~wbc_kick.control.qp.TickProblem`, with the :class:`~wbc_kick.control.tick.TickContext`
 that formulations solving their own version read.
+
+The problem is the sum of the typed tasks of :mod:`~wbc_kick.control.tasks` and the stack of the
+typed limits of :mod:`~wbc_kick.control.limits` (a test checks it against
+:func:`~wbc_kick.control.qp.assemble` of them), built the way a 10 ms loop can afford: the
+least-squares tasks share one stacked residual (the tick's ``task_rows``), so their Hessian is one
+product 2 Jᵀ W J, and the limits are written into a copy of a fixed-shape template (the joint
+limits' identity rows never change). Their errors and bounds come from the same functions the
+typed pieces use.
 """
 
 from __future__ import annotations
@@ -13,25 +21,22 @@ import numpy as np
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.limits import (
-    capture_point_constraint,
-    clearance_constraint,
-    com_polygon_constraint,
-    joint_bounds,
-    polygon_rows,
-    reachable_box_constraint,
+    INF,
+    POLYGON_ROWS,
+    capture_point_gain,
+    joint_step_bounds,
+    polygon_upper,
+    reachable_box_bounds,
 )
 from wbc_kick.control.phase import Targets
-from wbc_kick.control.qp import TickProblem, assemble
+from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.sources import HeadTargetSource
 from wbc_kick.control.tasks import (
-    com_objective,
-    foot_orientation_objective,
-    foot_position_objective,
-    posture_objective,
-    regularisation,
-    retraction_objective,
-    torso_objective,
-    yaw_momentum_objective,
+    ascent_direction,
+    com_error,
+    foot_orientation_error,
+    foot_position_error,
+    torso_error,
 )
 from wbc_kick.control.tick import TickContext, TickKinematics
 from wbc_kick.model import nao_data as nd
@@ -40,6 +45,23 @@ from wbc_kick.reach.planner import KickPlan
 
 #: Joints the ``posture_upper`` weight applies to (the rest: ``posture_legs``).
 UPPER_BODY_PREFIXES = ("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LWrist", "RWrist", "LHand", "RHand")
+
+
+_NAN3 = np.full(3, np.nan)  # "no plan yet" (read-only: the context only reads it)
+_NAN3.flags.writeable = False
+
+
+#: The least-squares tasks in the order of their rows in ``TickKinematics.task_rows``, then the
+#: ascent term (retraction_mode "ascent" only) and the two diagonal terms.
+RESIDUAL_TASKS = ("foot_position", "foot_orientation", "torso_orientation", "com", "yaw_momentum")
+DIAGONAL_TASKS = ("posture", "regularisation")
+#: The constraint blocks, in row order, and their sizes (fixed over a kick: one solver workspace).
+ROW_BLOCKS = (("joint_limits", 25), ("com_polygon", POLYGON_ROWS), ("capture_point", POLYGON_ROWS),
+              ("clearance", 1), ("reachable_space", 3))
+
+_NAN3 = np.full(3, np.nan)  # "no plan yet" (read-only: the context only reads it)
+_NAN3.flags.writeable = False
+_ZERO = np.zeros(1)
 
 
 class TickQP:
@@ -66,77 +88,114 @@ class TickQP:
         self.upper_body = np.array([n.startswith(UPPER_BODY_PREFIXES) for n in nd.ACTUATED_JOINT_NAMES])
         self.posture_weights = np.where(self.upper_body, w.posture_upper, w.posture_legs)
         self.head = [nd.ACTUATED_JOINT_NAMES.index("HeadYaw"), nd.ACTUATED_JOINT_NAMES.index("HeadPitch")]
-        # Pieces that are the same every tick (or change only with the cell posture's leg weight)
-        # are built once instead of per tick; they are only read (assemble sums into a new H).
         n = len(u_stance)
-        self._identity = np.eye(n)
-        self._regularisation = regularisation(n, w.regularisation)
-        self._posture_hessians: dict[float, tuple[FloatArray, FloatArray]] = {
-            0.0: (self.posture_weights, 2.0 * np.diag(self.posture_weights))}
+        if n != ROW_BLOCKS[0][1]:
+            raise ValueError(f"the tick QP is laid out for {ROW_BLOCKS[0][1]} joints, got {n}")
+        self.row_blocks: dict[str, slice] = {}
+        start = 0
+        for name, rows in ROW_BLOCKS:
+            self.row_blocks[name] = slice(start, start + rows)
+            start += rows
+        # The constraint template: the joint limits' identity rows, every other row zero and open.
+        self._A = np.zeros((start, n))
+        self._A[self.row_blocks["joint_limits"]] = np.eye(n)
+        self._lower, self._upper = np.full(start, -INF), np.full(start, INF)
+        # (weights, 2 diag(weights) + 2 w_reg I) of the posture and regularisation terms per leg
+        # weight: they change only with the cell posture's leg weight, not every tick.
+        self._diagonal: dict[float, tuple[FloatArray, FloatArray]] = {}
 
     def _posture_weights(self, legs: float) -> tuple[FloatArray, FloatArray]:
-        """(weights, 2 diag(weights)) of the posture task with leg weight ``legs`` (0: the configured)."""
-        if legs not in self._posture_hessians:
-            weights = np.where(self.upper_body, self.config.weights.posture_upper, legs)
-            self._posture_hessians[legs] = (weights, 2.0 * np.diag(weights))
-        return self._posture_hessians[legs]
+        """(weights, Hessian of the diagonal terms) with leg weight ``legs`` (0: the configured)."""
+        if legs not in self._diagonal:
+            weights = self.posture_weights if legs == 0.0 else np.where(
+                self.upper_body, self.config.weights.posture_upper, legs)
+            hessian = 2.0 * np.diag(weights + self.config.weights.regularisation)
+            self._diagonal[legs] = (weights, hessian)
+        return self._diagonal[legs]
 
     def build(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray, com_height: float,
               plan: KickPlan | None, retracting: bool) -> TickProblem:
         """This tick's QP: the tasks and limits of the phase's ``targets``, ``com_height`` [m] the CoM
         height to keep, ``plan`` the current kick plan (for the context), ``retracting`` whether p_r
-        is the context's retraction point."""
+        is the context's retraction point.
+
+        Cost: Σ w ‖J Δu − r‖² over the :data:`RESIDUAL_TASKS` (weights [1/m², 1/rad², and for the
+        yaw momentum w/dt² on J_L Δu in kg·m²]), the ascent term in "ascent" retraction, the
+        posture Σ w_i (u_i + Δu_i − ref_i)² and w_reg ‖Δu‖². Rows: :data:`ROW_BLOCKS`."""
         w = self.config.weights
         if targets.torso_attitude is not None:  # the stabiliser's inclination on top of the cell's torso
             torso_target = torso_target @ targets.torso_attitude
         if targets.com_height is not None:
             com_height = targets.com_height
         posture_reference = self.u_stance if targets.posture_reference is None else targets.posture_reference
-        legs = targets.posture_legs if targets.posture_legs > 0.0 else 0.0
-        posture_weights, posture_hessian = self._posture_weights(legs)
+        posture_weights, diagonal = self._posture_weights(targets.posture_legs if targets.posture_legs > 0.0 else 0.0)
         if self.head_source is not None:
             posture_reference = posture_reference.copy()
             posture_reference[self.head] = self.head_source()
-        objectives = [
-            foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
-            torso_objective(tk, torso_target, w.torso),
-            com_objective(tk, targets.com_xy, com_height, w.com, w.com_height),
-            posture_objective(tk.u, posture_reference, posture_weights, posture_hessian),
-            yaw_momentum_objective(tk, w.yaw_momentum, self.dt),
-            self._regularisation if len(tk.u) == len(self._identity) else regularisation(len(tk.u), w.regularisation),
-        ]
         foot_weight = targets.foot_weight or w.foot
-        if targets.ascent_gradient is not None:
+        ascent = targets.ascent_gradient is not None
+        if ascent:
             # The toe's height is tracked; its horizontal motion follows the f_δ ascent.
-            height_target = np.array([tk.toe[0], tk.toe[1], targets.toe[2]])
-            objectives.append(foot_position_objective(tk, height_target, w.foot, targets.toe_step))
-            ascent = retraction_objective(tk, targets.ascent_gradient, targets.ascent_step, w.retraction)
-            objectives.append(ascent)
-            g = targets.ascent_gradient[:2]
-            step_xy = targets.ascent_step * g / max(float(np.linalg.norm(g)), 1e-12)
-            toe_target = np.array([tk.toe[0] + step_xy[0], tk.toe[1] + step_xy[1], targets.toe[2]])
+            toe_error = foot_position_error(tk, np.array([tk.toe[0], tk.toe[1], targets.toe[2]]), targets.toe_step)
+            toe_weight = w.foot
         else:
-            objectives.append(foot_position_objective(tk, targets.toe, foot_weight, targets.toe_step))
+            toe_error = foot_position_error(tk, targets.toe, targets.toe_step)
+            toe_weight = foot_weight
+        r = np.concatenate([toe_error, foot_orientation_error(tk, targets.foot_yaw), torso_error(tk, torso_target),
+                            com_error(tk, targets.com_xy, com_height), _ZERO])
+        weights = np.array([toe_weight, toe_weight, toe_weight, w.foot_tilt, w.foot_tilt, w.foot_yaw, w.torso,
+                            w.torso, w.torso, w.com, w.com, w.com_height, w.yaw_momentum / self.dt**2])
+        J = tk.task_rows
+        JtW = J.T * weights
+        H = JtW @ J
+        c = JtW @ r
+        objectives: tuple[str, ...] = RESIDUAL_TASKS
+        if ascent:
+            assert targets.ascent_gradient is not None
+            step_xy = targets.ascent_step * ascent_direction(targets.ascent_gradient)
+            J_xy = J[:2]
+            H += w.retraction * (J_xy.T @ J_xy)
+            c += w.retraction * (J_xy.T @ step_xy)
+            toe_target = np.array([tk.toe[0] + step_xy[0], tk.toe[1] + step_xy[1], targets.toe[2]])
+            objectives = (*objectives, "retraction")
+        else:
             toe_target = targets.toe
-        rows = polygon_rows(tk, targets.polygon)
-        constraints = [
-            joint_bounds(tk.u, self.lower, self.upper, self.max_step, self._identity),
-            com_polygon_constraint(tk, targets.polygon, self.config.com_margin, rows),
-            capture_point_constraint(tk, targets.polygon, self.config.capture_point_margin, self.dt, rows),
-            clearance_constraint(tk, targets.toe_height_min),
-            reachable_box_constraint(tk, targets.grid),
-        ]
-        nan3 = np.full(3, np.nan)
+        c += posture_weights * (posture_reference - tk.u)
+        c *= -2.0
+        H *= 2.0
+        H += diagonal
+        H = 0.5 * (H + H.T)
+        A, lower, upper = self._A.copy(), self._lower.copy(), self._upper.copy()
+        blocks = self.row_blocks
+        joints = blocks["joint_limits"]
+        lower[joints], upper[joints] = joint_step_bounds(tk.u, self.lower, self.upper, self.max_step)
+        polygon = targets.polygon
+        half_planes = polygon.A[:POLYGON_ROWS]
+        k = len(half_planes)
+        AJ = half_planes @ tk.J_com[:2]
+        Ac = half_planes @ tk.com[:2]
+        com_rows = slice(blocks["com_polygon"].start, blocks["com_polygon"].start + k)
+        A[com_rows] = AJ
+        upper[com_rows] = polygon_upper(polygon, self.config.com_margin, Ac)
+        capture_rows = slice(blocks["capture_point"].start, blocks["capture_point"].start + k)
+        A[capture_rows] = capture_point_gain(tk, self.dt)[1] * AJ
+        upper[capture_rows] = polygon_upper(polygon, self.config.capture_point_margin, Ac)
+        clearance = blocks["clearance"].start
+        A[clearance] = tk.J_toe[2]
+        lower[clearance] = targets.toe_height_min - tk.toe[2]
+        box = blocks["reachable_space"]
+        A[box] = tk.J_toe
+        lower[box], upper[box] = reachable_box_bounds(tk, targets.grid)
         context = TickContext(
             kinematics=tk, toe_target=toe_target, foot_yaw=targets.foot_yaw, torso_target=torso_target,
-            com_target=np.array([*targets.com_xy, com_height]), polygon=targets.polygon,
+            com_target=np.array([targets.com_xy[0], targets.com_xy[1], com_height]), polygon=polygon,
             com_margin=self.config.com_margin, toe_height_min=targets.toe_height_min, joint_lower=self.lower,
             joint_upper=self.upper, max_step=self.max_step, posture_reference=posture_reference,
             posture_weights=posture_weights, weights=w, foot_weight=foot_weight,
-            retraction_point=plan.retraction.point if plan is not None and retracting else nan3,
-            foot_target=plan.geometry.foot_target if plan is not None else nan3,
-            hit_direction=plan.geometry.hit_direction if plan is not None else nan3,
+            retraction_point=plan.retraction.point if plan is not None and retracting else _NAN3,
+            foot_target=plan.geometry.foot_target if plan is not None else _NAN3,
+            hit_direction=plan.geometry.hit_direction if plan is not None else _NAN3,
             delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
-            ascent=targets.ascent_gradient is not None, capture_point_margin=self.config.capture_point_margin,
-            dt=self.dt)
-        return assemble(objectives, constraints, len(tk.u), x_scale=self.max_step, context=context)
+            ascent=ascent, capture_point_margin=self.config.capture_point_margin, dt=self.dt)
+        return TickProblem(H, c, A, lower, upper, dict(blocks), (*objectives, *DIAGONAL_TASKS), self.max_step,
+                           context)

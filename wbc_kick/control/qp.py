@@ -28,10 +28,41 @@ class Objective:
     H: FloatArray
     c: FloatArray
 
+
+@dataclass(frozen=True)
+class LeastSquares:
+    """Σ_k w_k (J_k x − r_k)², a task in residual form (constant dropped):
+
+        ½ xᵀ H x + cᵀ x  with  H = 2 Jᵀ W J,  c = −2 Jᵀ W r,  W = diag(weights).
+
+    :func:`assemble` stacks every such term of a tick and forms Jᵀ W J once (one product per
+    tick instead of one per task); ``H`` and ``c`` give the term alone, for inspection.
+    Each weight's units are 1 / (its row's unit)², e.g. 1/m² for a toe row, 1/rad² for an angle.
+    """
+
+    name: str
+    J: FloatArray
+    r: FloatArray
+    weights: FloatArray
+
+    def __post_init__(self) -> None:
+        k = self.J.shape[0]
+        if self.J.ndim != 2 or self.r.shape != (k,) or self.weights.shape != (k,):
+            raise ValueError(f"least squares {self.name}: J {self.J.shape}, r {self.r.shape}, "
+                             f"weights {self.weights.shape}")
+
     @classmethod
-    def least_squares(cls, name: str, J: FloatArray, r: FloatArray, weight: float) -> Objective:
-        """w ‖J x − r‖² (constant dropped): H = 2w JᵀJ, c = −2w Jᵀ r."""
-        return cls(name, 2.0 * weight * J.T @ J, -2.0 * weight * J.T @ r)
+    def uniform(cls, name: str, J: FloatArray, r: FloatArray, weight: float) -> LeastSquares:
+        """w ‖J x − r‖², one weight for every row."""
+        return cls(name, J, r, np.full(J.shape[0], float(weight)))
+
+    @property
+    def H(self) -> FloatArray:
+        return np.asarray(2.0 * (self.J.T * self.weights) @ self.J)
+
+    @property
+    def c(self) -> FloatArray:
+        return np.asarray(-2.0 * (self.J.T * self.weights) @ self.r)
 
 
 @dataclass(frozen=True)
@@ -105,22 +136,35 @@ class TickProblem:
         return float(0.5 * x @ self.H @ x + self.c @ x)
 
 
-def assemble(objectives: Sequence[Objective], constraints: Sequence[Constraint], n: int,
+def assemble(objectives: Sequence[Objective | LeastSquares], constraints: Sequence[Constraint], n: int,
              x_scale: FloatArray | None = None, context: Any = None) -> TickProblem:
-    """Sum the objectives and stack the constraints (in order) into a :class:`TickProblem`."""
-    H = np.zeros((n, n))
-    c = np.zeros(n)
+    """Sum the objectives and stack the constraints (in order) into a :class:`TickProblem`.
+
+    The :class:`LeastSquares` terms are stacked into one residual J (Σ k × n) first, so that
+    their whole Hessian is one product 2 Jᵀ W J."""
+    squares = [o for o in objectives if isinstance(o, LeastSquares)]
+    if squares:
+        J = np.concatenate([s.J for s in squares])
+        JtW = J.T * np.concatenate([s.weights for s in squares])
+        H = JtW @ J
+        H *= 2.0
+        c = JtW @ np.concatenate([s.r for s in squares])
+        c *= -2.0
+    else:
+        H, c = np.zeros((n, n)), np.zeros(n)
     for obj in objectives:
-        H += obj.H
-        c += obj.c
+        if isinstance(obj, Objective):
+            H += obj.H
+            c += obj.c
     H = 0.5 * (H + H.T)
-    m = sum(con.rows for con in constraints)
+    m = sum(len(con.lower) for con in constraints)
     A, lower, upper = np.empty((m, n)), np.empty(m), np.empty(m)
     blocks: dict[str, slice] = {}
     start = 0
     for con in constraints:  # written in place: one allocation per array, not a stack of copies
-        block = blocks[con.name] = slice(start, start + con.rows)
+        stop = start + len(con.lower)
+        block = blocks[con.name] = slice(start, stop)
         A[block], lower[block], upper[block] = con.G, con.lower, con.upper
-        start += con.rows
+        start = stop
     return TickProblem(H, c, A, lower, upper, blocks, tuple(o.name for o in objectives),
                        x_scale if x_scale is not None else np.zeros(n), context)

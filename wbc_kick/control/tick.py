@@ -41,6 +41,9 @@ class TickKinematics:
     J_com: FloatArray
     #: The centroidal angular momentum about the vertical [kg·m²/s] is J_yaw_momentum u̇ (1×25, kg·m²).
     J_yaw_momentum: FloatArray
+    #: The task Jacobians stacked (13×25): rows 0–2 J_toe, 3–5 J_kick_angular, 6–8 J_torso_angular,
+    #: 9–11 J_com, 12 J_yaw_momentum (the fields above are views of it).
+    task_rows: FloatArray
     #: The support sole's 6×nv Jacobian at q (LOCAL_WORLD_ALIGNED, in v), which the servo
     #: feed-forward reuses instead of a second Jacobian pass; None where it was not kept.
     J_support: FloatArray | None = None
@@ -127,7 +130,10 @@ def rooted_basis(kin: NaoKinematics, support: str, J_s: FloatArray | None = None
 
 
 def tick_kinematics(kin: NaoKinematics, u: FloatArray, support: str) -> TickKinematics:
-    """Root u at the support sole, run FK/Jacobians/CoM once, and extract every task quantity."""
+    """Root u at the support sole, run FK/Jacobians/CoM once, and extract every task quantity.
+
+    The task Jacobians' rows (toe position, kicking sole and torso angular velocity, CoM, the
+    centroidal yaw momentum: 13 × nv) are stacked and mapped to Δu with one product by B."""
     q = root_at_sole(kin, kin.q_from_actuated(u), support)
     kin.forward(q)
     J_support = kin.frame_jacobian(SOLE_FRAME[support])
@@ -136,13 +142,15 @@ def tick_kinematics(kin: NaoKinematics, u: FloatArray, support: str) -> TickKine
     toe = kin.frame_placement(TOE_FRAME[kick])
     sole = kin.frame_placement(SOLE_FRAME[kick])
     torso = kin.data.oMi[1]  # the free flyer's joint placement = torso
-    J_torso = pin.getJointJacobian(kin.model, kin.data, 1, pin.LOCAL_WORLD_ALIGNED)
+    rows = np.concatenate([
+        kin.frame_jacobian(TOE_FRAME[kick])[:3], kin.frame_jacobian(SOLE_FRAME[kick])[3:],
+        pin.getJointJacobian(kin.model, kin.data, 1, pin.LOCAL_WORLD_ALIGNED)[3:], kin.data.Jcom,
+        pin.computeCentroidalMap(kin.model, kin.data, q)[5:6]]) @ B
     return TickKinematics(
         q=q, u=u.copy(), support=support, kick=kick,
-        toe=toe.translation.copy(), J_toe=(kin.frame_jacobian(TOE_FRAME[kick])[:3] @ B),
-        kick_sole=sole.translation.copy(), kick_rotation=sole.rotation.copy(),
-        J_kick_angular=kin.frame_jacobian(SOLE_FRAME[kick])[3:] @ B,
-        torso_rotation=torso.rotation.copy(), J_torso_angular=J_torso[3:] @ B,
-        com=kin.data.com[0].copy(), J_com=kin.data.Jcom @ B,
-        J_yaw_momentum=pin.computeCentroidalMap(kin.model, kin.data, q)[5:6] @ B, J_support=J_support,
+        toe=toe.translation.copy(), J_toe=rows[0:3],
+        kick_sole=sole.translation.copy(), kick_rotation=sole.rotation.copy(), J_kick_angular=rows[3:6],
+        torso_rotation=torso.rotation.copy(), J_torso_angular=rows[6:9],
+        com=kin.data.com[0].copy(), J_com=rows[9:12], J_yaw_momentum=rows[12:13], J_support=J_support,
+        task_rows=rows,
     )

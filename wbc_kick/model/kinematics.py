@@ -123,9 +123,10 @@ class NaoKinematics:
     def forward(self, q: FloatArray) -> None:
         """Forward kinematics, frame placements, joint Jacobians and CoM (+ its Jacobian) for q."""
         self.q = q
-        pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
+        # jacobianCenterOfMass runs the joint pass and fills every joint Jacobian (data.J) on the
+        # way: the same numbers as computeJointJacobians first, without a second pass.
         pin.jacobianCenterOfMass(self.model, self.data, q, False)
+        pin.updateFramePlacements(self.model, self.data)
 
     def frame_placement(self, name: str) -> pin.SE3:
         """Placement of a frame in the torso frame (after :meth:`forward`)."""

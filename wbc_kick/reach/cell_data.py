@@ -1,20 +1,24 @@
 """Per-cell data of a reachable grid: the toe points stage 2 reached, stage 1's joint postures (file
 format 2), why each cell was kept or dropped, and which joint limit stopped the toe; their checks,
-their left/right mirror, and the 26-neighbour graph of the reachable cells.
+their left/right mirror, the 26-neighbour graph of the reachable cells, the toe boxes of the
+reachable-space rows and the grid's summary.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.sparse
 from numpy.typing import NDArray
 
 from wbc_kick.errors import GridError
-from wbc_kick.reach.grid_file import CELL_REASONS, POSTURE_JOINTS
+from wbc_kick.reach.grid_file import CELL_REASONS, GRID_FORMAT, GRID_FORMAT_VERSION, POSTURE_JOINTS
+
+if TYPE_CHECKING:
+    from wbc_kick.reach.grid import ReachableGrid
 
 
 def read_only(array: NDArray[Any]) -> NDArray[Any]:
@@ -167,3 +171,52 @@ def mirrored_blocked_joints(blocked: NDArray[np.int8] | None) -> NDArray[np.int8
     # A mirrored roll/yaw joint at its upper limit is the other one at its lower limit.
     sign = np.sign(flipped) * _MIRROR_SIGN[_MIRROR_INDEX[np.maximum(joint, 0)]]
     return np.where(flipped == 0, 0, sign * mapped).astype(np.int8)
+
+
+def widened_boxes(passable: NDArray[np.bool_], origin: NDArray[np.float64],
+                  resolution: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(low, high) corners [m], each (nx, ny, nz, 3), of every cell's box (centre ± resolution/2)
+    widened by one cell along each axis towards a ``passable`` face neighbour."""
+    centres = origin + resolution * np.moveaxis(np.indices(passable.shape), 0, -1).astype(np.float64)
+    low, high = centres - 0.5 * resolution, centres + 0.5 * resolution
+    padded = np.pad(passable, 1)
+    inner = tuple(slice(1, n + 1) for n in passable.shape)
+    for axis in range(3):
+        below, above = list(inner), list(inner)
+        below[axis] = slice(0, passable.shape[axis])
+        above[axis] = slice(2, passable.shape[axis] + 2)
+        low[..., axis] -= resolution * padded[tuple(below)]
+        high[..., axis] += resolution * padded[tuple(above)]
+    return low, high
+
+
+def grid_summary(grid: ReachableGrid) -> dict[str, Any]:
+    """The JSON-serialisable summary of :meth:`~wbc_kick.reach.grid.ReachableGrid.info_dict`."""
+    if grid.reachable_count:
+        points = grid.reachable_points
+        reachable_bounds: list[list[float]] | None = np.stack(
+            [points.min(axis=0), points.max(axis=0)], axis=1
+        ).tolist()
+    else:
+        reachable_bounds = None
+    return {
+        "format": GRID_FORMAT,
+        "format_version": GRID_FORMAT_VERSION,
+        "stage": grid.stage,
+        "foot": grid.foot,
+        "resolution_m": grid.resolution,
+        "shape": list(grid.shape),
+        "total_cells": int(grid.occupancy.size),
+        "reachable_cells": grid.reachable_count,
+        "origin_m": grid.origin.tolist(),
+        "bounds_m": grid.bounds.tolist(),
+        "reachable_bounds_m": reachable_bounds,
+        "model_hash": grid.model_hash,
+        "generator_version": grid.generator_version,
+        "has_reached": grid.reached is not None,
+        "has_postures": grid.postures is not None,
+        "turned_in_cells": turned_in_count(grid.occupancy, grid.required_yaw),
+        "reason_counts": reason_counts(grid.reason),
+        "blocked_joint_counts": blocked_joint_counts(grid.blocked_joint),
+        "meta": grid.meta,
+    }

@@ -27,19 +27,18 @@ from numpy.typing import ArrayLike, NDArray
 from wbc_kick.arrays import as_vector3
 from wbc_kick.errors import GridError, InvalidRequestError
 from wbc_kick.reach.cell_data import (
-    blocked_joint_counts,
     checked_codes,
     checked_postures,
     checked_reached,
     checked_yaws,
+    grid_summary,
     mirrored_blocked_joints,
     mirrored_postures,
     mirrored_reached,
     mirrored_yaws,
     neighbour_graph,
     read_only,
-    reason_counts,
-    turned_in_count,
+    widened_boxes,
 )
 from wbc_kick.reach.grid_file import (
     GRID_FORMAT,
@@ -283,6 +282,19 @@ class ReachableGrid:
             return read_only(np.zeros(self.shape, dtype=bool))
         return read_only(np.all(np.isfinite(self.postures), axis=-1))
 
+    @cached_property
+    def passable(self) -> NDArray[np.bool_]:
+        """(nx, ny, nz): cells the toe may pass through: the reachable cells and, in a grid with
+        stage-1 postures, the cells stage 1 reached that stage 2 did not verify."""
+        return read_only(self.occupancy | self.has_posture)
+
+    @cached_property
+    def passable_boxes(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(low, high), each (nx, ny, nz, 3) [m]: every cell's box widened by one cell towards each
+        :attr:`passable` face neighbour (the toe's reachable-space rows read them per tick)."""
+        low, high = widened_boxes(self.passable, self.origin, self.resolution)
+        return read_only(low), read_only(high)
+
     def nearest_posture(self, point: ArrayLike, max_distance: float) -> Index3 | None:
         """Index of the cell with a stage-1 joint solution nearest ``point`` [m], within ``max_distance``.
 
@@ -420,31 +432,4 @@ class ReachableGrid:
 
     def info_dict(self) -> dict[str, Any]:
         """JSON-serialisable summary (for ``wbc-kick reachable info``)."""
-        if self.reachable_count:
-            points = self.reachable_points
-            reachable_bounds: list[list[float]] | None = np.stack(
-                [points.min(axis=0), points.max(axis=0)], axis=1
-            ).tolist()
-        else:
-            reachable_bounds = None
-        return {
-            "format": GRID_FORMAT,
-            "format_version": GRID_FORMAT_VERSION,
-            "stage": self.stage,
-            "foot": self.foot,
-            "resolution_m": self.resolution,
-            "shape": list(self.shape),
-            "total_cells": int(self.occupancy.size),
-            "reachable_cells": self.reachable_count,
-            "origin_m": self.origin.tolist(),
-            "bounds_m": self.bounds.tolist(),
-            "reachable_bounds_m": reachable_bounds,
-            "model_hash": self.model_hash,
-            "generator_version": self.generator_version,
-            "has_reached": self.reached is not None,
-            "has_postures": self.postures is not None,
-            "turned_in_cells": turned_in_count(self.occupancy, self.required_yaw),
-            "reason_counts": reason_counts(self.reason),
-            "blocked_joint_counts": blocked_joint_counts(self.blocked_joint),
-            "meta": self.meta,
-        }
+        return grid_summary(self)
