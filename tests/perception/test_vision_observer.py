@@ -7,6 +7,7 @@ import itertools
 import math
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from wbc_kick.errors import ConfigError, UnknownNameError
@@ -347,3 +348,27 @@ def test_measured_poses_place_only_the_frames_they_need(kin: NaoKinematics) -> N
     for camera, pose in poses.cameras.items():
         frame = data.oMf[kin.frame_id(f"{camera}_frame")]
         assert np.array_equal(pose.homogeneous, (tilted * frame).homogeneous), camera
+
+
+def test_the_ground_truth_observer_is_the_support_frame_transform():
+    """GroundTruthObserver (written out on floats) against support_from_world applied to the
+    simulator's ball: a rolling ball, the real soles, then a sole turned by 0.7 rad and tilted."""
+    from wbc_kick.perception.ground_truth import GroundTruthObserver
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    session = KickSession(KickSetup())
+    sim = session.sim
+    sim.set_ball(np.array([0.3, -0.2, 0.04]), np.array([0.7, 0.4, 0.0]))
+    for _ in range(3):
+        session.step()
+    observer = GroundTruthObserver(sim)
+    turned = pin.rpy.rpyToMatrix(0.05, -0.08, 0.7)
+    poses = [sim.sole_pose("left"), sim.sole_pose("right"), (turned, np.array([0.02, -0.07, 0.011]))]
+    for rotation, position in poses:
+        sim.sole_pose = lambda side, pose=(rotation, position): (pose[0].copy(), pose[1].copy())  # type: ignore[method-assign]
+        estimate = observer.observe(session.reading, "left")
+        transform = support_from_world(rotation, position)
+        np.testing.assert_allclose(estimate.position, transform_point(transform, sim.ball_position()), atol=1e-14)
+        np.testing.assert_allclose(estimate.velocity, transform_direction(transform, sim.ball_velocity()), atol=1e-14)
+        assert estimate.valid
