@@ -30,20 +30,18 @@ COM_RECOVERY_STEP = 0.002
 
 def polygon_rows(tk: TickKinematics, polygon: SupportPolygon) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(A, A J_com,xy, A c_xy) of the polygon's first POLYGON_ROWS half-planes: the CoM and the
-    capture-point rows share them (computed once per tick by the caller that builds both)."""
+    capture-point rows share them."""
     A = polygon.A[:POLYGON_ROWS]
     return A, A @ tk.J_com[:2], A @ tk.com[:2]
 
 
-def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float,
-                           rows: tuple[FloatArray, FloatArray, FloatArray] | None = None) -> Constraint:
+def com_polygon_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float) -> Constraint:
     """CoM ground projection inside the polygon shrunk by ``margin``: A (c + J Δu) ≤ b − margin.
 
     A row the CoM already violates asks for at most COM_RECOVERY_STEP of recovery per tick, so
-    the rows stay feasible when a phase switches to a smaller polygon. ``rows``: this tick's
-    :func:`polygon_rows`, if already computed.
+    the rows stay feasible when a phase switches to a smaller polygon.
     """
-    A, AJ, Ac = rows if rows is not None else polygon_rows(tk, polygon)
+    A, AJ, Ac = polygon_rows(tk, polygon)
     G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
     upper = np.full(POLYGON_ROWS, INF)
     G[: len(A)] = AJ
@@ -75,18 +73,16 @@ def capture_point(tk: TickKinematics, du: FloatArray, dt: float) -> FloatArray:
     return np.asarray(tk.com[:2] + k * (tk.J_com[:2] @ du))
 
 
-def capture_point_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float, dt: float,
-                             rows: tuple[FloatArray, FloatArray, FloatArray] | None = None) -> Constraint:
+def capture_point_constraint(tk: TickKinematics, polygon: SupportPolygon, margin: float, dt: float) -> Constraint:
     """Dynamic balance: the capture point ξ = c + ċ/ω (ω = sqrt(g/z_c), ċ ≈ J_com Δu / dt) inside
     the polygon shrunk by ``margin`` [m]: A (c + k J_com Δu) ≤ b − margin, k = 1 + 1/(ω dt).
 
     It limits the CoM's speed towards an edge to ω × its distance from it (the quasi-static
     ``com_polygon`` rows only keep the position). Rows the CoM already violates ask for at most
     COM_RECOVERY_STEP of capture-point recovery per tick (always feasible with the CoM rows).
-    ``rows``: this tick's :func:`polygon_rows`, if already computed.
     """
     _, k = capture_point_gain(tk, dt)
-    A, AJ, Ac = rows if rows is not None else polygon_rows(tk, polygon)
+    A, AJ, Ac = polygon_rows(tk, polygon)
     G = np.zeros((POLYGON_ROWS, tk.J_com.shape[1]))
     upper = np.full(POLYGON_ROWS, INF)
     G[: len(A)] = k * AJ
@@ -94,15 +90,13 @@ def capture_point_constraint(tk: TickKinematics, polygon: SupportPolygon, margin
     return Constraint("capture_point", G, _OPEN_LOWER, upper)
 
 
-def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: FloatArray,
-                 identity: FloatArray | None = None) -> Constraint:
+def joint_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray, max_step: FloatArray) -> Constraint:
     """Position limits and velocity limits × dt: max(l − u, −v dt) ≤ Δu ≤ min(h − u, v dt).
 
     If u is already outside a limit, the bound moves it back at most one velocity step.
-    ``identity``: the rows' n×n identity where the caller keeps one (it never changes).
     """
     lo, hi = joint_step_bounds(u, lower, upper, max_step)
-    return Constraint("joint_limits", np.eye(len(u)) if identity is None else identity, lo, hi)
+    return Constraint("joint_limits", np.eye(len(u)), lo, hi)
 
 
 def joint_step_bounds(u: FloatArray, lower: FloatArray, upper: FloatArray,

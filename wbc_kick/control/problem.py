@@ -25,6 +25,7 @@ from wbc_kick.control.limits import (
     POLYGON_ROWS,
     capture_point_gain,
     joint_step_bounds,
+    polygon_rows,
     polygon_upper,
     reachable_box_bounds,
 )
@@ -47,10 +48,6 @@ from wbc_kick.reach.planner import KickPlan
 UPPER_BODY_PREFIXES = ("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LWrist", "RWrist", "LHand", "RHand")
 
 
-_NAN3 = np.full(3, np.nan)  # "no plan yet" (read-only: the context only reads it)
-_NAN3.flags.writeable = False
-
-
 #: The least-squares tasks in the order of their rows in ``TickKinematics.task_rows``, then the
 #: ascent term (retraction_mode "ascent" only) and the two diagonal terms.
 RESIDUAL_TASKS = ("foot_position", "foot_orientation", "torso_orientation", "com", "yaw_momentum")
@@ -61,7 +58,8 @@ ROW_BLOCKS = (("joint_limits", 25), ("com_polygon", POLYGON_ROWS), ("capture_poi
 
 _NAN3 = np.full(3, np.nan)  # "no plan yet" (read-only: the context only reads it)
 _NAN3.flags.writeable = False
-_ZERO = np.zeros(1)
+_ZERO = np.zeros(1)  # the yaw momentum's residual (its target is no momentum)
+_ZERO.flags.writeable = False
 
 
 class TickQP:
@@ -170,10 +168,8 @@ class TickQP:
         joints = blocks["joint_limits"]
         lower[joints], upper[joints] = joint_step_bounds(tk.u, self.lower, self.upper, self.max_step)
         polygon = targets.polygon
-        half_planes = polygon.A[:POLYGON_ROWS]
+        half_planes, AJ, Ac = polygon_rows(tk, polygon)
         k = len(half_planes)
-        AJ = half_planes @ tk.J_com[:2]
-        Ac = half_planes @ tk.com[:2]
         com_rows = slice(blocks["com_polygon"].start, blocks["com_polygon"].start + k)
         A[com_rows] = AJ
         upper[com_rows] = polygon_upper(polygon, self.config.com_margin, Ac)

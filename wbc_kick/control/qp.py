@@ -157,14 +157,13 @@ def assemble(objectives: Sequence[Objective | LeastSquares], constraints: Sequen
             H += obj.H
             c += obj.c
     H = 0.5 * (H + H.T)
-    m = sum(len(con.lower) for con in constraints)
+    m = sum(con.rows for con in constraints)
     A, lower, upper = np.empty((m, n)), np.empty(m), np.empty(m)
     blocks: dict[str, slice] = {}
     start = 0
     for con in constraints:  # written in place: one allocation per array, not a stack of copies
-        stop = start + len(con.lower)
-        block = blocks[con.name] = slice(start, stop)
+        block = blocks[con.name] = slice(start, start + con.rows)
         A[block], lower[block], upper[block] = con.G, con.lower, con.upper
-        start = stop
+        start += con.rows
     return TickProblem(H, c, A, lower, upper, blocks, tuple(o.name for o in objectives),
                        x_scale if x_scale is not None else np.zeros(n), context)

@@ -96,12 +96,9 @@ def yaw_momentum_objective(tk: TickKinematics, weight: float, dt: float) -> Leas
     return LeastSquares("yaw_momentum", tk.J_yaw_momentum, _ZERO, np.array([weight / dt**2]))
 
 
-def posture_objective(u: FloatArray, reference: FloatArray, weights: FloatArray,
-                      hessian: FloatArray | None = None) -> Objective:
-    """Σ w_i (u_i + Δu_i − ref_i)²; ``hessian``: 2 diag(weights) where the caller keeps it (it
-    changes only with the weights, not every tick)."""
-    H = 2.0 * np.diag(weights) if hessian is None else hessian
-    return Objective("posture", H, -2.0 * weights * (reference - u))
+def posture_objective(u: FloatArray, reference: FloatArray, weights: FloatArray) -> Objective:
+    """Σ w_i (u_i + Δu_i − ref_i)² [weights 1/rad²]."""
+    return Objective("posture", 2.0 * np.diag(weights), -2.0 * weights * (reference - u))
 
 
 def regularisation(n: int, weight: float) -> Objective:
