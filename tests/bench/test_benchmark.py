@@ -8,6 +8,7 @@ import math
 from wbc_kick.bench.benchmark import run_benchmark
 from wbc_kick.bench.report import to_markdown
 from wbc_kick.bench.setup import BenchConfig
+from wbc_kick.control.phase import TICK_STAGES
 
 
 def test_benchmark_rows_for_both_formulations():
@@ -22,6 +23,12 @@ def test_benchmark_rows_for_both_formulations():
     whole = {r["formulation"]: r for r in report.whole_tick}
     assert whole["placo-native"]["ratio_to_placo_native"] == 1.0
     assert 0 < whole["placo-native"]["ticks"] <= whole["osqp"]["ticks"]
+    # The controllers' ticks by stage; placo-native has no stages.
+    for name in ("osqp", "daqp"):
+        stages = whole[name]["stages_us_p50"]
+        assert list(stages) == list(TICK_STAGES) and all(v > 0 for v in stages.values()), stages
+        assert stages["solve"] < whole[name]["tick_us_p50"]
+    assert whole["placo-native"]["stages_us_p50"] is None
     for row in report.rows[:2]:
         name = row["formulation"]
         assert row["available"] and row["ticks"] == sum(report.config["recorded_ticks"]) >= 10, row
@@ -35,4 +42,4 @@ def test_benchmark_rows_for_both_formulations():
         assert len(report.tick_samples_us[name]) == row["ticks"]
     json.dumps(report.to_dict(), allow_nan=False)
     text = to_markdown(report)
-    assert "Iterations p50 per phase" in text and "| daqp |" in text
+    assert "Iterations p50 per phase" in text and "| daqp |" in text and "Whole tick by stage" in text

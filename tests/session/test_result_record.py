@@ -130,3 +130,23 @@ def test_solver_near_misses_map_to_inaccurate_and_unreported_iterations_to_none(
     solution = GridDlsFormulation().solve(problem)
     assert solution.ok and solution.iterations is None
     assert TickSolution(np.zeros(3), "inaccurate", 0.0, 0.0, None, 0.0, 0.0).ok
+
+
+def test_every_tick_records_where_its_time_went():
+    """stage_times_s: one wall time per TICK_STAGES entry, adding up to the tick's controller time;
+    the solve stage holds the formulation's own build and solve times; the result reports the
+    stages' medians."""
+    from wbc_kick.control.phase import TICK_STAGES
+
+    session = KickSession(KickSetup())
+    _step(session, 40)
+    records = session.controller.records
+    assert len(records) == 40
+    for record in records:
+        assert len(record.stage_times_s) == len(TICK_STAGES)
+        assert all(s >= 0.0 for s in record.stage_times_s)
+        assert abs(sum(record.stage_times_s) - record.controller_time_s) < 1e-9
+    solve = TICK_STAGES.index("solve")
+    assert all(r.stage_times_s[solve] >= r.build_time_s + r.solve_time_s for r in records)
+    stages = session.result()["tick_stages_us_p50"]
+    assert list(stages) == list(TICK_STAGES) and all(v > 0.0 for v in stages.values())

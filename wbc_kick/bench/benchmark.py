@@ -143,7 +143,8 @@ def run_benchmark(config: BenchConfig) -> BenchReport:
         bar.set_postfix_str("whole tick")
         inputs = [record_inputs(scenario, RECORDING_FORMULATION) for scenario in scenarios]
         bar.total = bar.total + sum(len(k.inputs) for k in inputs)
-        whole, whole_peer = whole_tick(formulation_names, inputs, bar.update, instances.get(PLACO_NATIVE))
+        whole, whole_peer, whole_stages = whole_tick(formulation_names, inputs, bar.update,
+                                                     instances.get(PLACO_NATIVE))
         scaling: dict[str, Any] = {"tick_vs_active_constraints": active_constraint_scaling(stats)}
         if config.scaling:
             bar.set_postfix_str("argmax scaling")
@@ -154,7 +155,7 @@ def run_benchmark(config: BenchConfig) -> BenchReport:
                 f"casadi scaling skipped: {unavailable.get('casadi', 'casadi not selected')}"
     names = [*config.names, PLACO_NATIVE]
     rows = [summary_row(name, stats.get(name), outcomes.get(name, []), unavailable.get(name)) for name in names]
-    whole_rows = whole_tick_rows(whole, whole_peer)
+    whole_rows = whole_tick_rows(whole, whole_peer, whole_stages)
     config_dict = {**asdict(config), "formulations": list(config.names), "recording_formulation": RECORDING_FORMULATION,
                    "recorded_ticks": [len(kick) for kick in recorded],
                    "recorded_phases": dict(Counter(t.phase for kick in recorded for t in kick)),

@@ -30,6 +30,7 @@ import formulations
 from wbc_kick.arrays import FloatArray
 from wbc_kick.bench.setup import MAX_KICK_TICKS, KickScenario, rotated
 from wbc_kick.control.formulation import TickSolution, checked_solution
+from wbc_kick.control.phase import TICK_STAGES
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.tick import TickContext, clipped_toe_target
 from wbc_kick.model import nao_data as nd
@@ -165,12 +166,14 @@ class _LastProblem:
 
 
 def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs], advance: Callable[[int], object] = lambda n: None,
-               peer: Any = None) -> tuple[dict[str, list[float]], list[float]]:
+               peer: Any = None) -> tuple[dict[str, list[float]], list[float], dict[str, list[tuple[float, ...]]]]:
     """name → wall time [s] of every replayed ``KickController.tick`` call, interleaved tick by tick,
     and the ``peer``'s time [s] (a :class:`PlacoNative`; none without one) on the problem the first
     formulation's controller built in the same tick, timed right after that tick: machine speed drifts
-    by up to 2× within a run on a shared machine, so the ratio compares times taken at the same moment."""
+    by up to 2× within a run on a shared machine, so the ratio compares times taken at the same moment.
+    Third: name → each tick's stage times [s] (``TickRecord.stage_times_s``, ``TICK_STAGES``)."""
     samples: dict[str, list[float]] = {name: [] for name in names}
+    stages: dict[str, list[tuple[float, ...]]] = {name: [] for name in names}
     peer_samples: list[float] = []
     counter = 0
     for kick in kicks:
@@ -192,13 +195,17 @@ def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs], advance: C
                     peer_samples.append(solution.solve_time_s)
                 capture.last = None
             counter += 1
+        for name, controller in controllers.items():
+            stages[name] += [r.stage_times_s for r in controller.records]
         advance(len(kick.inputs))
-    return samples, peer_samples
+    return samples, peer_samples, stages
 
 
-def whole_tick_rows(samples: dict[str, list[float]], peer_samples: Sequence[float]) -> list[dict[str, Any]]:
+def whole_tick_rows(samples: dict[str, list[float]], peer_samples: Sequence[float],
+                    stages: dict[str, list[tuple[float, ...]]] | None = None) -> list[dict[str, Any]]:
     """Report rows: p50/p90/p99/max [µs], p99/p50 and the p50 ratio to placo-native timed in the same
-    loop (:func:`whole_tick`); then placo-native's own row (its solve + update_kinematics) if it ran."""
+    loop (:func:`whole_tick`), and the p50 of each stage of the tick [µs] (``stages_us_p50``, None
+    without stage times); then placo-native's own row (its solve + update_kinematics) if it ran."""
     peer = percentiles_us(list(peer_samples)) if len(peer_samples) else None
     peer_p50 = peer["p50"] if peer is not None else None
     rows = []
@@ -207,5 +214,14 @@ def whole_tick_rows(samples: dict[str, list[float]], peer_samples: Sequence[floa
         p50, p99 = p["p50"], p["p99"]
         rows.append({"formulation": name, "ticks": len(times), **{f"tick_us_{k}": v for k, v in p.items()},
                      "p99_over_p50": p99 / p50 if p50 and p99 is not None else None,
-                     "ratio_to_placo_native": p50 / peer_p50 if p50 is not None and peer_p50 else None})
+                     "ratio_to_placo_native": p50 / peer_p50 if p50 is not None and peer_p50 else None,
+                     "stages_us_p50": _stage_p50(stages.get(name, []) if stages else [])})
     return rows
+
+
+def _stage_p50(ticks: Sequence[tuple[float, ...]]) -> dict[str, float] | None:
+    """Stage name → p50 [µs] over the ticks that timed every stage of ``TICK_STAGES``."""
+    timed = np.array([t for t in ticks if len(t) == len(TICK_STAGES)])
+    if not len(timed):
+        return None
+    return {stage: float(v) * 1e6 for stage, v in zip(TICK_STAGES, np.median(timed, axis=0), strict=True)}

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.bench.benchmark import BenchReport
+from wbc_kick.control.phase import TICK_STAGES
 
 # ------------------------------------------------------------------ output
 
@@ -87,6 +88,13 @@ def to_markdown(report: BenchReport) -> str:
                           _fmt(r["tick_us_p99"]), _fmt(r["tick_us_max"], 0), _fmt(r["p99_over_p50"], 2),
                           _fmt(r["ratio_to_placo_native"], 2)] for r in report.whole_tick))
         lines.append("")
+        staged = [r for r in report.whole_tick if r.get("stages_us_p50")]
+        if staged:
+            lines += ["Whole tick by stage, p50 [µs] (`TickRecord.stage_times_s`; the stages' medians need not "
+                      "add up to the tick's)", ""]
+            lines += _table(("formulation", *TICK_STAGES),
+                            ([r["formulation"], *(_fmt(r["stages_us_p50"][s]) for s in TICK_STAGES)] for r in staged))
+            lines.append("")
     phases = list(dict.fromkeys(p for r in report.rows if r["available"] for p in r["iterations_p50_by_phase"]))
     if phases:
         lines += ["## Iterations p50 per phase (replay; – where the solver reports none)", ""]

@@ -27,7 +27,7 @@ from wbc_kick.control.execution import execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
 from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.control.formulation import Formulation, TickSolution
-from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord
+from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord, tick_record
 from wbc_kick.control.plan_memo import PlanMemo
 from wbc_kick.control.problem import TickQP
 from wbc_kick.control.proprioception import Proprioception
@@ -48,7 +48,7 @@ from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
 from wbc_kick.reach.planner import KickPlan
 from wbc_kick.reach.request import KickGeometry
-from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta_at, f_delta_gradient, g_hat
+from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta_gradient, g_hat
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
 BALL_AT_REST = 0.05
@@ -190,11 +190,16 @@ class KickController:
         t = reading.time - self.t0
         self._now = t
         self.last_ball = ball
+        clock = time.perf_counter
+        marks = [t_start]  # the start of each stage (TICK_STAGES); the first includes the first tick's set-up
         com_meas = self.sensing.com(reading)
+        marks.append(clock())
         tk = tick_kinematics(self.kin, self.u, self.support)
         self._tk = tk
+        marks.append(clock())
         targets = self._phase_targets(t, tk, ball)
         self._apply_cell_posture(tk, targets)
+        marks.append(clock())
         self.single_support = targets.polygon is self.support_polygon
         if self.single_support:
             # A sole rocking after the kick pins the CoP at an edge (Proprioception.support_cop).
@@ -204,11 +209,16 @@ class KickController:
             inclination, offset = self.stabilizer.relax()
         targets.com_xy = targets.com_xy + offset
         self._check_balance(t, com_meas, targets)
-        problem = self.build_problem(tk, targets, BodyInclinationController.rotation(inclination))
+        torso_target = BodyInclinationController.rotation(inclination)
+        marks.append(clock())
+        problem = self.build_problem(tk, targets, torso_target)
+        marks.append(clock())
         solution = self._solve(problem)
+        marks.append(clock())
         self.u = self.u + solution.x
         command = self._servo_command(tk, reading)
-        self._record(t, tk, targets, com_meas, solution, time.perf_counter() - t_start)
+        self.records.append(tick_record(t, self.phase, tk, targets, com_meas, solution, self.plan,
+                                        self.config.delta, marks))
         return command
 
     # ------------------------------------------------------------------ the QP
@@ -431,19 +441,3 @@ class KickController:
             return self.u.copy()
         return clip(self.u + self._feedforward.offset(tk.q, self.sensing.support_share(reading), tk.J_support),
                     self.lower, self.upper)
-
-    def _record(self, t: float, tk: TickKinematics, targets: Targets, com_meas: FloatArray,
-                solution: TickSolution, elapsed: float) -> None:
-        self._now = t
-        p_r = self.plan.retraction.point if self.plan is not None else np.full(3, np.nan)
-        g_hat = self.plan.retraction.g_hat if self.plan is not None else math.nan
-        gap = math.nan
-        if self.plan is not None and self.phase is Phase.RETRACTION:
-            geometry = self.plan.geometry
-            f_toe = f_delta_at(tk.toe, geometry.foot_target, geometry.hit_direction, self.config.delta)
-            gap = self.plan.retraction.f_delta - f_toe
-        self.records.append(TickRecord(
-            time=t, phase=self.phase.value, status=solution.status, build_time_s=solution.build_time_s,
-            solve_time_s=solution.solve_time_s, iterations=solution.iterations, toe=tk.toe, toe_target=targets.toe,
-            com_model=tk.com, com_measured=com_meas, retraction_point=p_r, g_hat=g_hat, fdelta_gap=gap,
-            violation=solution.constraint_violation, controller_time_s=elapsed))

@@ -2,12 +2,23 @@
 
 from __future__ import annotations
 
+import math
+import time
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.model.support import SupportPolygon
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.retraction import f_delta_at
+
+if TYPE_CHECKING:
+    from wbc_kick.control.formulation import TickSolution
+    from wbc_kick.control.tick import TickKinematics
+    from wbc_kick.reach.planner import KickPlan
 
 
 class Phase(StrEnum):
@@ -61,9 +72,19 @@ class Targets:
     torso_attitude: FloatArray | None = None
 
 
+#: The stages of a controller tick, in order, timed in every :class:`TickRecord` (``stage_times_s``):
+#: the measured CoM from the encoders and IMU; the tick's kinematics; the phase's targets (planning,
+#: the retraction's climb, the routes); the stabiliser and the balance check; the QP's build; the
+#: formulation's solve; the servo command (feed-forward) and the record.
+TICK_STAGES = ("sensing", "kinematics", "targets", "stabiliser", "build", "solve", "command")
+
+
 @dataclass
 class TickRecord:
-    """One tick's record (what the session stores and the benchmark reads); times in s, points in m."""
+    """One tick's record (what the session stores and the benchmark reads); times in s, points in m.
+
+    ``stage_times_s``: the wall time of each of :data:`TICK_STAGES` [s] (their sum is
+    ``controller_time_s`` but for the stage boundaries' own clock reads)."""
 
     time: float
     phase: str
@@ -80,3 +101,24 @@ class TickRecord:
     fdelta_gap: float
     violation: float
     controller_time_s: float
+    stage_times_s: tuple[float, ...] = ()
+
+
+def tick_record(t: float, phase: Phase, tk: TickKinematics, targets: Targets, com_measured: FloatArray,
+                solution: TickSolution, plan: KickPlan | None, delta: float, marks: list[float]) -> TickRecord:
+    """The record of the tick at ``t`` [s]; ``marks``: the clock at the start of each of
+    :data:`TICK_STAGES` (the last one, the command, ends now). The f_δ gap is f_δ(p_r) − f_δ(toe)
+    in the retraction (NaN elsewhere)."""
+    now = time.perf_counter()
+    gap = math.nan
+    if plan is not None and phase is Phase.RETRACTION:
+        geometry = plan.geometry
+        gap = plan.retraction.f_delta - f_delta_at(tk.toe, geometry.foot_target, geometry.hit_direction, delta)
+    return TickRecord(
+        time=t, phase=phase.value, status=solution.status, build_time_s=solution.build_time_s,
+        solve_time_s=solution.solve_time_s, iterations=solution.iterations, toe=tk.toe, toe_target=targets.toe,
+        com_model=tk.com, com_measured=com_measured,
+        retraction_point=plan.retraction.point if plan is not None else np.full(3, np.nan),
+        g_hat=plan.retraction.g_hat if plan is not None else math.nan, fdelta_gap=gap,
+        violation=solution.constraint_violation, controller_time_s=now - marks[0],
+        stage_times_s=tuple(b - a for a, b in zip(marks, [*marks[1:], now], strict=True)))
