@@ -75,7 +75,7 @@ class Targets:
 #: The stages of a controller tick, in order, timed in every :class:`TickRecord` (``stage_times_s``):
 #: the measured CoM from the encoders and IMU; the tick's kinematics; the phase's targets (planning,
 #: the retraction's climb, the routes); the stabiliser and the balance check; the QP's build; the
-#: formulation's solve; the servo command (feed-forward) and the record.
+#: formulation's solve; the servo command (feed-forward). The record itself is not timed.
 TICK_STAGES = ("sensing", "kinematics", "targets", "stabiliser", "build", "solve", "command")
 
 
@@ -83,8 +83,8 @@ TICK_STAGES = ("sensing", "kinematics", "targets", "stabiliser", "build", "solve
 class TickRecord:
     """One tick's record (what the session stores and the benchmark reads); times in s, points in m.
 
-    ``stage_times_s``: the wall time of each of :data:`TICK_STAGES` [s] (their sum is
-    ``controller_time_s`` but for the stage boundaries' own clock reads)."""
+    ``stage_times_s``: the wall time of each of :data:`TICK_STAGES` [s]; they add up to
+    ``controller_time_s``."""
 
     time: float
     phase: str
