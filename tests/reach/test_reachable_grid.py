@@ -64,6 +64,29 @@ def test_derived_arrays() -> None:
     assert grid.reachable_points is grid.reachable_points  # cached
 
 
+def test_passable_boxes_are_each_cell_widened_towards_its_passable_neighbours() -> None:
+    """passable_boxes (computed for the whole grid at once) against the per-cell definition: the
+    cell's box, widened by one cell along each axis where the face neighbour is passable; cells at
+    the grid's edge are not widened outwards."""
+    grid = make_grid()
+    low, high = grid.passable_boxes
+    assert low.shape == high.shape == (*grid.shape, 3) and not low.flags.writeable
+    for index in np.ndindex(*grid.shape):
+        centre = grid.cell_center(index)
+        lo, hi = centre - 0.005, centre + 0.005
+        for axis in range(3):
+            for sign in (-1, 1):
+                neighbour = list(index)
+                neighbour[axis] += sign
+                if 0 <= neighbour[axis] < grid.shape[axis] and grid.passable[tuple(neighbour)]:
+                    if sign < 0:
+                        lo[axis] -= 0.01
+                    else:
+                        hi[axis] += 0.01
+        np.testing.assert_allclose(low[index], lo, atol=1e-15)
+        np.testing.assert_allclose(high[index], hi, atol=1e-15)
+
+
 def test_point_queries() -> None:
     occupancy = np.zeros((4, 4, 2), dtype=bool)
     occupancy[1, 2, 1] = True
