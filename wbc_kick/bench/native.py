@@ -30,7 +30,7 @@ import formulations
 from wbc_kick.arrays import FloatArray
 from wbc_kick.bench.setup import MAX_KICK_TICKS, KickScenario, rotated
 from wbc_kick.control.formulation import TickSolution, checked_solution
-from wbc_kick.control.phase import TICK_STAGES
+from wbc_kick.control.phase import stage_medians_us
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.tick import TickContext, clipped_toe_target
 from wbc_kick.model import nao_data as nd
@@ -215,13 +215,5 @@ def whole_tick_rows(samples: dict[str, list[float]], peer_samples: Sequence[floa
         rows.append({"formulation": name, "ticks": len(times), **{f"tick_us_{k}": v for k, v in p.items()},
                      "p99_over_p50": p99 / p50 if p50 and p99 is not None else None,
                      "ratio_to_placo_native": p50 / peer_p50 if p50 is not None and peer_p50 else None,
-                     "stages_us_p50": _stage_p50(stages.get(name, []) if stages else [])})
+                     "stages_us_p50": stage_medians_us(stages.get(name, []) if stages else [])})
     return rows
-
-
-def _stage_p50(ticks: Sequence[tuple[float, ...]]) -> dict[str, float] | None:
-    """Stage name → p50 [µs] over the ticks that timed every stage of ``TICK_STAGES``."""
-    timed = np.array([t for t in ticks if len(t) == len(TICK_STAGES)])
-    if not len(timed):
-        return None
-    return {stage: float(v) * 1e6 for stage, v in zip(TICK_STAGES, np.median(timed, axis=0), strict=True)}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING
@@ -77,6 +78,15 @@ class Targets:
 #: the retraction's climb, the routes); the stabiliser and the balance check; the QP's build; the
 #: formulation's solve; the servo command (feed-forward). The record itself is not timed.
 TICK_STAGES = ("sensing", "kinematics", "targets", "stabiliser", "build", "solve", "command")
+
+
+def stage_medians_us(stage_times: Sequence[tuple[float, ...]]) -> dict[str, float] | None:
+    """Stage name → median [µs] over the ticks that timed every stage of :data:`TICK_STAGES`
+    (``TickRecord.stage_times_s``); None without such ticks."""
+    timed = np.array([t for t in stage_times if len(t) == len(TICK_STAGES)])
+    if not len(timed):
+        return None
+    return {stage: float(v) * 1e6 for stage, v in zip(TICK_STAGES, np.median(timed, axis=0), strict=True)}
 
 
 @dataclass

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from wbc_kick.control.phase import TICK_STAGES, TickRecord
+from wbc_kick.control.phase import TickRecord, stage_medians_us
 from wbc_kick.geometry import direction_degrees
 from wbc_kick.reach.kick_model import FEATURES, swing_features
 from wbc_kick.session.metrics import ball_outcome
@@ -72,7 +72,7 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "controller_error": c.error_message,
         "controller_tick_errors": c.tick_errors,
         "tick_us": percentiles(tick_us, digits=1),
-        "tick_stages_us_p50": _stage_medians(records),
+        "tick_stages_us_p50": _stage_cell(records),
         "realtime_factor": _round(session.realtime_factor, 2),
         "fdelta_gap_median": _round(float(np.median(gaps))) if gaps.size else None,
         "controller_time_s": _round(wall),
@@ -144,9 +144,7 @@ def _vec(v: Any) -> list[float] | None:
     return None if not np.all(np.isfinite(arr)) else [round(float(x), 6) for x in arr]
 
 
-def _stage_medians(records: list[TickRecord]) -> dict[str, float] | None:
-    """The median wall time [µs] of each stage of the controller tick (``TICK_STAGES``)."""
-    timed = np.array([r.stage_times_s for r in records if len(r.stage_times_s) == len(TICK_STAGES)])
-    if not len(timed):
-        return None
-    return {stage: round(float(v) * 1e6, 1) for stage, v in zip(TICK_STAGES, np.median(timed, axis=0), strict=True)}
+def _stage_cell(records: list[TickRecord]) -> dict[str, float] | None:
+    """The median wall time [µs] of each stage of the controller tick, to 0.1 µs."""
+    medians = stage_medians_us([r.stage_times_s for r in records])
+    return None if medians is None else {stage: round(v, 1) for stage, v in medians.items()}
