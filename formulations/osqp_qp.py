@@ -3,8 +3,10 @@
 The workspace is set up on the first tick; every later tick only ``update``s the numbers of
 P, q, A, l, u and warm-starts from the last solution. The matrices are stored with the entries that
 have been non-zero so far (A is less than half full: a joint-limit row touches one joint, the toe's
-rows only the two legs'); a tick with a non-zero outside that pattern, or a change of the problem's
-shape, sets the workspace up again with the union (a few times per kick, ``setups``).
+rows only the two legs'), a used row of A with all the entries its ``TickProblem.structure`` allows
+(at the symmetric stance some are zero by chance); a tick with a non-zero outside that pattern, or
+a change of the problem's shape, sets the workspace up again with the union (``setups``: once per
+kick with the tick QP's structure, four times without it).
 
 The per-tick updates and the solve call OSQP's compiled solver directly (``OSQP._solver``, the
 workspace the Python wrapper itself drives): the wrapper's ``update``/``solve`` add bookkeeping for
@@ -60,11 +62,15 @@ class _Pattern:
         self.flat = self._candidates[:0]
         self._unstored = self._candidates
 
-    def grow(self, matrix: np.ndarray) -> bool:
-        """Add ``matrix``'s non-zeros to the pattern; whether it grew."""
+    def grow(self, matrix: np.ndarray, structure: np.ndarray | None = None) -> bool:
+        """Add ``matrix``'s non-zeros to the pattern, and with ``structure`` (bool, the matrix's
+        shape) every entry it allows in a row that has a non-zero; whether the pattern grew."""
         if not matrix.take(self._unstored).any():
             return False
-        self._stored |= matrix.take(self._candidates) != 0.0
+        used = matrix != 0.0
+        if structure is not None:
+            used |= structure & used.any(axis=1, keepdims=True)
+        self._stored |= used.take(self._candidates)
         self.flat, self._unstored = self._candidates[self._stored], self._candidates[~self._stored]
         return True
 
@@ -110,10 +116,10 @@ class OsqpFormulation:
             if solver is None or patterns is None or patterns[1].shape != problem.A.shape:
                 patterns = self._patterns = (_Pattern(problem.H.shape, upper=True), _Pattern(problem.A.shape, False))
                 patterns[0].grow(problem.H)
-                patterns[1].grow(problem.A)
+                patterns[1].grow(problem.A, problem.structure)
                 self._solver = None
                 solver = self._setup(problem, *patterns)
-            elif patterns[0].grow(problem.H) | patterns[1].grow(problem.A):
+            elif patterns[0].grow(problem.H) | patterns[1].grow(problem.A, problem.structure):
                 solver = self._setup(problem, *patterns)
             else:
                 workspace = solver._solver

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.optimize import minimize
@@ -11,6 +13,9 @@ from wbc_kick.control.config import KickConfig
 from wbc_kick.control.plan_memo import PlanMemo
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.errors import ConfigError, InvalidRequestError
+from wbc_kick.model.nao_data import ACTUATED_JOINT_NAMES
+from wbc_kick.session.kick_session import KickSession
+from wbc_kick.session.setup import KickSetup
 
 
 class _Planner:
@@ -97,3 +102,49 @@ def test_osqp_sets_up_again_when_a_new_entry_becomes_non_zero():
         assert solution.status == "solved"
         np.testing.assert_allclose(solution.x, _reference(problem), atol=1e-5)
         assert osqp.setups == (1 if tick == 1 else 2)  # tick 3's zeros fit the grown pattern
+
+
+def test_osqp_stores_a_used_rows_whole_structure_at_once():
+    """With ``TickProblem.structure`` allowing A[0, n−1], the entry turning non-zero on tick 2 is
+    already stored (no second set-up); A[1, 0], outside the structure, still sets up again. Every
+    tick matches a dense reference solve."""
+    n = 6
+    structure = np.eye(n, dtype=bool)
+    structure[0, n - 1] = True
+    A1 = np.diag(np.full(n, 3.0))
+    A2 = A1.copy()
+    A2[0, n - 1] = 2.0
+    A3 = A2.copy()
+    A3[1, 0] = -1.0
+    osqp = formulations.create("osqp", eps_abs=1e-8, eps_rel=1e-8)
+    for tick, (A, seed) in enumerate([(A1, 1), (A2, 2), (A3, 3)], start=1):
+        problem = replace(_problem(A, seed), structure=structure)
+        solution = osqp.solve(problem)
+        assert solution.status == "solved"
+        np.testing.assert_allclose(solution.x, _reference(problem), atol=1e-5)
+        assert osqp.setups == (1 if tick < 3 else 2)
+
+
+def test_the_tick_qp_declares_every_entry_its_rows_reach():
+    """Over a kick's ticks, no entry of A is non-zero outside the tick QP's structure, and the
+    structure's polygon rows hold every joint while the toe's rows leave the arms and head out."""
+    session = KickSession(KickSetup(vision="truth"))
+    seen = []
+    solve = session.controller.formulation.solve
+
+    def spy(problem: TickProblem) -> object:
+        seen.append(problem)
+        return solve(problem)
+
+    session.controller.formulation.solve = spy  # type: ignore[method-assign]
+    assert session.run()["outcome"] == "kicked"
+    structure = seen[0].structure
+    assert structure is not None and len(seen) > 500
+    assert not any(((p.A != 0) & ~structure).any() for p in seen)
+    blocks = seen[0].row_blocks
+    assert structure[blocks["com_polygon"]].all()
+    toe = structure[blocks["reachable_space"]]
+    legs = ("Hip", "Knee", "Ankle")
+    arms_and_head = [i for i, name in enumerate(ACTUATED_JOINT_NAMES) if not name[1:].startswith(legs)]
+    assert not toe[:, arms_and_head].any() and toe.any(axis=0).sum() == 11
+    assert (structure[blocks["clearance"]] == toe).all()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -62,6 +63,17 @@ def test_derived_arrays() -> None:
     assert np.all(grid.flat_index[~grid.occupancy] == -1)
     assert not grid.occupancy.flags.writeable and not grid.reachable_points.flags.writeable
     assert grid.reachable_points is grid.reachable_points  # cached
+
+
+def test_prepare_computes_every_derived_array_once() -> None:
+    """prepare() fills every cached derived array (none is left for a control tick's first use),
+    and the arrays are the ones later reads return."""
+    grid = make_grid()
+    cached = [name for name, value in vars(ReachableGrid).items() if isinstance(value, cached_property)]
+    assert {"graph", "passable_boxes", "has_posture", "z_slices"} <= set(cached)
+    assert grid.prepare() is grid
+    assert all(name in grid.__dict__ for name in cached)
+    assert grid.passable_boxes is grid.__dict__["passable_boxes"]
 
 
 def test_passable_boxes_are_each_cell_widened_towards_its_passable_neighbours() -> None:

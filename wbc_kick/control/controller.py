@@ -98,6 +98,7 @@ class KickController:
         self._free_grid = self.grids[self.foot]
         # With an obstacle the kick plans in the grid without the cells whose foot would touch it.
         self.grid = self._free_grid if self.obstacle is None else mask_obstacle(self._free_grid, self.obstacle)
+        self.grid.prepare()  # its derived arrays now, not on the ticks that first read them
         self.phase, self.phase_start = Phase.PREPARATION, 0.0
         self.phases: list[dict[str, Any]] = []
         self.abort_reason: str | None = None
@@ -111,14 +112,14 @@ class KickController:
         self.sensing = Proprioception(self.kin, self.support)
         self.foot_yaw = FootYawTarget(self.config.max_foot_yaw, self.config.max_foot_yaw_in, self.foot,
                                       self.config.max_foot_yaw_in_lateral)
-        self.cell_postures = CellPostures(self.kin, self.posture_grid or self._free_grid, self.foot)
+        self.cell_postures = CellPostures(self.kin, (self.posture_grid or self._free_grid).prepare(), self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand
         self.u_stance = arms_out(self._u_arms_in, self.config.arm_abduction)
         tk = tick_kinematics(self.kin, self.u_stance, self.support)
         self.toe_stance, self.com_support = tk.toe.copy(), tk.com[:2].copy()
         self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
-        self.qp = TickQP(self.kin, self.config, self.u_stance, self.dt, self.head_source)
+        self.qp = TickQP(self.kin, self.config, self.u_stance, self.support, self.dt, self.head_source)
         self.lower, self.upper, self.max_step = self.qp.lower, self.qp.upper, self.qp.max_step
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None

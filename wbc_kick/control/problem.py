@@ -39,7 +39,7 @@ from wbc_kick.control.tasks import (
     foot_position_error,
     torso_error,
 )
-from wbc_kick.control.tick import TickContext, TickKinematics
+from wbc_kick.control.tick import TickContext, TickKinematics, tick_kinematics
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.reach.planner import KickPlan
@@ -60,6 +60,8 @@ _NAN3 = np.full(3, np.nan)  # "no plan yet" (read-only: the context only reads i
 _NAN3.flags.writeable = False
 _ZERO = np.zeros(1)  # the yaw momentum's residual (its target is no momentum)
 _ZERO.flags.writeable = False
+#: A joint offset [rad] that breaks the stance's left-right symmetry (for the rows' structure).
+_OFF_SYMMETRY = 0.05 * np.sin(np.arange(1.0, 26.0))
 
 
 class TickQP:
@@ -69,11 +71,12 @@ class TickQP:
         kin: the controller's kinematic model (joint limits).
         config: the kick's settings (weights, margins).
         u_stance: the one-leg stance posture [rad] (25), the default posture reference.
+        support: the support foot (the QP is rooted at its sole).
         dt: control period [s].
         head_source: where the head should look, asked every tick, or None.
     """
 
-    def __init__(self, kin: NaoKinematics, config: KickConfig, u_stance: FloatArray, dt: float,
+    def __init__(self, kin: NaoKinematics, config: KickConfig, u_stance: FloatArray, support: str, dt: float,
                  head_source: HeadTargetSource | None = None) -> None:
         self.config = config
         self.u_stance = u_stance
@@ -98,6 +101,16 @@ class TickQP:
         self._A = np.zeros((start, n))
         self._A[self.row_blocks["joint_limits"]] = np.eye(n)
         self._lower, self._upper = np.full(start, -INF), np.full(start, INF)
+        #: What each row of A can make non-zero (TickProblem.structure): a joint row its joint, the
+        #: polygon rows every joint (the massless hands' columns of J_com are rounding noise of
+        #: 1e-23, which still counts), the toe's rows the toe Jacobian's columns, read at the stance
+        #: moved off its symmetry (where some entries are zero only by chance).
+        toe_columns = tick_kinematics(kin, u_stance + _OFF_SYMMETRY, support).J_toe.any(axis=0)
+        self.structure = self._A != 0
+        for name, columns in (("com_polygon", True), ("capture_point", True), ("clearance", toe_columns),
+                              ("reachable_space", toe_columns)):
+            self.structure[self.row_blocks[name]] = columns
+        self.structure.flags.writeable = False
         # (weights, 2 diag(weights) + 2 w_reg I) of the posture and regularisation terms per leg
         # weight: they change only with the cell posture's leg weight, not every tick.
         self._diagonal: dict[float, tuple[FloatArray, FloatArray]] = {}
@@ -194,4 +207,4 @@ class TickQP:
             delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
             ascent=ascent, capture_point_margin=self.config.capture_point_margin, dt=self.dt)
         return TickProblem(H, c, A, lower, upper, dict(blocks), (*objectives, *DIAGONAL_TASKS), self.max_step,
-                           context)
+                           context, self.structure)

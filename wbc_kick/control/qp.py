@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from wbc_kick.arrays import FloatArray
 
@@ -95,6 +96,10 @@ class TickProblem:
         x_scale: a natural bound of |x| per coordinate [rad] (velocity limit × dt), for checks.
         context: what the problem was built from (a :class:`wbc_kick.control.tick.TickContext`), for
             formulations that solve their own, e.g. nonlinear, version of the same tick.
+        structure: (m×n) bool, the entries of each row of A that can be non-zero in this layout
+            (its Jacobians' structural sparsity), or None; solvers that keep a sparsity pattern
+            store a row's whole structure when the row is first used, so a Jacobian entry that is
+            zero only by the posture's symmetry does not force a new set-up when it turns non-zero.
     """
 
     H: FloatArray
@@ -106,6 +111,7 @@ class TickProblem:
     objectives: tuple[str, ...]
     x_scale: FloatArray = field(default_factory=lambda: np.zeros(0))
     context: Any = None
+    structure: NDArray[np.bool_] | None = None
 
     @property
     def n(self) -> int:

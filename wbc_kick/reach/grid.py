@@ -156,6 +156,15 @@ class ReachableGrid:
 
     # ---------------------------------------------------------------- derived arrays (cached)
 
+    def prepare(self) -> ReachableGrid:
+        """Compute every derived array now (each is cached), so that no control tick pays its first
+        use: the graph, the passable boxes and the posture mask cost 1–5 ms each, which landed on
+        the ticks that plan, start the retraction and start the swing. Returns the grid."""
+        for name, attribute in vars(ReachableGrid).items():
+            if isinstance(attribute, cached_property):
+                getattr(self, name)
+        return self
+
     @cached_property
     def shape(self) -> Index3:
         """(nx, ny, nz), the number of cells along x, y, z."""
