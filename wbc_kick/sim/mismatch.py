@@ -54,7 +54,8 @@ class MismatchConfig:
     def scaled(self, factor: float) -> MismatchConfig:
         """The random perturbations' spreads × ``factor`` (each capped at 1); the payload is kept."""
         spreads = ("mass", "com_offset", "servo_gain", "friction", "damping")
-        return replace(self, **{name: min(1.0, getattr(self, name) * factor) for name in spreads})
+        changes: dict[str, Any] = {name: min(1.0, getattr(self, name) * factor) for name in spreads}
+        return replace(self, **changes)
 
 
 MISMATCH_PRESETS: dict[str, MismatchConfig] = {
