@@ -4,7 +4,8 @@ Records the first ``--kicks`` kicks of the benchmark's standard set with the def
 (``osqp``), then solves each kick's ticks in order (warm-started, as the controller does) once per
 settings variant, and once with daqp, whose active-set solution is exact to rounding. Prints, per
 variant: solve p50 / p99 [µs] and their ratio to the default measured in the same run, iterations
-p50 / mean, and the relative difference ‖x − x_daqp‖ / ‖x_daqp‖ (p50, p90). The variants are
+p50 / mean, the relative difference ‖x − x_daqp‖ / ‖x_daqp‖ (p50, p90, max), and on how many ticks
+the polish gave the solution, at once or after ADMM was refined to 1e-5. The variants are
 interleaved kick by kick, so that the machine's drifting speed affects them alike.
 
 Usage::
@@ -29,13 +30,16 @@ from formulations.osqp_qp import OsqpFormulation
 from wbc_kick.bench.replay import record_kick
 from wbc_kick.bench.setup import SCENARIO_SETS, machine_info, rotated
 
-#: The variants compared with OSQP's settings in ``formulations.osqp_qp`` (``default``).
+#: The variants compared with the formulation's default (``formulations.osqp_qp``: ADMM to 1e-3, then
+#: the polish); ``polish: False`` is ADMM alone (to 1e-5 unless the variant sets eps), the default
+#: before session 13.
 VARIANTS: dict[str, dict[str, Any]] = {
     "default": {},
-    "check_termination 5": {"check_termination": 5},
-    "check_termination 1": {"check_termination": 1},
-    "eps 3e-5, check_termination 5": {"eps_abs": 3e-5, "eps_rel": 3e-5, "check_termination": 5},
-    "eps 1e-4": {"eps_abs": 1e-4, "eps_rel": 1e-4},
+    "polish after ADMM to 1e-4": {"eps_abs": 1e-4, "eps_rel": 1e-4},
+    "polish after ADMM to 1e-2": {"eps_abs": 1e-2, "eps_rel": 1e-2},
+    "ADMM alone (eps 1e-5)": {"polish": False},
+    "ADMM alone, check_termination 5": {"polish": False, "check_termination": 5},
+    "ADMM alone, eps 1e-4": {"polish": False, "eps_abs": 1e-4, "eps_rel": 1e-4},
 }
 
 
@@ -45,6 +49,7 @@ def compare(kicks: int, ticks: int, progress: bool = True) -> dict[str, Any]:
     recorded = [record_kick(s, ticks) for s in tqdm(scenarios, desc="recording", disable=not progress)]
     samples: dict[str, dict[str, list[float]]] = {name: {"us": [], "iterations": [], "relative": []}
                                                   for name in VARIANTS}
+    polish_counts = {name: [0, 0] for name in VARIANTS}  # polished at once, polished after refining
     for k, kick in enumerate(tqdm(recorded, desc="solving", disable=not progress)):
         daqp = formulations.create("daqp")
         exact = [daqp.solve(t.problem).x for t in kick]
@@ -57,6 +62,8 @@ def compare(kicks: int, ticks: int, progress: bool = True) -> dict[str, Any]:
                 samples[name]["iterations"].append(float(solution.iterations or 0))
                 scale = max(float(np.linalg.norm(x_exact)), 1e-12)
                 samples[name]["relative"].append(float(np.linalg.norm(solution.x - x_exact)) / scale)
+            polish_counts[name][0] += osqp.polished
+            polish_counts[name][1] += osqp.refined
     default_p50 = float(np.median(samples["default"]["us"]))
     rows = []
     for name, s in samples.items():
@@ -68,7 +75,9 @@ def compare(kicks: int, ticks: int, progress: bool = True) -> dict[str, Any]:
                      "iterations_p50": float(np.median(iterations)),
                      "iterations_mean": round(float(iterations.mean()), 1),
                      "relative_difference_p50": float(np.median(relative)),
-                     "relative_difference_p90": float(np.percentile(relative, 90))})
+                     "relative_difference_p90": float(np.percentile(relative, 90)),
+                     "relative_difference_max": float(relative.max()),
+                     "polished": polish_counts[name][0], "polished_after_refining": polish_counts[name][1]})
     return {"kicks": [s.label for s in scenarios], "ticks_per_kick": [len(k) for k in recorded], "rows": rows}
 
 
@@ -93,11 +102,12 @@ def main() -> None:
                          + (f" --json {args.json}" if args.json is not None else ""),
               "machine": machine_info(), **compare(args.kicks, args.ticks, progress=not args.no_progress)}
     print(f"{'variant':32s} {'solve p50':>10s} {'p99':>8s} {'/default':>9s} {'it p50':>7s} {'it mean':>8s} "
-          f"{'rel p50':>9s} {'rel p90':>9s}")
+          f"{'rel p50':>9s} {'rel p90':>9s} {'rel max':>9s} {'polished':>9s} {'refined':>8s}")
     for r in report["rows"]:
         print(f"{r['variant']:32s} {r['solve_us_p50']:10.1f} {r['solve_us_p99']:8.1f} {r['p50_over_default']:9.3f} "
-              f"{r['iterations_p50']:7.0f} {r['iterations_mean']:8.1f} {r['relative_difference_p50']:9.4f} "
-              f"{r['relative_difference_p90']:9.4f}")
+              f"{r['iterations_p50']:7.0f} {r['iterations_mean']:8.1f} {r['relative_difference_p50']:9.1e} "
+              f"{r['relative_difference_p90']:9.1e} {r['relative_difference_max']:9.1e} {r['polished']:9d} "
+              f"{r['polished_after_refining']:8d}")
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(report, indent=2, allow_nan=False) + "\n")

@@ -12,6 +12,17 @@ The per-tick updates and the solve call OSQP's compiled solver directly (``OSQP.
 workspace the Python wrapper itself drives): the wrapper's ``update``/``solve`` add bookkeeping for
 derivatives and a namespace of every info field, which cost as much as the C update itself at this
 problem size. The numbers passed are the ones the wrapper would pass (bounds clamped to ±OSQP_INFTY).
+
+**Polish.** ADMM runs to a loose tolerance (1e-3), then the solution is polished as OSQP's own
+``polishing`` does (Stellato et al. 2020, §5.3): the KKT system on the active set that ADMM's iterate
+indicates is solved, and its solution is taken where it is the QP's exact optimum (no row violated,
+every multiplier of its bound's sign). Where it is not, ADMM goes on to 1e-5 and the polish is
+tried again; if that fails too, the 1e-5 ADMM solution is used. OSQP's built-in polish is not used
+because it prints a line on stdout, whatever ``verbose`` says, for every problem without an active
+row (about four ticks in ten here). On 2,496 recorded ticks of eight kicks
+(``python benchmarks/osqp_settings.py --kicks 8``) this is as fast as ADMM alone at 1e-5 at the
+median, halves the p99, and is daqp's exact solution to rounding on 99.9 % of the ticks, where ADMM
+alone was 5 % off at the p90 and up to 78 % off.
 """
 
 from __future__ import annotations
@@ -21,6 +32,7 @@ import time
 import numpy as np
 import osqp
 import scipy.sparse as sp
+from scipy.linalg import lapack
 
 from wbc_kick.control.formulation import USABLE, TickSolution, checked_solution
 from wbc_kick.control.qp import TickProblem
@@ -39,8 +51,41 @@ _STATUS = {
 #: the setup's scaling soon misfits them. On 2,380 recorded ticks of four kicks, without it the
 #: iterations fall from p99 670 to 158 (p50 20 both), the solve from p99 3.6 ms to 1.5 ms, and the
 #: solution is as close to daqp's exact one (median relative difference 0.7 % against 0.9 %).
-SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-5, "eps_rel": 1e-5,
+SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-3, "eps_rel": 1e-3,
             "max_iter": 4000, "adaptive_rho": True, "check_termination": 10, "scaling": 0}
+#: ADMM's tolerance where the first polish fails (ADMM alone used it before the polish).
+REFINED_EPS = 1e-5
+#: A polished solution is the optimum if it violates no row by more than this [rad, m] and no
+#: multiplier has the wrong sign by more than POLISH_DUAL.
+POLISH_VIOLATION, POLISH_DUAL = 1e-7, 1e-9
+
+
+def polished(problem: TickProblem, x: np.ndarray, y: np.ndarray) -> np.ndarray | None:
+    """The exact optimum on the active set that ADMM's primal and dual iterate (x, y) indicate, or
+    None where that set is not the optimal one.
+
+    A row is taken as active at its lower bound where z − l < −y, at its upper where u − z < y
+    (z = clip(A x, l, u); OSQP's rule, y > 0 on an upper bound). On those rows G x = b the KKT system
+    [H Gᵀ; G 0] [x; λ] = [−c; b] gives stationarity and complementarity; the solution is returned if
+    it is also primal feasible (violation ≤ POLISH_VIOLATION) and dual feasible (λ ≥ 0 on upper, ≤ 0
+    on lower bounds, within POLISH_DUAL): then it satisfies all of the QP's optimality conditions."""
+    z = np.minimum(np.maximum(problem.A @ x, problem.lower), problem.upper)
+    upper = problem.upper - z < y
+    active = upper | (z - problem.lower < -y)
+    n, k = problem.n, int(np.count_nonzero(active))
+    if k == 0:
+        kkt, rhs = problem.H, -problem.c
+    else:
+        G = problem.A[active]
+        kkt = np.zeros((n + k, n + k))
+        kkt[:n, :n], kkt[:n, n:], kkt[n:, :n] = problem.H, G.T, G
+        rhs = np.concatenate([-problem.c, np.where(upper[active], problem.upper[active], problem.lower[active])])
+    _, _, solution, info = lapack.dgesv(kkt, rhs)
+    if info != 0 or not np.isfinite(solution).all():
+        return None
+    if k and (np.where(upper[active], solution[n:], -solution[n:]) < -POLISH_DUAL).any():
+        return None
+    return solution[:n] if problem.violation(solution[:n]) <= POLISH_VIOLATION else None
 
 
 def _upper_pattern(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -86,11 +131,15 @@ class OsqpFormulation:
 
     name = "osqp"
 
-    def __init__(self, **settings: object) -> None:
-        self.settings = {**SETTINGS, **settings}
+    def __init__(self, polish: bool = True, **settings: object) -> None:
+        self.polish = polish
+        self.settings = {**SETTINGS, **({} if polish else {"eps_abs": REFINED_EPS, "eps_rel": REFINED_EPS}),
+                         **settings}
         self._solver: osqp.OSQP | None = None
         self._patterns: tuple[_Pattern, _Pattern] | None = None
         self.setups = 0
+        #: Ticks whose solution is the polished one after the first / after the refined ADMM.
+        self.polished, self.refined = 0, 0
         self._infinity = 1e30
 
     def reset(self) -> None:
@@ -138,11 +187,29 @@ class OsqpFormulation:
         status = _STATUS.get(info.status, "error")
         if status not in USABLE:
             self.reset()  # a failed solve leaves a poor warm start: begin the next tick afresh
-        x = workspace.solution.x if status in USABLE else None
-        return checked_solution(problem, x, status, t1 - t0, t2 - t1, int(info.iter), info.status,
-                                primal_residual=float(info.prim_res))
+            return checked_solution(problem, None, status, t1 - t0, t2 - t1, int(info.iter), info.status)
+        # A polished solution's residual is its own violation (checked_solution computes it).
+        iterations, residual = int(info.iter), (None if self.polish else float(info.prim_res))
+        x = polished(problem, workspace.solution.x, workspace.solution.y) if self.polish else workspace.solution.x
+        if x is not None:
+            self.polished += self.polish
+        else:  # ADMM on from its iterate to the tight tolerance, and the polish once more
+            solver.update_settings(eps_abs=REFINED_EPS, eps_rel=REFINED_EPS)
+            workspace.solve()
+            solver.update_settings(eps_abs=self.settings["eps_abs"], eps_rel=self.settings["eps_rel"])
+            iterations += int(workspace.info.iter)
+            x = polished(problem, workspace.solution.x, workspace.solution.y)
+            self.refined += x is not None
+            if x is None:
+                x, residual = workspace.solution.x, float(workspace.info.prim_res)
+                status = _STATUS.get(workspace.info.status, "error")
+                if status not in USABLE:
+                    self.reset()
+        t3 = time.perf_counter()
+        return checked_solution(problem, x if status in USABLE else None, status, t1 - t0, t3 - t1, iterations,
+                                info.status, primal_residual=residual)
 
 
-def create(**settings: object) -> OsqpFormulation:
-    """Registry factory."""
-    return OsqpFormulation(**settings)
+def create(polish: bool = True, **settings: object) -> OsqpFormulation:
+    """Registry factory (``polish=False``: ADMM alone, to 1e-5)."""
+    return OsqpFormulation(polish, **settings)
