@@ -31,15 +31,17 @@ from wbc_kick.bench.replay import record_kick
 from wbc_kick.bench.setup import SCENARIO_SETS, machine_info, rotated
 
 #: The variants compared with the formulation's default (``formulations.osqp_qp``: ADMM to 1e-3, then
-#: the polish); ``polish: False`` is ADMM alone (to 1e-5 unless the variant sets eps), the default
-#: before session 13.
+#: the polish); ``polish: False`` is ADMM alone (to 1e-5 unless the variant sets eps); ADMM alone with
+#: check_termination 10 was the default before session 13.
 VARIANTS: dict[str, dict[str, Any]] = {
     "default": {},
+    "check_termination 10": {"check_termination": 10},
     "polish after ADMM to 1e-4": {"eps_abs": 1e-4, "eps_rel": 1e-4},
     "polish after ADMM to 1e-2": {"eps_abs": 1e-2, "eps_rel": 1e-2},
-    "ADMM alone (eps 1e-5)": {"polish": False},
+    "ADMM alone (eps 1e-5, check_termination 10)": {"polish": False, "check_termination": 10},
     "ADMM alone, check_termination 5": {"polish": False, "check_termination": 5},
-    "ADMM alone, eps 1e-4": {"polish": False, "eps_abs": 1e-4, "eps_rel": 1e-4},
+    "ADMM alone, eps 1e-4, check_termination 10": {"polish": False, "eps_abs": 1e-4, "eps_rel": 1e-4,
+                                                   "check_termination": 10},
 }
 
 

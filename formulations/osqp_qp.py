@@ -20,9 +20,9 @@ every multiplier of its bound's sign). Where it is not, ADMM goes on to 1e-5 and
 tried again; if that fails too, the 1e-5 ADMM solution is used. OSQP's built-in polish is not used
 because it prints a line on stdout, whatever ``verbose`` says, for every problem without an active
 row (about four ticks in ten here). On 2,496 recorded ticks of eight kicks
-(``python benchmarks/osqp_settings.py --kicks 8``) this is as fast as ADMM alone at 1e-5 at the
-median, halves the p99, and is daqp's exact solution to rounding on 99.9 % of the ticks, where ADMM
-alone was 5 % off at the p90 and up to 78 % off.
+(``python benchmarks/osqp_settings.py --kicks 8``) this takes 0.8× the time of ADMM alone at 1e-5
+at the median and a third at the p99, and is daqp's exact solution to rounding on every tick, where ADMM
+alone was 6 % off at the p90 and up to 42 % off.
 """
 
 from __future__ import annotations
@@ -51,8 +51,11 @@ _STATUS = {
 #: the setup's scaling soon misfits them. On 2,380 recorded ticks of four kicks, without it the
 #: iterations fall from p99 670 to 158 (p50 20 both), the solve from p99 3.6 ms to 1.5 ms, and the
 #: solution is as close to daqp's exact one (median relative difference 0.7 % against 0.9 %).
+#: ``check_termination`` 3: with the polish, ADMM need only find the active set, which it has after a
+#: few iterations (median 3): on the 2,494 ticks above, the solve's p50 is 0.82× that of checking
+#: every 10 iterations, with the same share of polished ticks.
 SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-3, "eps_rel": 1e-3,
-            "max_iter": 4000, "adaptive_rho": True, "check_termination": 10, "scaling": 0}
+            "max_iter": 4000, "adaptive_rho": True, "check_termination": 3, "scaling": 0}
 #: ADMM's tolerance where the first polish fails (ADMM alone used it before the polish).
 REFINED_EPS = 1e-5
 #: A polished solution is the optimum if it violates no row by more than this [rad, m] and no
