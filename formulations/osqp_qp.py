@@ -52,7 +52,7 @@ _STATUS = {
 #: iterations fall from p99 670 to 158 (p50 20 both), the solve from p99 3.6 ms to 1.5 ms, and the
 #: solution is as close to daqp's exact one (median relative difference 0.7 % against 0.9 %).
 #: ``check_termination`` 3: with the polish, ADMM need only find the active set, which it has after a
-#: few iterations (median 3): on the 2,494 ticks above, the solve's p50 is 0.82× that of checking
+#: few iterations (median 3): on the 2,494 ticks above, the solve's p50 is 0.86× that of checking
 #: every 10 iterations, with the same share of polished ticks.
 SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-3, "eps_rel": 1e-3,
             "max_iter": 4000, "adaptive_rho": True, "check_termination": 3, "scaling": 0}
