@@ -15,7 +15,7 @@ from typing import Any
 
 #: Result files made before the current kick (the strong kick of session 4), named so the table
 #: says so next to their figures. Rerun a row's command and drop its file from here.
-STALE = {"tuning.json"}
+STALE: set[str] = set()  # none: every file was rerun in session 13
 #: The paper's VI.C bar: median lateral deviation over the first 2 m [m].
 PAPER_LATERAL_M = 0.05
 
