@@ -42,6 +42,10 @@ class BothFeetPolygon:
         self._polygon = None
 
 
+#: A toe this close above its stand height [m] is down (its sole on the floor).
+LANDED_HEIGHT = 0.005
+
+
 @dataclass
 class WrapUp:
     """The wrap-up's stages: 0 back over the stand place (first away from the support leg), 1 down,
@@ -113,7 +117,14 @@ class WrapUp:
                            toe_height_min=clear, posture_legs=c.weights.posture_wrapup), False
         if self.stage == 1:  # foot down (where it is, when balance was lost)
             landing = toe0 if self.landing is None else self.landing
-            if np.linalg.norm(tk.toe - landing) < 0.003 or elapsed > 1.0:
+            reached = bool(np.linalg.norm(tk.toe - landing) < 0.003)
+            if reached or elapsed > 1.0:
+                if not reached and self.landing is None and tk.toe[2] < landing[2] + LANDED_HEIGHT:
+                    # Down but off its stand place (the sole caught the floor on the way): it stays
+                    # where it is. Dragged on towards the stand place while the CoM comes onto it,
+                    # the loaded sole pushed the body over the support sole's outer edge (VI.C, a
+                    # ball at (0.19, −0.045) kicked 18° across: the toe 15 mm inside its place).
+                    self.landing = np.array([tk.toe[0], tk.toe[1], landing[2]])
                 if self.landing is not None:
                     self.both_feet.forget()
                 self._next_stage(t)
