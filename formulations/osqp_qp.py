@@ -19,7 +19,7 @@ indicates is solved, and its solution is taken where it is the QP's exact optimu
 every multiplier of its bound's sign). Where it is not, ADMM goes on to 1e-5 and the polish is
 tried again; if that fails too, the 1e-5 ADMM solution is used. OSQP's built-in polish is not used
 because it prints a line on stdout, whatever ``verbose`` says, for every problem without an active
-row (about four ticks in ten here). On 2,496 recorded ticks of eight kicks
+row (about four ticks in ten here). On 2,494 recorded ticks of eight kicks
 (``python benchmarks/osqp_settings.py --kicks 8``) this takes 0.8× the time of ADMM alone at 1e-5
 at the median and a third at the p99, and is daqp's exact solution to rounding on every tick, where ADMM
 alone was 6 % off at the p90 and up to 42 % off.
