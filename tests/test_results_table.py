@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -83,3 +84,21 @@ def test_kicks_predicted_above_the_threshold_are_counted_as_broken_off():
     assert three["kicked"] == 2 and three["broken_off"] == 2 and three["fell"] == 0
     assert three["direction_error_deg_median"] == 1.5 and three["broken_off_error_deg_median"] == 12.0
     assert eight["kicked"] == 2 and eight["broken_off"] == 1 and eight["fell"] == 1  # 6° < 8°: still fell
+
+
+def test_rerun_all_runs_every_command_the_tables_name():
+    """``rerun_all.py`` holds every command of the README's and the experiments table's rows (so a
+    full rerun leaves no row stale), each one a benchmark script that exists or a wbc-kick command."""
+    rerun = _script("rerun_all")
+    listed = set(rerun.COMMANDS) | set(rerun.REGENERATED)
+    named: set[str] = set()
+    for path in (ROOT / "README.md", ROOT / "benchmarks" / "results" / "README.md"):
+        text = path.read_text()
+        block = text[text.index("<!-- results:begin -->"):text.index("<!-- results:end -->")]
+        named |= {c for c in re.findall(r"`((?:python benchmarks/|wbc-kick )[^`]*)`", block)}
+    assert named and named <= listed, f"not in rerun_all.COMMANDS: {sorted(named - listed)}"
+    for command in rerun.COMMANDS:
+        words = rerun.argv(command)
+        if words[1] != "-m":
+            assert (ROOT / words[1]).is_file(), command
+    assert rerun.argv("wbc-kick kick")[1:] == ["-m", "wbc_kick.cli", "kick"]
