@@ -103,10 +103,10 @@ def main() -> None:
     report = {"command": f"python benchmarks/osqp_settings.py --kicks {args.kicks} --ticks {args.ticks}"
                          + (f" --json {args.json}" if args.json is not None else ""),
               "machine": machine_info(), **compare(args.kicks, args.ticks, progress=not args.no_progress)}
-    print(f"{'variant':32s} {'solve p50':>10s} {'p99':>8s} {'/default':>9s} {'it p50':>7s} {'it mean':>8s} "
+    print(f"{'variant':44s} {'solve p50':>10s} {'p99':>8s} {'/default':>9s} {'it p50':>7s} {'it mean':>8s} "
           f"{'rel p50':>9s} {'rel p90':>9s} {'rel max':>9s} {'polished':>9s} {'refined':>8s}")
     for r in report["rows"]:
-        print(f"{r['variant']:32s} {r['solve_us_p50']:10.1f} {r['solve_us_p99']:8.1f} {r['p50_over_default']:9.3f} "
+        print(f"{r['variant']:44s} {r['solve_us_p50']:10.1f} {r['solve_us_p99']:8.1f} {r['p50_over_default']:9.3f} "
               f"{r['iterations_p50']:7.0f} {r['iterations_mean']:8.1f} {r['relative_difference_p50']:9.1e} "
               f"{r['relative_difference_p90']:9.1e} {r['relative_difference_max']:9.1e} {r['polished']:9d} "
               f"{r['polished_after_refining']:8d}")

@@ -1,7 +1,8 @@
 """The wrap-up phase (paper §II.A): the foot back over its stand place, down, the CoM back between the feet.
 
 A break-off on lost balance instead puts the foot down right below it (:meth:`WrapUp.land_here`),
-to widen the support polygon at once.
+to widen the support polygon at once; a foot that comes down off its stand place (its sole caught
+the floor on the way) stays where it landed too.
 """
 
 from __future__ import annotations
