@@ -63,9 +63,9 @@ REFINED_EPS = 1e-5
 POLISH_VIOLATION, POLISH_DUAL = 1e-7, 1e-9
 
 
-def polished(problem: TickProblem, x: np.ndarray, y: np.ndarray) -> np.ndarray | None:
-    """The exact optimum on the active set that ADMM's primal and dual iterate (x, y) indicate, or
-    None where that set is not the optimal one.
+def polished(problem: TickProblem, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """The exact optimum on the active set that ADMM's primal and dual iterate (x, y) indicate, with
+    its ``problem.violation``, or None where that set is not the optimal one.
 
     A row is taken as active at its lower bound where z − l < −y, at its upper where u − z < y
     (z = clip(A x, l, u); OSQP's rule, y > 0 on an upper bound). On those rows G x = b the KKT system
@@ -88,7 +88,8 @@ def polished(problem: TickProblem, x: np.ndarray, y: np.ndarray) -> np.ndarray |
         return None
     if k and (np.where(upper[active], solution[n:], -solution[n:]) < -POLISH_DUAL).any():
         return None
-    return solution[:n] if problem.violation(solution[:n]) <= POLISH_VIOLATION else None
+    violation = problem.violation(solution[:n])
+    return (solution[:n], violation) if violation <= POLISH_VIOLATION else None
 
 
 def _upper_pattern(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -191,26 +192,29 @@ class OsqpFormulation:
         if status not in USABLE:
             self.reset()  # a failed solve leaves a poor warm start: begin the next tick afresh
             return checked_solution(problem, None, status, t1 - t0, t2 - t1, int(info.iter), info.status)
-        # A polished solution's residual is its own violation (checked_solution computes it).
-        iterations, residual = int(info.iter), (None if self.polish else float(info.prim_res))
-        x = polished(problem, workspace.solution.x, workspace.solution.y) if self.polish else workspace.solution.x
-        if x is not None:
-            self.polished += self.polish
-        else:  # ADMM on from its iterate to the tight tolerance, and the polish once more
+        iterations = int(info.iter)
+        if not self.polish:
+            return checked_solution(problem, workspace.solution.x, status, t1 - t0, time.perf_counter() - t1,
+                                    iterations, info.status, primal_residual=float(info.prim_res))
+        found = polished(problem, workspace.solution.x, workspace.solution.y)
+        self.polished += found is not None
+        if found is None:  # ADMM on from its iterate to the tight tolerance, and the polish once more
             solver.update_settings(eps_abs=REFINED_EPS, eps_rel=REFINED_EPS)
             workspace.solve()
             solver.update_settings(eps_abs=self.settings["eps_abs"], eps_rel=self.settings["eps_rel"])
             iterations += int(workspace.info.iter)
-            x = polished(problem, workspace.solution.x, workspace.solution.y)
-            self.refined += x is not None
-            if x is None:
-                x, residual = workspace.solution.x, float(workspace.info.prim_res)
-                status = _STATUS.get(workspace.info.status, "error")
-                if status not in USABLE:
-                    self.reset()
-        t3 = time.perf_counter()
-        return checked_solution(problem, x if status in USABLE else None, status, t1 - t0, t3 - t1, iterations,
-                                info.status, primal_residual=residual)
+            found = polished(problem, workspace.solution.x, workspace.solution.y)
+            self.refined += found is not None
+        if found is None:  # the refined ADMM answer, as ADMM alone would give it
+            status = _STATUS.get(workspace.info.status, "error")
+            if status not in USABLE:
+                self.reset()
+            return checked_solution(problem, workspace.solution.x if status in USABLE else None, status, t1 - t0,
+                                    time.perf_counter() - t1, iterations, info.status,
+                                    primal_residual=float(workspace.info.prim_res))
+        x, violation = found  # a polished solution's residual is its own violation
+        return checked_solution(problem, x, status, t1 - t0, time.perf_counter() - t1, iterations, info.status,
+                                violation=violation)
 
 
 def create(polish: bool = True, **settings: object) -> OsqpFormulation:

@@ -52,12 +52,14 @@ class TickSolution:
 
 def checked_solution(problem: TickProblem, x: FloatArray | None, status: str, build_time_s: float,
                      solve_time_s: float, iterations: int | None, message: str = "",
-                     primal_residual: float | None = None) -> TickSolution:
-    """A :class:`TickSolution` with the residual checks recomputed; non-finite x becomes "error"."""
+                     primal_residual: float | None = None, violation: float | None = None) -> TickSolution:
+    """A :class:`TickSolution` with the residual checks recomputed; non-finite x becomes "error".
+    ``violation``: ``problem.violation(x)`` where the caller has just computed it for this x."""
     if x is None or x.shape != (problem.n,) or not np.isfinite(x).all():
         return TickSolution(np.zeros(problem.n), "error" if status in USABLE else status, build_time_s,
                             solve_time_s, iterations, math.inf, math.inf, message or "no finite solution")
-    violation = problem.violation(x)
+    if violation is None:
+        violation = problem.violation(x)
     residual = violation if primal_residual is None else float(primal_residual)
     return TickSolution(np.asarray(x, dtype=float), status, build_time_s, solve_time_s, iterations, residual,
                         violation, message)
