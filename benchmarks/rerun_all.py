@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 ROOT = Path(__file__).resolve().parents[1]
 R = "benchmarks/results"
-_HANDS_HANGING = ("--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 "
+_HANDS_HANGING = ("--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 --no-turned-in-swing "
                   f"--kick-model {R}/kick_model_hands_hanging.json")
 _TURNED_MODEL = f"--turned-in --kick-model {R}/kick_model_turned_in.json"
 

@@ -63,6 +63,44 @@ def test_the_larger_inward_limit_holds_only_near_the_support_foot():
     assert right(grid, _swing((0.10, -0.12, 0.04), 20.0)) == pytest.approx(0.1)
 
 
+def test_a_kick_across_the_body_from_far_out_turns_the_toe_out():
+    """``far_yaw``: p_f more than ``far_lateral`` out and v_h across the body → the toe turned OUT."""
+    grid = _grid(turned=False)
+    left = FootYawTarget(max_foot_yaw=0.1, max_foot_yaw_in=0.4, foot="left", inward_lateral=0.09,
+                         far_yaw=0.5, far_lateral=0.15)
+    assert left(grid, _swing((0.15, 0.19, 0.04), -40.0)) == pytest.approx(0.5)  # across, far out: out
+    assert left(grid, _swing((0.15, 0.19, 0.04), 20.0)) == pytest.approx(0.1)  # outward: as before
+    assert left(grid, _swing((0.15, 0.13, 0.04), -40.0)) == pytest.approx(-0.1)  # not far out: as before
+    right = FootYawTarget(max_foot_yaw=0.1, max_foot_yaw_in=0.4, foot="right", inward_lateral=0.09,
+                          far_yaw=0.5, far_lateral=0.15)
+    assert right(grid, _swing((0.15, -0.19, 0.04), 40.0)) == pytest.approx(-0.5)
+    assert right(grid, _swing((0.15, -0.19, 0.04), -20.0)) == pytest.approx(-0.1)
+    off = FootYawTarget(max_foot_yaw=0.1, max_foot_yaw_in=0.4, foot="left", inward_lateral=0.09)
+    assert off(grid, _swing((0.15, 0.19, 0.04), -40.0)) == pytest.approx(-0.1)
+    for bad in (-0.1, 0.9, math.nan):
+        with pytest.raises(ConfigError, match="far_reach_yaw"):
+            KickConfig(far_reach_yaw=bad)
+
+
+def test_the_toe_turned_out_reaches_the_swing_of_a_ball_outside_the_kicking_foot():
+    """A ball 4 cm outside the left foot kicked 44° across (a kick of the nominal set that left 34°
+    off): straight, the retraction stalls with the toe 10 cm beside the hit line and the foot
+    sweeps sideways into the ball; turned out, it starts the swing about 5 cm nearer the line."""
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    results = {}
+    for yaw in (0.0, 0.5):
+        setup = KickSetup(ball_xy=(0.214, 0.094), direction_deg=-43.7, foot="auto", vision="truth",
+                          kick_model=None, config=KickConfig(far_reach_yaw=yaw))
+        results[yaw] = KickSession(setup).run()
+    for result in results.values():
+        assert result["outcome"] == "kicked" and not result["fell"] and result["foot"] == "left"
+    straight, turned = (abs(results[y]["swing_features"]["lateral_offset_m"]) for y in (0.0, 0.5))
+    assert straight > 0.08 and turned < straight - 0.03, (straight, turned)
+    assert abs(results[0.5]["direction_error_deg"]) < abs(results[0.0]["direction_error_deg"]) - 10.0
+
+
 def test_a_foot_target_in_a_turned_in_cell_takes_its_yaw():
     target, grid = FootYawTarget(max_foot_yaw=0.1), _grid(turned=True)
     assert target(grid, _swing((0.101, 0.061, 0.041), -30.0)) == pytest.approx(-0.4)

@@ -75,20 +75,25 @@ def float_within(low: float, high: float, low_open: bool = False) -> Callable[[s
 
 def add_kick_options(parser: argparse.ArgumentParser) -> None:
     """The kick variant flags: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
+    ``--no-turned-in-swing`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_swing`),
     ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`), ``--yaw-momentum W``
     (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`), ``--max-foot-yaw-in RAD``
     (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`), ``--max-foot-yaw-in-lateral M``
-    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`) and ``--aim-in-planning``
+    (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`), ``--far-reach-yaw RAD``
+    (:attr:`~wbc_kick.control.config.KickConfig.far_reach_yaw`) and ``--aim-in-planning``
     (:attr:`~wbc_kick.control.config.KickConfig.aim_in_planning`)."""
     from wbc_kick.control.config import KickConfig
 
     parser.add_argument("--turned-in", action="store_true",
                         help="also plan in the grids' turned-in cells (in front of the support toe; off by default)")
+    parser.add_argument("--no-turned-in-swing", action="store_true",
+                        help="keep the swing out of the turned-in cells too (by default it may pass them when the "
+                             "request is reachable without them)")
     default = KickConfig()
     parser.add_argument("--arm-abduction", type=float_within(0.0, 0.8), default=default.arm_abduction, metavar="RAD",
                         help="roll both shoulders this much further out than they stand during the kick [rad, "
                              f"0–0.8; default {default.arm_abduction:g}; 0: hanging as they stand, the variant "
-                             "--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --kick-model "
+                             "--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 --no-turned-in-swing --kick-model "
                              "benchmarks/results/kick_model_hands_hanging.json]")
     parser.add_argument("--yaw-momentum", type=float_within(0.0, 1000.0), default=default.weights.yaw_momentum,
                         metavar="W", help="weight of the tick's vertical angular momentum in the QP "
@@ -101,6 +106,10 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
                         help="--max-foot-yaw-in holds while the foot target lies at most this far from the "
                              "support sole towards the kicking side; farther out the outward limit does "
                              f"[m, 0–1; default {default.max_foot_yaw_in_lateral:g}]")
+    parser.add_argument("--far-reach-yaw", type=float_within(0.0, 0.8), default=default.far_reach_yaw,
+                        metavar="RAD", help="a kick across the body of a ball outside the kicking foot turns the "
+                                            "toe out this much, to reach farther out [rad, 0–0.8; 0: straight; "
+                                            f"default {default.far_reach_yaw:g}]")
     parser.add_argument("--aim-in-planning", action="store_true",
                         help="with a kick model, plan the retraction for the aimed hit line (off by default)")
 
@@ -109,11 +118,12 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
     """The :class:`~wbc_kick.control.config.KickConfig` of :func:`add_kick_options`' flags and ``fields``."""
     from wbc_kick.control.config import KickConfig, TaskWeights
 
-    return KickConfig(turned_in_cells=args.turned_in, arm_abduction=args.arm_abduction,
+    return KickConfig(turned_in_cells=args.turned_in, turned_in_swing=not args.no_turned_in_swing,
+                      arm_abduction=args.arm_abduction,
                       weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum),
                       max_foot_yaw_in=args.max_foot_yaw_in,
-                      max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, aim_in_planning=args.aim_in_planning,
-                      **fields)
+                      max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, far_reach_yaw=args.far_reach_yaw,
+                      aim_in_planning=args.aim_in_planning, **fields)
 
 
 def kick_flags(args: argparse.Namespace) -> str:
@@ -122,10 +132,12 @@ def kick_flags(args: argparse.Namespace) -> str:
 
     default = KickConfig()
     flags = " --turned-in" if args.turned_in else ""
+    flags += " --no-turned-in-swing" if args.no_turned_in_swing else ""
     flags += " --aim-in-planning" if args.aim_in_planning else ""
     flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
     flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
     flags += f" --max-foot-yaw-in {args.max_foot_yaw_in:g}" if args.max_foot_yaw_in != default.max_foot_yaw_in else ""
+    flags += f" --far-reach-yaw {args.far_reach_yaw:g}" if args.far_reach_yaw != default.far_reach_yaw else ""
     lateral = args.max_foot_yaw_in_lateral
     return flags + (f" --max-foot-yaw-in-lateral {lateral:g}" if lateral != default.max_foot_yaw_in_lateral else "")
 

@@ -113,7 +113,8 @@ class KickConfig:
             swings of a ball far in front of the kicking foot (they miss or fall); the default
             ``weights.yaw_momentum`` 20 (2 before) holds it. The committed kick model is trained
             with these defaults; hands hanging is the variant ``arm_abduction=0`` with
-            ``yaw_momentum=2``, ``max_foot_yaw_in=0.1`` and benchmarks/results/kick_model_hands_hanging.json.
+            ``yaw_momentum=2``, ``max_foot_yaw_in=0.1``, ``far_reach_yaw=0``, ``turned_in_swing=False`` and
+            benchmarks/results/kick_model_hands_hanging.json.
         max_foot_yaw: largest toe-yaw target [rad]. The toe is round, so the kick's direction
             comes from where it meets the ball (eq 2), not from the foot's yaw; a yawed foot swings
             its heel (or toe) into the support leg, outside the space the grid was verified for.
@@ -129,6 +130,15 @@ class KickConfig:
             balls outside the kicking foot kicked across (seed 0, session 10); 0.4 rad within 0.09 m
             kicked seeds 0 and 1's eight (rerun alone) and then, on seed 2 drawn afresh, all 300
             with none fallen (median error 2.71° → 2.62°, p90 8.7° → 8.3°; session 11).
+        far_reach_yaw: a kick across the body whose p_f lies more than ``far_reach_lateral`` [m]
+            from the support sole's x axis (a ball outside the kicking foot) turns the toe OUT by
+            this much [rad; 0: off]: the foot then reaches about 5 cm farther out, where a straight
+            foot stalled, the knee straight and the ankle roll at its limit, and swept sideways into
+            the ball (:mod:`~wbc_kick.control.foot_yaw`). Chosen on a development draw of 200 kicks
+            (``nominal_set.py --seed 7``, disjoint from the evaluation draws): 0.5 rad beyond 0.15 m
+            took its direction error from 2.88° / 9.57° (median / p90) to 2.89° / 7.53°, its largest
+            from 32° to 13.5°, with the committed kick model unchanged and no fall (0.3 rad: 3.09° / 8.06°;
+            0.5 rad beyond 0.13 m: 3.50° / 8.97°, beyond 0.17 m: 2.69° / 7.53° but a largest error of 23.7°).
         aim_in_planning: with a kick model, plan the retraction for the hit line the model says
             reaches the request (:mod:`~wbc_kick.control.aimed_planning`), not for the request's own
             line; the aim at the execution's start then corrects from a toe already on that line.
@@ -142,6 +152,14 @@ class KickConfig:
             map's 126 requests kickable without a fall (111 against 99), but on the nominal set 1
             of 200 kicks fell with them and the direction error's p90 is 12.8° against 9.6° (the
             kick model was trained without them; benchmarks/results/*_turned_in.*).
+        turned_in_swing: without ``turned_in_cells``, a request is still kicked only if it is
+            reachable without the turned-in cells, but its retraction and swing may pass them: a
+            ball in front of the kicking foot kicked outward needs its toe to come from the inside,
+            past the support foot's toe, where only a turned-in foot clears it. On the development
+            draw (``nominal_set.py --seed 7``, the kick model of the time) the direction error went
+            from 2.08° / 6.89° (median / p90) to 1.96° / 6.36°, none fell; the requests reachable only
+            through those cells, which ``turned_in_cells`` kicks too, left 7.6° off at the median and 2
+            of their 29 fell.
         approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
             (from a reachable point behind p_f), wherever the retraction ended.
         follow_through: how far past p_f the foot pushes along v_h [m].
@@ -196,8 +214,11 @@ class KickConfig:
     max_foot_yaw: float = 0.1
     max_foot_yaw_in: float = 0.4
     max_foot_yaw_in_lateral: float = 0.09
+    far_reach_yaw: float = 0.5
+    far_reach_lateral: float = 0.15
     aim_in_planning: bool = False
     turned_in_cells: bool = False
+    turned_in_swing: bool = True
     approach_distance: float = 0.05
     follow_through: float = 0.06
     execution_dwell: float = 0.1
@@ -229,8 +250,10 @@ class KickConfig:
             raise ConfigError(f"retraction_mode must be 'climb', 'ascent' or 'argmax', got {self.retraction_mode!r}")
         if not (math.isfinite(self.toe_lift) and 0.0 <= self.toe_lift < 0.015):
             raise ConfigError(f"toe_lift must be within [0, 0.015) m (the toe's half height), got {self.toe_lift!r}")
-        if not (math.isfinite(self.arm_abduction) and 0.0 <= self.arm_abduction <= 0.8):
-            raise ConfigError(f"arm_abduction must be within [0, 0.8] rad, got {self.arm_abduction!r}")
+        for name in ("arm_abduction", "far_reach_yaw"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 0.8):
+                raise ConfigError(f"{name} must be within [0, 0.8] rad, got {value!r}")
         if self.max_qp_failures < 1:
             raise ConfigError(f"max_qp_failures must be ≥ 1, got {self.max_qp_failures}")
         _check_positive(self, ("com_margin", "lift_height", "shift_time", "lift_time", "retraction_speed",
@@ -238,12 +261,15 @@ class KickConfig:
                                "wrapup_speed"))
         _check_positive(self, ("max_foot_yaw", "max_foot_yaw_in", "capture_point_margin", "approach_distance",
                                "com_margin_lost", "clearance", "hold_time", "retraction_min_time", "follow_through",
-                               "execution_dwell", "wrapup_settle_time", "replan_distance"), allow_zero=True)
+                               "execution_dwell", "wrapup_settle_time", "replan_distance", "far_reach_lateral"),
+                       allow_zero=True)
 
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
-        ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--aim-in-planning``), as
-        result files record them."""
-        return {"turned_in_cells": self.turned_in_cells, "arm_abduction_rad": self.arm_abduction,
+        ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--far-reach-yaw``,
+        ``--aim-in-planning``), as result files record them."""
+        return {"turned_in_cells": self.turned_in_cells, "turned_in_swing": self.turned_in_swing,
+                "arm_abduction_rad": self.arm_abduction,
                 "yaw_momentum_weight": self.weights.yaw_momentum, "max_foot_yaw_in_rad": self.max_foot_yaw_in,
-                "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral, "aim_in_planning": self.aim_in_planning}
+                "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral, "far_reach_yaw_rad": self.far_reach_yaw,
+                "aim_in_planning": self.aim_in_planning}

@@ -46,7 +46,7 @@ from wbc_kick.reach.aim import AimedKick, aim_in_grid
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
-from wbc_kick.reach.planner import KickPlan
+from wbc_kick.reach.planner import KickPlan, without_turned_in
 from wbc_kick.reach.request import KickGeometry
 from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta_gradient, g_hat
 
@@ -99,6 +99,9 @@ class KickController:
         # With an obstacle the kick plans in the grid without the cells whose foot would touch it.
         self.grid = self._free_grid if self.obstacle is None else mask_obstacle(self._free_grid, self.obstacle)
         self.grid.prepare()  # its derived arrays now, not on the ticks that first read them
+        # KickConfig.turned_in_swing: the swing may pass turned-in cells, the request must not need them.
+        gate = self.config.turned_in_swing and not self.config.turned_in_cells and self.grid.required_yaw is not None
+        self._reach_grid = without_turned_in(self._free_grid).prepare() if gate else None
         self.phase, self.phase_start = Phase.PREPARATION, 0.0
         self.phases: list[dict[str, Any]] = []
         self.abort_reason: str | None = None
@@ -111,7 +114,8 @@ class KickController:
         self._feedforward = ServoFeedforward(self.kin, self.support)
         self.sensing = Proprioception(self.kin, self.support)
         self.foot_yaw = FootYawTarget(self.config.max_foot_yaw, self.config.max_foot_yaw_in, self.foot,
-                                      self.config.max_foot_yaw_in_lateral)
+                                      self.config.max_foot_yaw_in_lateral, self.config.far_reach_yaw,
+                                      self.config.far_reach_lateral)
         self.cell_postures = CellPostures(self.kin, (self.posture_grid or self._free_grid).prepare(), self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand
@@ -378,6 +382,8 @@ class KickController:
         except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
             self.error_message = f"{type(exc).__name__}: {exc}"
             return self._break_off("error")
+        if self._reach_grid is not None and plan.reachable and not self._plan(position, self._reach_grid).reachable:
+            return self._break_off("unreachable")  # reachable only through the turned-in cells
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
             free = self._plan(position, self._free_grid) if self.obstacle is not None else None

@@ -13,6 +13,13 @@ reaches those cells only with the sole turned in and stores that yaw in the grid
 ``required_yaw`` (:mod:`~wbc_kick.reach.kinematic_grid`). A kick whose foot target p_f lies in such a
 cell turns the sole to it, as stage 2 verified it. Kicks plan in those cells only with
 ``KickConfig.turned_in_cells``; otherwise their grids carry none and the yaw always follows v_h.
+
+A kick across the body of a ball outside the kicking foot is the opposite case: its p_f lies far
+out (more than ``far_lateral`` from the support sole's axis) and the swing must come from farther
+out still, where a straight foot cannot follow, the knee straight and the ankle roll at its limit
+(the retraction stalled 5–11 cm short of p_r, and the swing swept sideways into the ball). The toe
+turned out by ``far_yaw`` reaches 5 cm farther (``KickConfig.far_reach_yaw``); its heel swings
+inward, where the support leg is far away.
 """
 
 from __future__ import annotations
@@ -38,16 +45,20 @@ class FootYawTarget:
         foot: the kicking foot ("left": inward is a negative yaw).
         inward_lateral: ``max_foot_yaw_in`` holds while p_f lies at most this far [m] from the
             support sole's x axis towards the kicking side (Σ_sup); farther out, ``max_foot_yaw``.
+        far_yaw: the yaw [rad] a kick across the body takes, the toe turned OUT (away from the
+            support foot), while p_f lies more than ``far_lateral`` [m] from the support sole's x
+            axis; 0: none.
     """
 
     def __init__(self, max_foot_yaw: float, max_foot_yaw_in: float | None = None, foot: str = "left",
-                 inward_lateral: float = math.inf) -> None:
+                 inward_lateral: float = math.inf, far_yaw: float = 0.0, far_lateral: float = math.inf) -> None:
         inward = max_foot_yaw if max_foot_yaw_in is None else max_foot_yaw_in
         # (lowest, highest) yaw: the left foot turns in with a negative yaw, the right with a positive one
         self._limits = (-inward, max_foot_yaw) if foot == "left" else (-max_foot_yaw, inward)
         self._outer_limits = (-max_foot_yaw, max_foot_yaw)
         self._side = 1.0 if foot == "left" else -1.0
         self._inward_lateral = inward_lateral
+        self._far_yaw, self._far_lateral = far_yaw, far_lateral
         self._key: tuple[ReachableGrid, KickGeometry] | None = None
         self._required: float | None = None
 
@@ -67,6 +78,9 @@ class FootYawTarget:
             self._required = self.required_yaw(grid, geometry.foot_target)
         if self._required is not None:
             return self._required
-        inside = self._side * float(geometry.foot_target[1]) <= self._inward_lateral
-        lowest, highest = self._limits if inside else self._outer_limits
-        return float(np.clip(math.radians(direction_degrees(geometry.hit_direction)), lowest, highest))
+        lateral = self._side * float(geometry.foot_target[1])
+        yaw = math.radians(direction_degrees(geometry.hit_direction))
+        if self._far_yaw and lateral > self._far_lateral and self._side * yaw < 0.0:
+            return self._side * self._far_yaw  # across the body from far out: the toe turned out
+        lowest, highest = self._limits if lateral <= self._inward_lateral else self._outer_limits
+        return float(np.clip(yaw, lowest, highest))

@@ -38,7 +38,7 @@ from wbc_kick.perception.ground_truth import GroundTruthObserver
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.kick_model import resolve_kick_model
 from wbc_kick.reach.obstacle import START_CLEARANCE, Obstacle
-from wbc_kick.reach.planner import load_grids, plan_kick
+from wbc_kick.reach.planner import load_grids, plan_kick, without_turned_in
 from wbc_kick.reach.request import KickRequest
 from wbc_kick.session.decorations import kick_video
 from wbc_kick.session.result import kick_result
@@ -90,7 +90,11 @@ class KickSession:
         mismatch = mismatch_preset(s.mismatch) if isinstance(s.mismatch, str) else s.mismatch
         apply_mismatch(self.sim.model, mismatch, seed=s.seed + 7919)
         self.kin = NaoKinematics()
-        self.grids = load_grids(s.grid_stage, turned_in=s.config.turned_in_cells)
+        # With turned_in_swing the swing may pass the turned-in cells, but the foot is chosen (and
+        # the request judged, by the controller) without them.
+        self.grids = load_grids(s.grid_stage, turned_in=s.config.turned_in_cells or s.config.turned_in_swing)
+        self._choice_grids = self.grids if s.config.turned_in_cells else {
+            side: without_turned_in(grid) for side, grid in self.grids.items()}
         self.foot = self._choose_foot()
         self.support = other_foot(self.foot)
         # Σ_sup at the start, fixed in the world: the frame of the ball trace and the figures.
@@ -168,7 +172,7 @@ class KickSession:
         if s.foot != "auto":
             return s.foot
         request = KickRequest.planar(*s.ball_xy, s.direction_deg, self.ball.radius, foot="auto")
-        return plan_kick(request, self.grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift).foot
+        return plan_kick(request, self._choice_grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift).foot
 
     def _stand_shift(self) -> float:
         """y [m] to add to a stand-frame point for Σ_sup (0 when the set-up is in Σ_sup)."""
