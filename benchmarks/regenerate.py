@@ -60,7 +60,8 @@ RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", "
                    ("_turned_in_model", "turned-in cells too, kick model trained with them (round 11)",
                     " --turned-in --kick-model benchmarks/results/kick_model_turned_in.json"),
                    ("_hands_hanging", "hands hanging as they stand, yaw-momentum weight 2, the sole's yaw "
-                    "limited to 0.1 rad across the body too, the toe not turned out far out, the swing kept out of the turned-in cells, kick model trained so",
+                    "limited to 0.1 rad across the body too, the toe not turned out far out, the swing kept out of "
+                    "the turned-in cells, kick model trained so",
                     " --arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 --no-turned-in-swing"
                     " --kick-model benchmarks/results/kick_model_hands_hanging.json"))
 

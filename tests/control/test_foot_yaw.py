@@ -144,3 +144,19 @@ def test_by_default_a_kick_plans_without_the_turned_in_cells():
     request = KickRequest.planar(0.19, 0.0, -15.0, 0.0325, foot="auto")
     assert plan_kick(request, every, 0.0325, toe_lift=0.005).reachable
     assert not plan_kick(request, default, 0.0325, toe_lift=0.005).reachable
+
+
+def test_by_default_the_swing_may_pass_turned_in_cells_but_the_request_may_not_need_them():
+    """``turned_in_swing``: the controller plans in the grid with the turned-in cells, yet breaks
+    off ``unreachable`` a request that only they reach (the left foot forced, so the foot choice,
+    which never sees them, does not decide)."""
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    setup = KickSetup(ball_xy=(0.19, 0.0), direction_deg=-15.0, foot="left", vision="truth")
+    session = KickSession(setup)
+    result = session.run()
+    controller = session.controller
+    assert controller.grid.required_yaw is not None and np.isfinite(controller.grid.required_yaw).any()
+    assert controller.plan is None, "the gate broke off before the swing was planned"
+    assert result["outcome"] == "aborted" and result["abort_reason"] == "unreachable"

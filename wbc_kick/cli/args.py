@@ -93,8 +93,8 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--arm-abduction", type=float_within(0.0, 0.8), default=default.arm_abduction, metavar="RAD",
                         help="roll both shoulders this much further out than they stand during the kick [rad, "
                              f"0–0.8; default {default.arm_abduction:g}; 0: hanging as they stand, the variant "
-                             "--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 --no-turned-in-swing --kick-model "
-                             "benchmarks/results/kick_model_hands_hanging.json]")
+                             "--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 "
+                             "--no-turned-in-swing --kick-model benchmarks/results/kick_model_hands_hanging.json]")
     parser.add_argument("--yaw-momentum", type=float_within(0.0, 1000.0), default=default.weights.yaw_momentum,
                         metavar="W", help="weight of the tick's vertical angular momentum in the QP "
                                           f"[per (kg·m²/s)², default {default.weights.yaw_momentum:g}]")
