@@ -149,8 +149,8 @@ class KickConfig:
             2.35° / 10.5° with it, 2.69° / 8.9° without (not committed).
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
             toe, reached only with the sole turned in; off by default). They make 12 more of the
-            map's 126 requests kickable without a fall (111 against 99), but on the nominal set 1
-            of 200 kicks fell with them and the direction error's p90 is 12.8° against 9.6° (the
+            map's 126 requests kickable without a fall (110 against 98), but on the nominal set 3
+            of 200 kicks fell with them and the direction error's p90 is 8.37° against 6.49° (the
             kick model was trained without them; benchmarks/results/*_turned_in.*).
         turned_in_swing: without ``turned_in_cells``, a request is still kicked only if it is
             reachable without the turned-in cells, but its retraction and swing may pass them: a
