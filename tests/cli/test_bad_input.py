@@ -495,12 +495,12 @@ def test_kick_flags_make_the_kick_config():
     from wbc_kick.cli.main import build_parser
     from wbc_kick.control.config import KickConfig
 
-    argv = ["kick", "--turned-in", "--aim-in-planning", "--arm-abduction", "0", "--yaw-momentum", "2",
+    argv = ["kick", "--turned-in", "--no-aim-in-planning", "--arm-abduction", "0", "--yaw-momentum", "2",
             "--max-foot-yaw-in", "0.3", "--max-foot-yaw-in-lateral", "0.05"]
     args = build_parser().parse_args(argv)
     config = kick_config(args, power=0.5)
     assert config.turned_in_cells and config.arm_abduction == 0.0 and config.weights.yaw_momentum == 2.0
-    assert config.max_foot_yaw_in == 0.3 and config.max_foot_yaw_in_lateral == 0.05 and config.aim_in_planning
+    assert config.max_foot_yaw_in == 0.3 and config.max_foot_yaw_in_lateral == 0.05 and not config.aim_in_planning
     assert config.power == 0.5
     assert kick_flags(args) == " " + " ".join(argv[1:])
     default = build_parser().parse_args(["kick"])

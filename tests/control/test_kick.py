@@ -165,10 +165,11 @@ def test_default_kick_is_strong_and_ends_in_the_stand_pose(strong_session):
 
 def test_the_default_kick_with_the_kick_model_stays_strong_and_straight():
     """With the committed kick model the default kick keeps #12's bars: the model predicts almost
-    no turn for it, so it is not re-aimed (a degree-2 ridge model re-aimed it by 3° and sent it
-    +3.9° off; the spline does not)."""
+    no turn for it, so it is barely re-aimed (a degree-2 ridge model re-aimed it by 3° and sent it
+    +3.9° off; the spline turns it by 1.5° since the retraction is planned for the aimed line,
+    session 15, and it leaves 0.8° off)."""
     r = KickSession(KickSetup(vision="truth")).run()
     assert r["kick_model"] is not None and r["precision_predicted_deg"] > 0.0
-    assert abs(r["direction_commanded_deg"]) <= 1.0, r["direction_commanded_deg"]
+    assert abs(r["direction_commanded_deg"]) <= 2.0, r["direction_commanded_deg"]
     assert r["outcome"] == "kicked" and r["ball_speed_mps"] >= 1.8 and r["ball_distance_m"] >= 2.0, r
     assert abs(r["direction_error_deg"]) <= 2.0, r["direction_error_deg"]

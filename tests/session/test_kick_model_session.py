@@ -17,26 +17,34 @@ from wbc_kick.session.setup import KickSetup
 
 @pytest.fixture(scope="module")
 def turning_model(tmp_path_factory):
-    """A model saying the ball always leaves 5° left of v_h, valid over the whole kick zone."""
+    """A model saying the ball always leaves 10° left of v_h, valid over the whole kick zone."""
     rng = np.random.default_rng(0)
     n = 60
     x = np.column_stack([rng.uniform(-0.9, 0.9, n), rng.uniform(-0.12, 0.12, n), rng.uniform(0.0, 0.2, n),
                          rng.uniform(0.0, 0.2, n), rng.uniform(-0.05, 0.25, n)])
     path = tmp_path_factory.mktemp("kick_model") / "turning.json"
-    fit_kick_model(x, np.full(n, 5.0), training={"seed": 1}).save(path)
+    fit_kick_model(x, np.full(n, 10.0), training={"seed": 1}).save(path)
     return path
 
 
 def test_an_aimed_kick_commands_the_corrected_direction(turning_model):
-    result = run_kick(KickSetup(vision="truth", kick_model=turning_model))
+    from wbc_kick.control.config import KickConfig
+
+    # By default the retraction is planned for the aimed line, so the swing turns the full 10°.
+    planned = run_kick(KickSetup(vision="truth", kick_model=turning_model))
+    assert planned["outcome"] == "kicked"
+    assert planned["direction_commanded_deg"] == pytest.approx(-10.0, abs=1.0)
+    assert abs(planned["direction_predicted_deg"]) <= 1.0
+    # Aimed only at the execution's start, the toe waits on the request's line.
+    result = run_kick(KickSetup(vision="truth", kick_model=turning_model, config=KickConfig(aim_in_planning=False)))
     assert result["outcome"] == "kicked"  # it reached the execution and swung
     assert result["kick_model"]["id"] and result["kick_model"]["version"] == KICK_MODEL_VERSION
-    # Turned against the predicted 5°, as far as a swing no more crooked than the request's allows
-    # (the toe starts ≈ 14 cm behind p_f on the line: ≈ 2°, reach/aim.py).
-    assert -2.5 <= result["direction_commanded_deg"] < 0.0
-    assert result["direction_predicted_deg"] == pytest.approx(result["direction_commanded_deg"] + 5.0, abs=0.3)
+    # Turned against the predicted 10°, as far as a swing no more crooked than the request's allows
+    # (the toe starts ≈ 14 cm behind p_f on the line: ≈ 6° for 15 mm more offset, reach/aim.py).
+    assert -7.0 <= result["direction_commanded_deg"] < -1.0
+    assert result["direction_predicted_deg"] == pytest.approx(result["direction_commanded_deg"] + 10.0, abs=0.3)
     assert result["precision_predicted_deg"] > 0.0
-    # The predicted |error|: the miss the correction leaves (≈ 3°, the swing may not turn further) and σ̂.
+    # The predicted |error|: the miss the correction leaves (≈ 6°, the swing may not turn further) and σ̂.
     miss = result["direction_predicted_deg"] - 0.0
     assert result["error_predicted_deg"] == pytest.approx(math.hypot(miss, result["precision_predicted_deg"]),
                                                           abs=1e-5)
@@ -80,9 +88,10 @@ def test_a_swing_predicted_imprecise_breaks_off_before_it_starts(turning_model):
 
 
 def test_the_break_off_reads_the_predicted_error_not_the_spread_alone(turning_model):
-    """σ̂ of the turning model is ≈ 0.1°, but the swing cannot turn the full 5° (predicted error ≈ 3°):
-    a 1° limit breaks the kick off."""
+    """σ̂ of the turning model is ≈ 0.1°, but a swing aimed only at the execution's start cannot turn
+    the full 10° (predicted error ≈ 6°): a 1° limit breaks the kick off."""
     from wbc_kick.control.config import KickConfig
 
-    result = run_kick(KickSetup(vision="truth", kick_model=turning_model, config=KickConfig(precision_max_deg=1.0)))
+    config = KickConfig(precision_max_deg=1.0, aim_in_planning=False)
+    result = run_kick(KickSetup(vision="truth", kick_model=turning_model, config=config))
     assert result["outcome"] == "aborted" and result["abort_reason"] == "low_precision"

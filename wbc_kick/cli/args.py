@@ -80,7 +80,7 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`), ``--max-foot-yaw-in RAD``
     (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`), ``--max-foot-yaw-in-lateral M``
     (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`), ``--far-reach-yaw RAD``
-    (:attr:`~wbc_kick.control.config.KickConfig.far_reach_yaw`) and ``--aim-in-planning``
+    (:attr:`~wbc_kick.control.config.KickConfig.far_reach_yaw`) and ``--no-aim-in-planning``
     (:attr:`~wbc_kick.control.config.KickConfig.aim_in_planning`)."""
     from wbc_kick.control.config import KickConfig
 
@@ -110,8 +110,9 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
                         metavar="RAD", help="a kick across the body of a ball outside the kicking foot turns the "
                                             "toe out this much, to reach farther out [rad, 0–0.8; 0: straight; "
                                             f"default {default.far_reach_yaw:g}]")
-    parser.add_argument("--aim-in-planning", action="store_true",
-                        help="with a kick model, plan the retraction for the aimed hit line (off by default)")
+    parser.add_argument("--no-aim-in-planning", action="store_true",
+                        help="with a kick model, plan the retraction for the request's own hit line, not for the "
+                             "aimed one (the default before session 15)")
 
 
 def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
@@ -123,7 +124,7 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
                       weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum),
                       max_foot_yaw_in=args.max_foot_yaw_in,
                       max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, far_reach_yaw=args.far_reach_yaw,
-                      aim_in_planning=args.aim_in_planning, **fields)
+                      aim_in_planning=not args.no_aim_in_planning, **fields)
 
 
 def kick_flags(args: argparse.Namespace) -> str:
@@ -133,7 +134,7 @@ def kick_flags(args: argparse.Namespace) -> str:
     default = KickConfig()
     flags = " --turned-in" if args.turned_in else ""
     flags += " --no-turned-in-swing" if args.no_turned_in_swing else ""
-    flags += " --aim-in-planning" if args.aim_in_planning else ""
+    flags += " --no-aim-in-planning" if args.no_aim_in_planning else ""
     flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
     flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
     flags += f" --max-foot-yaw-in {args.max_foot_yaw_in:g}" if args.max_foot_yaw_in != default.max_foot_yaw_in else ""

@@ -142,11 +142,12 @@ class KickConfig:
         aim_in_planning: with a kick model, plan the retraction for the hit line the model says
             reaches the request (:mod:`~wbc_kick.control.aimed_planning`), not for the request's own
             line; the aim at the execution's start then corrects from a toe already on that line.
-            Off by default: on the 300 kicks of the nominal set's seed 2 (session 11, the committed
-            model, trained on kicks aimed at the execution's start only) it cut the direction
-            error's median from 2.62° to 2.25° but raised its p90 from 8.3° to 10.3°. A model refitted
-            with 300 kicks aimed this way (seed 2037, with rounds 9 and 10) did no better on seed 2:
-            2.35° / 10.5° with it, 2.69° / 8.9° without (not committed).
+            On by default since session 15: on the development draw ``nominal_set.py --seed 7`` (the
+            kick model of session 14) it took the direction error from 2.12° / 6.36° (median / p90)
+            to 1.74° / 6.16°, and with the aim's wider limits (:data:`~wbc_kick.reach.aim.MAX_EXTRA_OFFSET`,
+            :data:`~wbc_kick.reach.aim.MIN_SUPPORT_CLEARANCE`) to 1.41° / 4.85°, none fallen. In session
+            11 (its model, the sole not yet turned out far out) it had cut seed 2's median from 2.62° to
+            2.25° but raised its p90 from 8.3° to 10.3°.
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
             toe, reached only with the sole turned in; off by default). They make 12 more of the
             map's 126 requests kickable without a fall (110 against 98), but on the nominal set 3
@@ -216,7 +217,7 @@ class KickConfig:
     max_foot_yaw_in_lateral: float = 0.09
     far_reach_yaw: float = 0.5
     far_reach_lateral: float = 0.15
-    aim_in_planning: bool = False
+    aim_in_planning: bool = True
     turned_in_cells: bool = False
     turned_in_swing: bool = True
     approach_distance: float = 0.05
@@ -267,7 +268,7 @@ class KickConfig:
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
         ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--far-reach-yaw``,
-        ``--aim-in-planning``), as result files record them."""
+        ``--no-aim-in-planning``), as result files record them."""
         return {"turned_in_cells": self.turned_in_cells, "turned_in_swing": self.turned_in_swing,
                 "arm_abduction_rad": self.arm_abduction,
                 "yaw_momentum_weight": self.weights.yaw_momentum, "max_foot_yaw_in_rad": self.max_foot_yaw_in,

@@ -38,15 +38,22 @@ MAX_CORRECTION_DEG = 20.0
 AIM_STEP_DEG = 0.5
 #: A candidate may start its swing at most this much farther beside its hit line than the
 #: request's own swing does [m]. A correction that makes the swing crooked (a sideways step at
-#: speed just before the ball) tipped the robot over after the kick.
-MAX_EXTRA_OFFSET = 0.005
+#: speed just before the ball) tipped the robot over after the kick (session 9, 5 mm then). With
+#: the retraction planned for the aimed line (``KickConfig.aim_in_planning``) the toe waits near it,
+#: and 15 mm let 17 of the 36 development kicks whose best command missed by more than 1° reach the
+#: request (``nominal_set.py --seed 7``: 1.74° / 6.16° → 1.55° / 5.65°, median / p90, no fall;
+#: 30 mm and no limit gave the same).
+MAX_EXTRA_OFFSET = 0.015
 #: A candidate's p_f (the toe centre at contact) stays at least this far from the support sole's
 #: outline [m], or as far as the request's own p_f where that is less. Aiming a kick across the body
 #: turns v_h outward and so moves p_f towards the support foot. In the 900 training kicks the five
 #: that fell had p_f 43–55 mm from the support sole (5 of the 116 under 60 mm, none of the 784
 #: farther out); in the one traced, the correction had moved p_f 8 mm inward, and the follow-through
-#: and the servos' overshoot put the kicking foot on the support foot's toe.
-MIN_SUPPORT_CLEARANCE = 0.06
+#: and the servos' overshoot put the kicking foot on the support foot's toe. Since the sole turns
+#: in near the support foot (session 11) 50 mm kicked both development draws without a fall
+#: (``nominal_set.py --seed 7``: 1.55° / 5.65° → 1.41° / 4.85°; seed 8: 1.45° / 5.34°, against
+#: 1.82° / 6.07° with session 14's aim); 40 mm gained little more (1.37° / 4.85°).
+MIN_SUPPORT_CLEARANCE = 0.05
 
 
 @dataclass(frozen=True, eq=False)
