@@ -58,6 +58,7 @@ COMMANDS: tuple[str, ...] = (
     f"python benchmarks/precision_breakoff.py --csv {R}/nominal.csv {R}/map.csv --thresholds 3,5,8 "
     f"--json {R}/precision_breakoff.json",
     f"python benchmarks/map_clearance.py --csv {R}/map_turned_in.csv --json {R}/map_clearance.json",
+    f"python benchmarks/aim_blocks.py --kicks 100 --seed 8 --json {R}/aim_blocks.json",
     "python benchmarks/moving_ball.py --trials 12 --jobs 2",
     "python benchmarks/obstacle.py --trials 20 --jobs 2",
     f"wbc-kick experiment stabilizer --seeds 5 --plot {R}/stabilizer.png --json {R}/stabilizer.json",

@@ -108,6 +108,61 @@ def _geometry(request: KickRequest, direction_deg: float, ball_radius: float, to
     return kick_geometry(turned, ball_radius, toe_lift=toe_lift)
 
 
+@dataclass(frozen=True, eq=False)
+class AimScan:
+    """The candidates of one aim (:func:`scan_aim`), smallest correction first (index 0: the request).
+
+    Attributes:
+        commanded_deg: θ_c [deg] of each candidate (C,).
+        geometries: p_h, p_f, v_h of each.
+        predicted_deg: the model's predicted outgoing direction θ_c + e(θ_c) [deg] (C,).
+        spread_deg: the model's σ̂ [deg] (C,).
+        in_domain: the candidate's features lie inside the training range (C,).
+        straight: its swing starts at most ``max_extra_offset`` farther beside its line (C,).
+        clear: its p_f keeps its distance from the support sole (C,).
+        requested_deg: θ* [deg].
+    """
+
+    commanded_deg: FloatArray
+    geometries: list[KickGeometry]
+    predicted_deg: FloatArray
+    spread_deg: FloatArray
+    in_domain: np.ndarray
+    straight: np.ndarray
+    clear: np.ndarray
+    requested_deg: float
+
+    @property
+    def miss_deg(self) -> FloatArray:
+        """|predicted − requested| [deg] of each candidate."""
+        return np.abs(self.predicted_deg - self.requested_deg)
+
+    @property
+    def usable(self) -> np.ndarray:
+        """Candidates that meet every condition but the swing's reachability."""
+        return self.in_domain & self.straight & self.clear & np.isfinite(self.miss_deg)
+
+
+def scan_aim(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
+             toe_lift: float = 0.0, max_correction_deg: float = MAX_CORRECTION_DEG, step_deg: float = AIM_STEP_DEG,
+             max_extra_offset: float = MAX_EXTRA_OFFSET,
+             min_support_clearance: float = MIN_SUPPORT_CLEARANCE) -> AimScan:
+    """Every candidate θ_c for ``request`` (Σ_sup, ``foot`` kicking) from toe position ``toe`` [m],
+    with its prediction and the conditions of the module doc but reachability."""
+    wanted = math.degrees(math.atan2(request.direction[1], request.direction[0]))
+    side = 1.0 if foot == "left" else -1.0
+    steps = round(max_correction_deg / step_deg)
+    offsets = np.arange(-steps, steps + 1) * step_deg
+    candidates = wanted + offsets[np.argsort(np.abs(offsets), kind="stable")]
+    geometries = [_geometry(request, float(c), ball_radius, toe_lift) for c in candidates]
+    features = np.array([swing_features(toe, g, foot) for g in geometries])
+    lateral = np.abs(features[:, FEATURES.index("lateral_offset_m")])
+    clearance = support_clearances(np.array([g.foot_target for g in geometries]), sole_footprint(other_foot(foot)))
+    return AimScan(candidates, geometries, candidates + side * model.error_deg(features), model.spread_deg(features),
+                   model.in_domain(features), lateral <= lateral[0] + max_extra_offset,
+                   clearance >= min(float(clearance[0]), min_support_clearance), wanted)
+
+
 def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
              reachable: Callable[[KickGeometry], bool], toe_lift: float = 0.0,
              max_correction_deg: float = MAX_CORRECTION_DEG, step_deg: float = AIM_STEP_DEG,
@@ -118,30 +173,22 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
     ``reachable(geometry)`` says whether a candidate's swing stays in the reachable space (the
     controller checks p_f and the end of the follow-through against its grid).
     """
-    wanted = math.degrees(math.atan2(request.direction[1], request.direction[0]))
-    side = 1.0 if foot == "left" else -1.0
-    steps = round(max_correction_deg / step_deg)
-    offsets = np.arange(-steps, steps + 1) * step_deg
-    candidates = [wanted + float(o) for o in offsets[np.argsort(np.abs(offsets), kind="stable")]]
-    geometries = [_geometry(request, c, ball_radius, toe_lift) for c in candidates]
-    features = np.array([swing_features(toe, g, foot) for g in geometries])
-    predicted = np.asarray(candidates) + side * model.error_deg(features)
-    spread = model.spread_deg(features)
-    lateral = np.abs(features[:, FEATURES.index("lateral_offset_m")])
-    straight = lateral <= lateral[0] + max_extra_offset
-    clearance = support_clearances(np.array([g.foot_target for g in geometries]), sole_footprint(other_foot(foot)))
-    clear = clearance >= min(float(clearance[0]), min_support_clearance)
-    miss = np.abs(predicted - wanted)
-    candidate = model.in_domain(features) & straight & clear & np.isfinite(miss)
+    scan = scan_aim(model, request, toe, foot, ball_radius, toe_lift, max_correction_deg, step_deg,
+                    max_extra_offset, min_support_clearance)
+    usable, miss = scan.usable, scan.miss_deg
     # The swing's reachability (two grid look-ups) is asked in the order of the predicted miss,
     # smallest correction first among equals, until one passes: that one is the best usable.
-    for best in np.argsort(np.where(candidate, miss, np.inf), kind="stable"):
-        if not candidate[best]:
+    for best in np.argsort(np.where(usable, miss, np.inf), kind="stable"):
+        if not usable[best]:
             break
-        if reachable(geometries[best]):
-            return AimedKick(geometries[best], candidates[best], float(predicted[best]), float(spread[best]),
-                             bool(best != 0), wanted)
-    return AimedKick(geometries[0], wanted, float(predicted[0]), float(spread[0]), False, wanted)  # offset 0 first
+        if reachable(scan.geometries[best]):
+            return _aimed(scan, int(best))
+    return _aimed(scan, 0)  # offset 0 first
+
+
+def _aimed(scan: AimScan, index: int) -> AimedKick:
+    return AimedKick(scan.geometries[index], float(scan.commanded_deg[index]), float(scan.predicted_deg[index]),
+                     float(scan.spread_deg[index]), index != 0, scan.requested_deg)
 
 
 def aim_in_grid(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
