@@ -149,9 +149,9 @@ class KickConfig:
             11 (its model, the sole not yet turned out far out) it had cut seed 2's median from 2.62° to
             2.25° but raised its p90 from 8.3° to 10.3°.
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
-            toe, reached only with the sole turned in; off by default). They make 12 more of the
-            map's 126 requests kickable without a fall (110 against 98), but on the nominal set 3
-            of 200 kicks fell with them and the direction error's p90 is 8.37° against 6.49° (the
+            toe, reached only with the sole turned in; off by default). They make 14 more of the
+            map's 126 requests kickable without a fall (114 against 100), but on the nominal set 3
+            of 200 kicks fell with them and the direction error's p90 is 8.45° against 5.34° (the
             kick model was trained without them; benchmarks/results/*_turned_in.*).
         turned_in_swing: without ``turned_in_cells``, a request is still kicked only if it is
             reachable without the turned-in cells, but its retraction and swing may pass them: a
