@@ -382,8 +382,9 @@ class KickController:
         except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
             self.error_message = f"{type(exc).__name__}: {exc}"
             return self._break_off("error")
-        if self._reach_grid is not None and plan.reachable and not self._plan(position, self._reach_grid).reachable:
-            return self._break_off("unreachable")  # reachable only through the turned-in cells
+        if self._reach_grid is not None and plan.reachable and not self.plans.plan(
+                position, self.direction, self.foot, self._reach_grid, self.planner.reference).reachable:
+            return self._break_off("unreachable")  # reachable only through the turned-in cells (no aim needed)
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
             free = self._plan(position, self._free_grid) if self.obstacle is not None else None
