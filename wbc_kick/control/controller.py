@@ -99,7 +99,6 @@ class KickController:
         # With an obstacle the kick plans in the grid without the cells whose foot would touch it.
         self.grid = self._free_grid if self.obstacle is None else mask_obstacle(self._free_grid, self.obstacle)
         self.grid.prepare()  # its derived arrays now, not on the ticks that first read them
-        # KickConfig.turned_in_swing: the swing may pass turned-in cells, the request must not need them.
         gate = self.config.turned_in_swing and not self.config.turned_in_cells and self.grid.required_yaw is not None
         self._reach_grid = without_turned_in(self._free_grid).prepare() if gate else None
         self.phase, self.phase_start = Phase.PREPARATION, 0.0
@@ -384,7 +383,7 @@ class KickController:
             return self._break_off("error")
         if self._reach_grid is not None and plan.reachable and not self.plans.plan(
                 position, self.direction, self.foot, self._reach_grid, self.planner.reference).reachable:
-            return self._break_off("unreachable")  # reachable only through the turned-in cells (no aim needed)
+            return self._break_off("unreachable")  # turned_in_swing: the request may not need turned-in cells
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
             free = self._plan(position, self._free_grid) if self.obstacle is not None else None
