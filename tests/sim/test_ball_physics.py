@@ -38,6 +38,24 @@ def test_rolling_ball_decelerates_like_on_spl_carpet(ball, speed):
     assert DECELERATION_BAND[0] <= deceleration <= DECELERATION_BAND[1], deceleration
 
 
+@pytest.mark.parametrize("rolling", [True, False])
+@pytest.mark.parametrize("direction_deg", [10.0, 20.0, 30.0])
+def test_a_free_ball_keeps_its_direction(direction_deg, rolling):
+    """Off the floor's axes a ball rolls, and slides, straight: the friction cone is elliptic. With
+    MuJoCo's default pyramidal cone the friction is anisotropic, and a ball started sliding at 20°
+    drifted about 9° towards the pyramid's diagonal, 20 cm off its line within 2 m."""
+    sim = Simulation(SimConfig())
+    radius = float(sim.ball_position()[2])
+    start = np.array([0.5, 1.0, radius])
+    heading = np.radians(direction_deg)
+    sim.set_ball(start, 2.0 * np.array([np.cos(heading), np.sin(heading), 0.0]), rolling=rolling)
+    for _ in range(300):  # 3 s: past the slide into the roll
+        sim.step(sim.target)
+    travelled = sim.ball_position()[:2] - start[:2]
+    assert np.linalg.norm(travelled) > 1.5
+    assert np.degrees(np.arctan2(travelled[1], travelled[0])) == pytest.approx(direction_deg, abs=0.2)
+
+
 def test_rolling_start_does_not_slide():
     """A ball set rolling keeps its speed within the rolling loss (a sliding start loses ~40 %)."""
     sim = Simulation(SimConfig())

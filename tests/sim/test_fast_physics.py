@@ -3,6 +3,8 @@ substep whose sensors are read."""
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pytest
@@ -25,6 +27,7 @@ def test_harness_steps_bit_identically_to_the_plain_scene(ball):
     ref.qvel[-6:-3] = (-1.5, 0.0, 0.0)
     mujoco.mj_forward(ref_model, ref)
     assert np.array_equal(sim.data.qvel, ref.qvel)
+    nearest = math.inf
     for _ in range(60):
         sim.step(sim.target)
         for _ in range(sim.config.substeps):
@@ -32,7 +35,8 @@ def test_harness_steps_bit_identically_to_the_plain_scene(ball):
             mujoco.mj_step(ref_model, ref)
         assert np.array_equal(sim.data.qpos, ref.qpos) and np.array_equal(sim.data.qvel, ref.qvel)
         assert np.array_equal(sim.data.sensordata, ref.sensordata)
-    assert sim.ball_position()[0] < 0.19, "the ball must have met the foot"
+        nearest = min(nearest, float(sim.ball_position()[0]))
+    assert nearest < 0.16, "the ball must have met the foot"  # from x = 0.20 it stops at the toe, ~0.15
     assert sim.warnings() == {}
 
 

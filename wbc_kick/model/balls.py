@@ -30,7 +30,7 @@ BALLS: dict[str, Ball] = {
     # ~2010 orange SPL ball: 65 mm, 55 g.
     "orange": Ball("orange", radius=0.0325, mass=0.055, rolling_friction=0.0019),
     # current black-and-white SPL ball: 100 mm, 45 g.
-    "spl": Ball("spl", radius=0.050, mass=0.045, rolling_friction=0.0030),
+    "spl": Ball("spl", radius=0.050, mass=0.045, rolling_friction=0.0029),
 }
 DEFAULT_BALL = "orange"
 
