@@ -31,13 +31,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from wbc_kick.arrays import FloatArray
-from wbc_kick.control.config import KickConfig
+from wbc_kick.control.config import KickConfig, TaskWeights
 from wbc_kick.control.sources import HeldToeTarget
 from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.errors import ConfigError
@@ -60,18 +60,25 @@ class PhysicalGridSpec:
             edges, so a kept cell is one the controller actually puts the toe in or next to.
         mismatch: model-mismatch preset of the simulated robot ("none": the nominal robot).
         seed: seed of the simulation (noise, mismatch).
+        yaw_momentum: weight of the tick's vertical angular momentum task [per (kg·m²/s)²] while
+            verifying (None: the kick's default, ``TaskWeights.yaw_momentum``). The committed grids
+            were verified at 2, the default then; at today's 20 the toe is slower to settle, and
+            half the cells end an 8-tick dwell more than 15 mm short (``benchmarks/grid_recheck.py``).
     """
 
     dwell_ticks: int = 8
     tolerance: float = 0.015
     mismatch: str = "none"
     seed: int = 0
+    yaw_momentum: float | None = None
 
     def __post_init__(self) -> None:
         if self.dwell_ticks < 1:
             raise ConfigError(f"dwell_ticks must be ≥ 1, got {self.dwell_ticks}")
         if not (math.isfinite(self.tolerance) and self.tolerance > 0):
             raise ConfigError(f"tolerance must be a finite number > 0 m, got {self.tolerance!r}")
+        if self.yaw_momentum is not None and not (math.isfinite(self.yaw_momentum) and self.yaw_momentum >= 0):
+            raise ConfigError(f"yaw_momentum must be a finite weight ≥ 0 or None, got {self.yaw_momentum!r}")
 
 
 def _serpentine(cells: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -92,7 +99,8 @@ LIMIT_EPS = 1e-3
 def _new_session(grid: ReachableGrid, spec: PhysicalGridSpec) -> tuple[KickSession, HeldToeTarget]:
     """A session standing on the support foot, in retraction, its toe held where the target says
     (the foot is placed cell by cell; no ball is planned for), with the postures of ``grid``."""
-    config = KickConfig(hold_retraction=True, retraction_mode="argmax", cell_posture=True)
+    weights = TaskWeights() if spec.yaw_momentum is None else replace(TaskWeights(), yaw_momentum=spec.yaw_momentum)
+    config = KickConfig(hold_retraction=True, retraction_mode="argmax", cell_posture=True, weights=weights)
     setup = KickSetup(ball_xy=(0.6, 0.0), foot=grid.foot, config=config, mismatch=spec.mismatch, seed=spec.seed,
                       grid_stage="kinematic")
     target = HeldToeTarget()
@@ -236,6 +244,7 @@ def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | No
             reason[:, :, k] = np.where(kinematic.occupancy[:, :, k], CELL_REASONS.index("untested"), reason[:, :, k])
     meta = {**kinematic.meta, "verified_from": "kinematic", "dwell_ticks": spec.dwell_ticks,
             "tolerance_m": spec.tolerance, "mismatch": spec.mismatch, "seed": spec.seed,
+            "yaw_momentum_weight": spec.yaw_momentum if spec.yaw_momentum is not None else TaskWeights().yaw_momentum,
             "support_foot": other_foot(kinematic.foot),
             "kinematic_cells": kinematic.reachable_count}
     if layers is not None:
