@@ -98,8 +98,9 @@ TOLERANCES: dict[str, Tolerance] = {
 #: What a formulation without a row must meet: the strict defaults.
 DEFAULT_TOLERANCE = Tolerance()
 #: Reference toe progress [m] below which a tick does not count for the progress check (the toe is
-#: at its target; the tick's job is then the other tasks).
-MIN_PROGRESS = 5e-5
+#: at its target, moving under 1 cm/s; the tick's job is then the other tasks). At 0.05 mm, casadi's
+#: exact-kinematics step made 0.013 of a wrap-up tick's 0.057 mm (session 16's recorded kick).
+MIN_PROGRESS = 1e-4
 
 
 # ------------------------------------------------------------------ recorded problems
