@@ -161,6 +161,7 @@ VARIANTS: dict[str, Callable[[mujoco.MjModel], None]] = {
     "cg_solver": _option("solver", mujoco.mjtSolver.mjSOL_CG),
     "pgs_solver": _option("solver", mujoco.mjtSolver.mjSOL_PGS),
     "elliptic_cone": _option("cone", mujoco.mjtCone.mjCONE_ELLIPTIC),
+    "pyramidal_cone": _option("cone", mujoco.mjtCone.mjCONE_PYRAMIDAL),  # the scenes' cone before session 16
     "sparse_jacobian": _option("jacobian", mujoco.mjtJacobian.mjJAC_SPARSE),
 }
 

@@ -2,7 +2,7 @@
 the tables: the behaviour runs first, the timing runs last, so that the timings are taken with the
 machine to themselves.
 
-    MUJOCO_GL=egl python benchmarks/rerun_all.py            # everything, in order (~15 min on 2 cores)
+    MUJOCO_GL=egl python benchmarks/rerun_all.py            # everything, in order (~30 min on 2 cores)
     python benchmarks/rerun_all.py --list                   # the commands, numbered
     MUJOCO_GL=egl python benchmarks/rerun_all.py --from 31  # resume at command 31
 
@@ -35,6 +35,7 @@ _TUNE = f"wbc-kick tune --trials 16 --kicks 6 --heldout 12 --storage sqlite:///o
 FRESH = {_TUNE: "out/tune.db"}
 #: The commands, in order.
 COMMANDS: tuple[str, ...] = (
+    f"python benchmarks/ball_roll.py --json {R}/ball_roll.json",
     "python benchmarks/nominal_set.py --kicks 200 --jobs 2",
     f"python benchmarks/nominal_set.py --kicks 200 --jobs 2 --kick-model none --out {R}/nominal_no_model",
     f"python benchmarks/nominal_set.py --kicks 200 --jobs 2 --turned-in --out {R}/nominal_turned_in",
