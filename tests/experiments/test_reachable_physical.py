@@ -57,6 +57,20 @@ def test_a_few_cells_are_verified_in_physics():
 def test_bad_spec():
     with pytest.raises(ConfigError, match="dwell_ticks"):
         PhysicalGridSpec(dwell_ticks=0)
+    with pytest.raises(ConfigError, match="yaw_momentum"):
+        PhysicalGridSpec(yaw_momentum=-1.0)
+
+
+def test_spec_weight_reaches_the_controller():
+    """The verification runs at the spec's yaw-momentum weight, the kick's by default."""
+    from wbc_kick.control.config import TaskWeights
+    from wbc_kick.experiments.physical_grid import _new_session
+    from wbc_kick.reach.planner import load_grids
+
+    grid = load_grids("kinematic")["left"]
+    for weight, expected in ((None, TaskWeights().yaw_momentum), (2.0, 2.0)):
+        session, _ = _new_session(grid, PhysicalGridSpec(yaw_momentum=weight))
+        assert session.controller.config.weights.yaw_momentum == expected
 
 
 def _cells_near(grid: ReachableGrid, layer: int, point: tuple[float, float], count: int) -> np.ndarray:
