@@ -80,6 +80,12 @@ class PhysicalGridSpec:
         if self.yaw_momentum is not None and not (math.isfinite(self.yaw_momentum) and self.yaw_momentum >= 0):
             raise ConfigError(f"yaw_momentum must be a finite weight ≥ 0 or None, got {self.yaw_momentum!r}")
 
+    @property
+    def weights(self) -> TaskWeights:
+        """The verifying controller's task weights: the kick's, with ``yaw_momentum`` where given."""
+        default = TaskWeights()
+        return default if self.yaw_momentum is None else replace(default, yaw_momentum=self.yaw_momentum)
+
 
 def _serpentine(cells: NDArray[np.int64]) -> NDArray[np.int64]:
     """Cells of one layer ordered row by row, alternating the direction of each row."""
@@ -99,8 +105,7 @@ LIMIT_EPS = 1e-3
 def _new_session(grid: ReachableGrid, spec: PhysicalGridSpec) -> tuple[KickSession, HeldToeTarget]:
     """A session standing on the support foot, in retraction, its toe held where the target says
     (the foot is placed cell by cell; no ball is planned for), with the postures of ``grid``."""
-    weights = TaskWeights() if spec.yaw_momentum is None else replace(TaskWeights(), yaw_momentum=spec.yaw_momentum)
-    config = KickConfig(hold_retraction=True, retraction_mode="argmax", cell_posture=True, weights=weights)
+    config = KickConfig(hold_retraction=True, retraction_mode="argmax", cell_posture=True, weights=spec.weights)
     setup = KickSetup(ball_xy=(0.6, 0.0), foot=grid.foot, config=config, mismatch=spec.mismatch, seed=spec.seed,
                       grid_stage="kinematic")
     target = HeldToeTarget()
@@ -244,7 +249,7 @@ def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | No
             reason[:, :, k] = np.where(kinematic.occupancy[:, :, k], CELL_REASONS.index("untested"), reason[:, :, k])
     meta = {**kinematic.meta, "verified_from": "kinematic", "dwell_ticks": spec.dwell_ticks,
             "tolerance_m": spec.tolerance, "mismatch": spec.mismatch, "seed": spec.seed,
-            "yaw_momentum_weight": spec.yaw_momentum if spec.yaw_momentum is not None else TaskWeights().yaw_momentum,
+            "yaw_momentum_weight": spec.weights.yaw_momentum,
             "support_foot": other_foot(kinematic.foot),
             "kinematic_cells": kinematic.reachable_count}
     if layers is not None:
