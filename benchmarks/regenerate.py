@@ -225,7 +225,7 @@ def table() -> str:
             cells.append(f"placo-native {native['tick_us_p50']:.0f} µs")
         machine = bench["machine"]
         rows.append(("Whole controller tick (sensor reading → command), replayed closed-loop kicks, against placo "
-                     f"used natively on the same model, one run ({machine['date']}, {machine['cpu']}, "
+                     f"used natively on the same model in the same pass, one run ({machine['date']}, {machine['cpu']}, "
                      f"{machine['cores']} cores)", "; ".join(cells), f"`python benchmarks/{machine['command']}`"))
     lines = ["| What | Figure | Command |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines)

@@ -17,12 +17,16 @@ def test_benchmark_rows_for_both_formulations():
     assert [r["formulation"] for r in report.rows] == ["osqp", "daqp", "placo-native"]
     native = report.row("placo-native")
     assert native is not None and native["available"] and math.isfinite(native["tick_us_p50"]), native
-    # placo-native is timed in the whole-tick loop too, once per tick the first controller built
+    # placo-native is timed in each formulation's whole-tick pass, once per tick that controller built
     assert [r["formulation"] for r in report.whole_tick] == ["osqp", "daqp", "placo-native"]
     assert all(r["ticks"] > 0 and r["ratio_to_placo_native"] > 0 for r in report.whole_tick), report.whole_tick
     whole = {r["formulation"]: r for r in report.whole_tick}
     assert whole["placo-native"]["ratio_to_placo_native"] == 1.0
-    assert 0 < whole["placo-native"]["ticks"] <= whole["osqp"]["ticks"]
+    assert 0 < whole["placo-native"]["ticks"] <= whole["osqp"]["ticks"] + whole["daqp"]["ticks"]
+    for name in ("osqp", "daqp"):  # each ratio against the peer of its own pass
+        row = whole[name]
+        assert row["placo_native_us_p50"] > 0
+        assert math.isclose(row["ratio_to_placo_native"], row["tick_us_p50"] / row["placo_native_us_p50"])
     # The controllers' ticks by stage; placo-native has no stages.
     for name in ("osqp", "daqp"):
         stages = whole[name]["stages_us_p50"]

@@ -10,10 +10,10 @@
   formulations (replay).
 * ``whole-tick``: everything :meth:`KickController.tick` does (sensor reading → command: the phase
   logic, the plan, kinematics, the QP build, the solve, the servo command), timed per call on
-  closed-loop kicks replayed from their recorded sensor readings and ball estimates, one
-  controller per formulation, interleaved tick by tick. placo-native runs in the same loop, on
-  the tick the first formulation's controller has just built, so that the whole tick's ratio to it
-  compares times taken at the same moment.
+  closed-loop kicks replayed from their recorded sensor readings and ball estimates. Each
+  formulation's controller runs in a pass of its own, and placo-native runs in that pass, on the
+  tick the controller has just built, so that each ratio compares times taken at the same moments
+  under the same cache load (:func:`whole_tick`).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import numpy as np
 
 import formulations
 from wbc_kick.arrays import FloatArray
-from wbc_kick.bench.setup import MAX_KICK_TICKS, KickScenario, rotated
+from wbc_kick.bench.setup import MAX_KICK_TICKS, KickScenario
 from wbc_kick.control.formulation import TickSolution, checked_solution
 from wbc_kick.control.phase import stage_medians_us
 from wbc_kick.control.qp import TickProblem
@@ -165,55 +165,63 @@ class _LastProblem:
         self.formulation.reset()
 
 
+Samples = dict[str, list[float]]
+
+
 def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs], advance: Callable[[int], object] = lambda n: None,
-               peer: Any = None) -> tuple[dict[str, list[float]], list[float], dict[str, list[tuple[float, ...]]]]:
-    """name → wall time [s] of every replayed ``KickController.tick`` call, interleaved tick by tick,
-    and the ``peer``'s time [s] (a :class:`PlacoNative`; none without one) on the problem the first
-    formulation's controller built in the same tick, timed right after that tick: machine speed drifts
-    by up to 2× within a run on a shared machine, so the ratio compares times taken at the same moment.
-    Third: name → each tick's stage times [s] (``TickRecord.stage_times_s``, ``TICK_STAGES``)."""
+               peer: Any = None) -> tuple[Samples, Samples, dict[str, list[tuple[float, ...]]]]:
+    """name → wall time [s] of every replayed ``KickController.tick`` call; name → the ``peer``'s time
+    [s] (a :class:`PlacoNative`; empty without one) on the problem that formulation's controller built,
+    timed right after each of its ticks; name → each tick's stage times [s] (``TickRecord.stage_times_s``,
+    ``TICK_STAGES``).
+
+    Each formulation runs in a pass of its own, alternating tick by tick with the peer only, as a
+    user's loop would run one controller: with every formulation's controller interleaved in one
+    loop, each evicts the others' data from the caches, which slowed placo-native 3× and the osqp
+    tick 1.7× (session 17: 148 µs against 45 µs, 524 µs against 307 µs), and so made the ratio look
+    twice as good as it is. Machine speed drifts within a run on a shared machine, so each ratio
+    compares times taken at the same moments."""
     samples: dict[str, list[float]] = {name: [] for name in names}
     stages: dict[str, list[tuple[float, ...]]] = {name: [] for name in names}
-    peer_samples: list[float] = []
-    counter = 0
-    for kick in kicks:
-        controllers = {name: kick.make_controller(name) for name in names}
-        capture = _LastProblem(controllers[names[0]].formulation) if peer is not None and names else None
-        if capture is not None:
-            controllers[names[0]].formulation = capture
-        for reading, ball in kick.inputs:
-            for name in rotated(list(names), counter):
-                controller = controllers[name]
+    peer_samples: dict[str, list[float]] = {name: [] for name in names}
+    for name in names:
+        for kick in kicks:
+            controller = kick.make_controller(name)
+            capture = _LastProblem(controller.formulation) if peer is not None else None
+            if capture is not None:
+                controller.formulation = capture
+            for reading, ball in kick.inputs:
                 if not controller.active and controller.u is not None:
                     continue
                 start = time.perf_counter()
                 controller.tick(reading, ball)
                 samples[name].append(time.perf_counter() - start)
-            if capture is not None and capture.last is not None:
-                solution = peer.solve(capture.last)
-                if solution.ok:
-                    peer_samples.append(solution.solve_time_s)
-                capture.last = None
-            counter += 1
-        for name, controller in controllers.items():
+                if capture is not None and capture.last is not None:
+                    solution = peer.solve(capture.last)
+                    if solution.ok:
+                        peer_samples[name].append(solution.solve_time_s)
+                    capture.last = None
             stages[name] += [r.stage_times_s for r in controller.records]
-        advance(len(kick.inputs))
+            advance(len(kick.inputs))
     return samples, peer_samples, stages
 
 
-def whole_tick_rows(samples: dict[str, list[float]], peer_samples: Sequence[float],
+def whole_tick_rows(samples: dict[str, list[float]], peer_samples: dict[str, list[float]],
                     stages: dict[str, list[tuple[float, ...]]] | None = None) -> list[dict[str, Any]]:
-    """Report rows: p50/p90/p99/max [µs], p99/p50 and the p50 ratio to placo-native timed in the same
-    loop (:func:`whole_tick`), and the p50 of each stage of the tick [µs] (``stages_us_p50``, None
-    without stage times); then placo-native's own row (its solve + update_kinematics) if it ran."""
-    peer = percentiles_us(list(peer_samples)) if len(peer_samples) else None
-    peer_p50 = peer["p50"] if peer is not None else None
+    """Report rows: p50/p90/p99/max [µs], p99/p50, the p50 of placo-native timed in the formulation's
+    own pass (``placo_native_us_p50``, :func:`whole_tick`) and the ratio of the two p50s, and the p50
+    of each stage of the tick [µs] (``stages_us_p50``, None without stage times); then placo-native's
+    own row (its solve + update_kinematics, every pass together) if it ran."""
+    pooled = [t for times in peer_samples.values() for t in times]
     rows = []
-    for name, times in [*samples.items(), *([(PLACO_NATIVE, list(peer_samples))] if peer is not None else [])]:
+    for name, times in [*samples.items(), *([(PLACO_NATIVE, pooled)] if pooled else [])]:
         p = percentiles_us(times)
         p50, p99 = p["p50"], p["p99"]
+        own_peer = pooled if name == PLACO_NATIVE else peer_samples.get(name, [])
+        peer_p50 = percentiles_us(list(own_peer))["p50"] if len(own_peer) else None
         rows.append({"formulation": name, "ticks": len(times), **{f"tick_us_{k}": v for k, v in p.items()},
                      "p99_over_p50": p99 / p50 if p50 and p99 is not None else None,
+                     "placo_native_us_p50": peer_p50,
                      "ratio_to_placo_native": p50 / peer_p50 if p50 is not None and peer_p50 else None,
                      "stages_us_p50": stage_medians_us(stages.get(name, []) if stages else [])})
     return rows

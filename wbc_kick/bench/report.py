@@ -81,12 +81,14 @@ def to_markdown(report: BenchReport) -> str:
     ]
     if report.whole_tick:
         lines += ["## Whole controller tick (KickController.tick, sensor reading → command; replayed closed-loop "
-                  "kicks, interleaved) vs placo-native (timed in the same loop, on the tick the first "
-                  "formulation's controller built)", ""]
-        lines += _table(("formulation", "ticks", "p50 [µs]", "p90", "p99", "max", "p99 / p50", "p50 / placo-native"),
+                  "kicks, one pass per formulation) vs placo-native (timed in the same pass, on the tick that "
+                  "formulation's controller built; its own row: every pass together)", ""]
+        lines += _table(("formulation", "ticks", "p50 [µs]", "p90", "p99", "max", "p99 / p50", "placo-native p50",
+                         "p50 / placo-native"),
                         ([r["formulation"], str(r["ticks"]), _fmt(r["tick_us_p50"]), _fmt(r["tick_us_p90"]),
                           _fmt(r["tick_us_p99"]), _fmt(r["tick_us_max"], 0), _fmt(r["p99_over_p50"], 2),
-                          _fmt(r["ratio_to_placo_native"], 2)] for r in report.whole_tick))
+                          _fmt(r.get("placo_native_us_p50")), _fmt(r["ratio_to_placo_native"], 2)]
+                         for r in report.whole_tick))
         lines.append("")
         staged = [r for r in report.whole_tick if r.get("stages_us_p50")]
         if staged:
