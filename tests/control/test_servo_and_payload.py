@@ -117,3 +117,16 @@ def test_small_solve_is_numpys_solve_and_refuses_a_singular_matrix():
                                    atol=1e-12)
     with pytest.raises(np.linalg.LinAlgError, match="singular"):
         solve(np.zeros((6, 6)), np.ones(6))
+
+
+def test_quaternion_matrix_is_eigens_to_the_bit():
+    """The stabiliser's IMU rotation (written out on floats) is pin.Quaternion(...).toRotationMatrix()."""
+    import pinocchio as pin
+
+    from wbc_kick.control.stabilizer import quaternion_matrix
+
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        assert np.array_equal(quaternion_matrix(q), pin.Quaternion(*q).toRotationMatrix()), q

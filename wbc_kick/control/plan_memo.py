@@ -10,6 +10,7 @@ grid is the same object; a moving or re-estimated ball, a new direction or a mas
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -25,7 +26,7 @@ class PlanMemo:
 
     def __init__(self, tolerance: float) -> None:
         self.tolerance = tolerance
-        self._plans: dict[int, tuple[FloatArray, FloatArray, str, KickPlan]] = {}
+        self._plans: dict[int, tuple[FloatArray, list[float], str, KickPlan]] = {}
         #: Plans computed and plans reused (for profiles and tests).
         self.computed = 0
         self.reused = 0
@@ -40,13 +41,15 @@ class PlanMemo:
         kept = self._plans.get(id(grid))
         if kept is not None and self.tolerance > 0.0:
             old_position, old_direction, old_foot, plan = kept
-            moved = float(np.linalg.norm(position - old_position))
+            # Floats, not numpy: on 3-vectors np.linalg.norm and np.array_equal cost ~8 µs each here.
+            dx, dy, dz = (position - old_position).tolist()
+            moved = math.sqrt(dx * dx + dy * dy + dz * dz)
             if (moved <= self.tolerance and position[2] >= 0.0 and foot == old_foot
-                    and np.array_equal(direction, old_direction)):
+                    and np.asarray(direction, dtype=float).tolist() == old_direction):
                 self.reused += 1
                 return plan
         request = KickRequest(position, direction, foot)
         plan = make(request, grid)
         self.computed += 1
-        self._plans[id(grid)] = (request.ball_position, np.array(direction, dtype=float), foot, plan)
+        self._plans[id(grid)] = (request.ball_position, np.asarray(direction, dtype=float).tolist(), foot, plan)
         return plan

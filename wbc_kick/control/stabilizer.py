@@ -24,13 +24,25 @@ def measured_com(com_encoders: FloatArray, torso_rotation_encoders: FloatArray,
 
     Only the IMU's tilt is used (its yaw drifts on the real robot and is not observable here).
     """
-    w, x, y, z = imu_quaternion
-    imu = pin.Quaternion(w, x, y, z).toRotationMatrix()
+    imu = quaternion_matrix(imu_quaternion)
     tilt = imu @ torso_rotation_encoders.T  # robot rotation about the sole, world ← model
     yaw = math.atan2(tilt[1, 0], tilt[0, 0])
     c, s = math.cos(-yaw), math.sin(-yaw)
     tilt = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ tilt
     return np.asarray(tilt @ com_encoders)
+
+
+def quaternion_matrix(quaternion: FloatArray) -> FloatArray:
+    """The rotation matrix of a unit quaternion (w, x, y, z), as Eigen's ``toRotationMatrix``
+    computes it (the same products in the same order), without ``pin.Quaternion``'s ~5 µs."""
+    w, x, y, z = np.asarray(quaternion, dtype=float).tolist()
+    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+    twx, twy, twz = tx * w, ty * w, tz * w
+    txx, txy, txz = tx * x, ty * x, tz * x
+    tyy, tyz, tzz = ty * y, tz * y, tz * z
+    return np.array([[1.0 - (tyy + tzz), txy - twz, txz + twy],
+                     [txy + twz, 1.0 - (txx + tzz), tyz - twx],
+                     [txz - twy, tyz + twx, 1.0 - (txx + tyy)]])
 
 
 def _dead_band(value: float, band: float) -> float:

@@ -9,6 +9,7 @@ of the footprints of the soles on the ground. Half-planes are ``A p ≤ b`` with
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial import ConvexHull
@@ -69,9 +70,10 @@ class SupportPolygon:
         """The polygon with every edge moved inward by ``margin`` [m]."""
         return SupportPolygon(self.vertices, self.A, self.b - margin)
 
-    @property
+    @cached_property
     def centroid(self) -> FloatArray:
-        """Area centroid [m]."""
+        """Area centroid [m] (computed once per polygon: the wrap-up asks for it every tick, and
+        the four ``np.roll`` cost ~70 µs)."""
         x, y = self.vertices[:, 0], self.vertices[:, 1]
         cross = x * np.roll(y, -1) - np.roll(x, -1) * y
         area = 0.5 * cross.sum()
