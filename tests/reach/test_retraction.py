@@ -385,7 +385,8 @@ def _climb_by_definition(grid: ReachableGrid, toe: np.ndarray, p_f: np.ndarray, 
 
 
 def test_climb_step_is_its_definition_over_cell_indices() -> None:
-    """The neighbourhood of radius r cells, taken on the centres' coordinates, is the one over indices."""
+    """The neighbourhood of radius r cells (read from the index lookup where the toe's cell is reachable,
+    else from the centres' coordinates) is the one over indices."""
     from wbc_kick.reach.planner import load_grids
     from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step
 

@@ -323,12 +323,7 @@ def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLi
     features = grid.z_slices[layer].features  # rows x, y, z, … of the layer's reachable cells, in C order
     if features.shape[1] == 0:
         return None
-    x, y = features[0], features[1]
-    dx, dy = x - point[0], y - point[1]
-    start = int(np.argmin(dx * dx + dy * dy))
-    # Within radius_cells cells in x and y (the half-cell margin absorbs the centres' rounding).
-    reach = (radius_cells + 0.5) * grid.resolution
-    near = np.flatnonzero((np.abs(x - x[start]) <= reach) & (np.abs(y - y[start]) <= reach))
+    near, start = _climb_window(grid, layer, float(point[0]), float(point[1]), radius_cells)
     centres = features[:3].T
     candidates, target = np.ascontiguousarray(centres[near]), np.array(as_vector3(p_h, "p_h"))
     distance = _distance(candidates, target)
@@ -341,6 +336,33 @@ def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLi
     own = int(np.flatnonzero(near == start)[0])
     chosen = near[best] if float(scores[best]) > float(scores[own]) + 1e-12 else start
     return np.asarray(centres[chosen], dtype=float)
+
+
+def _climb_window(grid: ReachableGrid, layer: int, x: float, y: float,
+                  radius_cells: int) -> tuple[NDArray[np.intp], int]:
+    """(positions in ``grid.z_slices[layer]`` of its reachable cells within ``radius_cells`` cells in
+    x and y of the start cell, in C order; the start cell's position): the start is the layer's
+    reachable cell nearest (x, y) [m].
+
+    Where the toe's own cell of the layer is reachable it is that nearest cell (every other centre
+    is at least as far in x or y), and the window is read from ``grid.flat_index``: 81 cells instead
+    of every cell of the layer (~130 µs a tick in retraction otherwise). Elsewhere the whole layer
+    is searched."""
+    ids = grid.z_slices[layer].ids
+    i, j, _ = grid.rounded_index(x, y, 0.0)
+    nx, ny, _ = grid.shape
+    own = int(grid.flat_index[i, j, layer]) if 0 <= i < nx and 0 <= j < ny else -1
+    if own >= 0:
+        window = grid.flat_index[max(0, i - radius_cells): i + radius_cells + 1,
+                                 max(0, j - radius_cells): j + radius_cells + 1, layer]
+        return np.searchsorted(ids, window[window >= 0]), int(np.searchsorted(ids, own))
+    features = grid.z_slices[layer].features
+    cx, cy = features[0], features[1]
+    dx, dy = cx - x, cy - y
+    start = int(np.argmin(dx * dx + dy * dy))
+    # Within radius_cells cells in x and y (the half-cell margin absorbs the centres' rounding).
+    reach = (radius_cells + 0.5) * grid.resolution
+    return np.flatnonzero((np.abs(cx - cx[start]) <= reach) & (np.abs(cy - cy[start]) <= reach)), start
 
 
 def _cell_center(grid: ReachableGrid, index: tuple[int, int, int]) -> Vec3:
