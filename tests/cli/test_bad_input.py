@@ -411,7 +411,7 @@ def test_an_early_abort_ends_early():
 @pytest.mark.parametrize(("ball", "direction", "foot"), [
     ((0.16, 0.10), 0.0, "left"), ((0.17, -0.10), -20.0, "right"), ((0.16, 0.05), 20.0, "auto"),
     ((0.18, -0.03), -30.0, "auto"), ((0.70, 0.10), 0.0, "left"),
-])
+])  # (0.18, −0.03) −30°: no foot reaches it without the turned-in cells (KickConfig.turned_in_fallback)
 def test_retract_plans_what_kick_plans(ball, direction, foot, capsys):
     from wbc_kick.cli.main import main
 
@@ -419,7 +419,8 @@ def test_retract_plans_what_kick_plans(ball, direction, foot, capsys):
                  "--json"]) == 0
     retract = json.loads(capsys.readouterr().out)
     assert retract["grid"] == "physical" and retract["toe_lift_m"] == KickSetup().config.toe_lift
-    s = _kick_session(ball_xy=ball, direction_deg=direction, foot=foot)
+    # retract plans the request's own hit line; a kick model would turn it (KickConfig.aim_in_planning).
+    s = _kick_session(ball_xy=ball, direction_deg=direction, foot=foot, kick_model=None)
     assert s.foot == retract["foot"]
     while s.controller.plan is None and s.controller.active:
         s.step()

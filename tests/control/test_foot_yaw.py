@@ -146,17 +146,46 @@ def test_by_default_a_kick_plans_without_the_turned_in_cells():
     assert not plan_kick(request, default, 0.0325, toe_lift=0.005).reachable
 
 
-def test_by_default_the_swing_may_pass_turned_in_cells_but_the_request_may_not_need_them():
-    """``turned_in_swing``: the controller plans in the grid with the turned-in cells, yet breaks
-    off ``unreachable`` a request that only they reach (the left foot forced, so the foot choice,
-    which never sees them, does not decide)."""
+def test_without_the_fallback_the_swing_may_pass_turned_in_cells_but_the_request_may_not_need_them():
+    """``turned_in_swing`` without ``turned_in_fallback``: the controller plans in the grid with the
+    turned-in cells, yet breaks off ``unreachable`` a request that only they reach (the left foot
+    forced, so the foot choice, which never sees them, does not decide)."""
+    from wbc_kick.control.config import KickConfig
     from wbc_kick.session.kick_session import KickSession
     from wbc_kick.session.setup import KickSetup
 
-    setup = KickSetup(ball_xy=(0.19, 0.0), direction_deg=-15.0, foot="left", vision="truth")
+    setup = KickSetup(ball_xy=(0.19, 0.0), direction_deg=-15.0, foot="left", vision="truth",
+                      config=KickConfig(turned_in_fallback=False))
     session = KickSession(setup)
     result = session.run()
     controller = session.controller
     assert controller.grid.required_yaw is not None and np.isfinite(controller.grid.required_yaw).any()
     assert controller.plan is None, "the gate broke off before the swing was planned"
     assert result["outcome"] == "aborted" and result["abort_reason"] == "unreachable"
+
+
+@pytest.mark.parametrize("fallback", [True, False])
+def test_by_default_a_request_only_the_turned_in_cells_reach_is_kicked_in_them(fallback):
+    """``turned_in_fallback`` (on by default): no foot reaches the ball at (0.19, −0.025) (stand frame)
+    kicked −30° without the turned-in cells, so the left foot kicks it in them: the execution starts, its swing
+    across the body runs at ``turned_in_power`` of the speed, and the result says so. Without the
+    fallback the same request breaks off ``unreachable``."""
+    from wbc_kick.control.config import KickConfig
+    from wbc_kick.control.phase import Phase
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    config = KickConfig(turned_in_fallback=fallback)
+    session = KickSession(KickSetup(ball_xy=(0.19, -0.025), direction_deg=-30.0, foot="auto", vision="truth",
+                                    config=config))
+    controller = session.controller
+    while controller.active and controller.phase is not Phase.EXECUTION:
+        session.step()
+    if not fallback:
+        assert controller.abort_reason == "unreachable" and not controller.turned_in_needed
+        return
+    assert session.foot == "left" and controller.abort_reason is None
+    assert controller.phase is Phase.EXECUTION and controller.turned_in_needed
+    assert controller.route is not None
+    assert controller.route.speed == pytest.approx(config.execution_speed * config.power * config.turned_in_power)
+    assert session.result()["turned_in_needed"] is True

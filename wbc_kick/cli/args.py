@@ -110,6 +110,13 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
                         metavar="RAD", help="a kick across the body of a ball outside the kicking foot turns the "
                                             "toe out this much, to reach farther out [rad, 0–0.8; 0: straight; "
                                             f"default {default.far_reach_yaw:g}]")
+    parser.add_argument("--turned-in-power", type=float_within(0.0, 1.0, low_open=True),
+                        default=default.turned_in_power, metavar="P",
+                        help="with --turned-in, a swing across the body to a turned-in cell runs at this share "
+                             f"of the execution speed [(0, 1], default {default.turned_in_power:g}]")
+    parser.add_argument("--no-turned-in-follow-through", action="store_true",
+                        help="with --turned-in, keep the full follow-through of a swing across the body to a "
+                             "turned-in cell (by default it ends near the turned-in cells)")
     parser.add_argument("--no-aim-in-planning", action="store_true",
                         help="with a kick model, plan the retraction for the request's own hit line, not for the "
                              "aimed one (the default before session 15)")
@@ -124,7 +131,8 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
                       weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum),
                       max_foot_yaw_in=args.max_foot_yaw_in,
                       max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, far_reach_yaw=args.far_reach_yaw,
-                      aim_in_planning=not args.no_aim_in_planning, **fields)
+                      aim_in_planning=not args.no_aim_in_planning, turned_in_power=args.turned_in_power,
+                      turned_in_follow_through=not args.no_turned_in_follow_through, **fields)
 
 
 def kick_flags(args: argparse.Namespace) -> str:
@@ -135,6 +143,8 @@ def kick_flags(args: argparse.Namespace) -> str:
     flags = " --turned-in" if args.turned_in else ""
     flags += " --no-turned-in-swing" if args.no_turned_in_swing else ""
     flags += " --no-aim-in-planning" if args.no_aim_in_planning else ""
+    flags += " --no-turned-in-follow-through" if args.no_turned_in_follow_through else ""
+    flags += f" --turned-in-power {args.turned_in_power:g}" if args.turned_in_power != default.turned_in_power else ""
     flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
     flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
     flags += f" --max-foot-yaw-in {args.max_foot_yaw_in:g}" if args.max_foot_yaw_in != default.max_foot_yaw_in else ""

@@ -93,12 +93,20 @@ def _cmd_retract(args: argparse.Namespace) -> int:
 
     ball = get_ball(args.ball_model)
     # What `wbc-kick kick` plans: the same grids (physical by default), δ, toe lift and foot rule.
-    grids = load_grids(args.stage, path=args.grid, foot=None if args.foot == "auto" else args.foot,
-                       turned_in=args.turned_in)
-    plan = plan_kick(_request_from_args(args, ball.radius), grids, ball.radius, delta=args.delta,
-                     planar=not args.three_d, toe_lift=args.toe_lift)
+    def plan_in(turned_in: bool) -> Any:
+        grids = load_grids(args.stage, path=args.grid, foot=None if args.foot == "auto" else args.foot,
+                           turned_in=turned_in)
+        return plan_kick(_request_from_args(args, ball.radius), grids, ball.radius, delta=args.delta,
+                         planar=not args.three_d, toe_lift=args.toe_lift)
+
+    plan = plan_in(args.turned_in)
+    # KickConfig.turned_in_fallback: a request no foot reaches without the turned-in cells is planned in them.
+    needed = not plan.reachable and not args.turned_in and args.grid is None
+    if needed:
+        plan = plan_in(True)
+        needed = plan.reachable
     result = {**plan.to_dict(), "grid": str(args.grid) if args.grid is not None else args.stage,
-              "toe_lift_m": args.toe_lift}
+              "toe_lift_m": args.toe_lift, "turned_in_needed": needed}
     if args.json:
         print(json.dumps(result, indent=2))
     else:

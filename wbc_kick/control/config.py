@@ -161,6 +161,30 @@ class KickConfig:
             from 2.08° / 6.89° (median / p90) to 1.96° / 6.36°, none fell; the requests reachable only
             through those cells, which ``turned_in_cells`` kicks too, left 7.6° off at the median and 2
             of their 29 fell.
+        turned_in_fallback: with ``turned_in_swing`` and without ``turned_in_cells``, a request
+            that no foot reaches without the turned-in cells (``foot="auto"``; with a fixed foot: that
+            foot) is kicked in them, as ``turned_in_cells`` would (slower across the body, its
+            follow-through cut, see ``turned_in_power``), instead of breaking off ``unreachable``; every
+            request reachable without them plans, and kicks, exactly as without this option. The
+            result says which kicks needed them (``turned_in_needed``).
+        turned_in_power: with ``turned_in_cells`` (or in a ``turned_in_fallback`` kick), a swing across the body
+            to a p_f in a turned-in cell (:func:`~wbc_kick.control.execution.execution_route`) runs at this
+            share of the execution speed (on top of ``power``; 1: full speed). The turned-in sole passes within
+            millimetres of the support foot's toe (stage 2 verified those cells standing, with no margin), and
+            the real foot, 2–4 cm behind and 8 mm below its command at full speed, hits that toe: the hit
+            knocked the support foot off the floor (230–250 N, 70 ms before the ball), or the foot, jammed
+            against the support foot, pushed the support sole over its outer edge. 4 of the nominal set's 200
+            kicks fell so (seed 0), 3 of the 73 turned-in kicks of a development draw (seed 9), 2 of 64 of
+            another (seed 10). 0.7 with ``turned_in_follow_through``: none fell (one of the four, 4 of seed 9's
+            and 2 of seed 10's were missed instead, the foot stopped by the support foot); the development draw
+            ``nominal_set.py --seed 8`` kicked 99 of 100 (100 at full speed), 1.64° / 9.13° off (median / p90;
+            1.59° / 9.27°), and the map still kicks 116 of 126. 0.8 still fell; 0.5 missed more.
+        turned_in_follow_through: with ``turned_in_cells`` (or in a ``turned_in_fallback`` kick), such a
+            swing cuts its follow-through back until its end is near a turned-in cell, as with an
+            obstacle: past p_f, v_h runs in front of the support foot's toe into cells a straight foot
+            reaches but this turned-in one does not, and the full follow-through pushed the foot onto
+            the support foot (leg-on-leg impulses of 10–50 N·s after contact, the support sole rolling
+            10° before it fell).
         approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
             (from a reachable point behind p_f), wherever the retraction ended.
         follow_through: how far past p_f the foot pushes along v_h [m].
@@ -220,6 +244,9 @@ class KickConfig:
     aim_in_planning: bool = True
     turned_in_cells: bool = False
     turned_in_swing: bool = True
+    turned_in_fallback: bool = True
+    turned_in_power: float = 0.7
+    turned_in_follow_through: bool = True
     approach_distance: float = 0.05
     follow_through: float = 0.06
     execution_dwell: float = 0.1
@@ -245,8 +272,10 @@ class KickConfig:
         if math.isnan(self.precision_max_deg) or self.precision_max_deg <= 0.0:
             raise ConfigError(f"precision_max_deg must be > 0 deg (inf: never break off), "
                               f"got {self.precision_max_deg!r}")
-        if not (math.isfinite(self.power) and 0.0 < self.power <= 1.0):
-            raise ConfigError(f"power must be within (0, 1], got {self.power!r}")
+        for name in ("power", "turned_in_power"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 < value <= 1.0):
+                raise ConfigError(f"{name} must be within (0, 1], got {value!r}")
         if self.retraction_mode not in ("climb", "ascent", "argmax"):
             raise ConfigError(f"retraction_mode must be 'climb', 'ascent' or 'argmax', got {self.retraction_mode!r}")
         if not (math.isfinite(self.toe_lift) and 0.0 <= self.toe_lift < 0.015):
@@ -270,7 +299,9 @@ class KickConfig:
         ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--far-reach-yaw``,
         ``--no-aim-in-planning``), as result files record them."""
         return {"turned_in_cells": self.turned_in_cells, "turned_in_swing": self.turned_in_swing,
+                "turned_in_fallback": self.turned_in_fallback,
                 "arm_abduction_rad": self.arm_abduction,
                 "yaw_momentum_weight": self.weights.yaw_momentum, "max_foot_yaw_in_rad": self.max_foot_yaw_in,
                 "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral, "far_reach_yaw_rad": self.far_reach_yaw,
-                "aim_in_planning": self.aim_in_planning}
+                "aim_in_planning": self.aim_in_planning, "turned_in_power": self.turned_in_power,
+                "turned_in_follow_through": self.turned_in_follow_through}

@@ -23,7 +23,7 @@ from wbc_kick.arrays import FloatArray, clip
 from wbc_kick.control.aimed_planning import AimedPlanner
 from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
-from wbc_kick.control.execution import execution_route
+from wbc_kick.control.execution import execution_route, turned_in_only
 from wbc_kick.control.feedforward import ServoFeedforward
 from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.control.formulation import Formulation, TickSolution
@@ -68,8 +68,12 @@ class KickController:
         direction: requested kick direction v_b in Σ_sup (unit, z = 0).
         dt: control period [s].
         obstacle: an opponent's leg on the floor (the grid's cells it blocks are masked), or None.
-        toe_source: a toe target that replaces the planned retraction (no ball is planned for).
-        head_source: the head's (yaw, pitch) target [rad], or None to hold the stance's.
+        toe_source: a toe target that replaces the planned retraction (no ball is planned for; the
+            stage-2 grid generator, the stabiliser experiment).
+        head_source: the head's (yaw, pitch) target [rad], asked every tick (a camera observer keeping
+            the ball in view), or None to hold the stance's.
+        posture_grid: the grid whose stage-1 postures guide the legs (None: the kicking foot's; the
+            stage-2 generator passes the grid it verifies).
         kick_model: aims the swing when the execution starts (:mod:`~wbc_kick.reach.aim`), or None.
     """
 
@@ -83,14 +87,9 @@ class KickController:
     dt: float = 0.01
     records: list[TickRecord] = field(default_factory=list)
     obstacle: Obstacle | None = None
-    #: Replaces the planned retraction (the stage-2 grid generator, the stabiliser experiment).
     toe_source: ToeTargetSource | None = None
-    #: Where the head should look (a camera observer keeping the ball in view), asked every tick.
     head_source: HeadTargetSource | None = None
-    #: The grid whose stage-1 postures guide the legs (None: the kicking foot's; the stage-2
-    #: generator passes the grid it verifies).
     posture_grid: ReachableGrid | None = None
-    #: Aims the swing so the predicted ball direction is the requested one (None: v_h = v_b).
     kick_model: KickModel | None = None
 
     def __post_init__(self) -> None:
@@ -101,6 +100,9 @@ class KickController:
         self.grid.prepare()  # its derived arrays now, not on the ticks that first read them
         gate = self.config.turned_in_swing and not self.config.turned_in_cells and self.grid.required_yaw is not None
         self._reach_grid = without_turned_in(self._free_grid).prepare() if gate else None
+        fallback = gate and self.config.turned_in_fallback
+        self._turned_in_cells = turned_in_only(self.grid) if self.config.turned_in_cells or fallback else None
+        self.turned_in_needed = False  # the request is reachable only in the turned-in cells (turned_in_fallback)
         self.phase, self.phase_start = Phase.PREPARATION, 0.0
         self.phases: list[dict[str, Any]] = []
         self.abort_reason: str | None = None
@@ -264,8 +266,11 @@ class KickController:
             return self._retraction(t, elapsed, tk)
         if self.phase is Phase.EXECUTION:
             return self._execution(t, elapsed, tk)
-        if self.phase is Phase.WRAP_UP:
-            return self._wrap_up(t, tk)
+        if self.phase is Phase.WRAP_UP:  # the foot back over its stand place, down, the CoM back between the feet
+            targets, done = self.wrapup.targets(t, tk, self.toe0, self.com0)
+            if done:
+                self._enter(Phase.DONE, t)
+            return targets
         return Targets(toe=self.toe0, com_xy=self.com0, polygon=self.both_feet.at(tk), toe_height_min=-1.0,
                        posture_reference=self._u_arms_in)
 
@@ -293,8 +298,7 @@ class KickController:
         step = c.retraction_speed * self.dt
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
                           polygon=self.support_polygon, foot_yaw=self.foot_yaw(self.grid, plan.geometry),
-                          toe_step=step, grid=self.grid,
-                          toe_height_min=TOE_ABOVE_SOLE + c.clearance)
+                          toe_step=step, grid=self.grid, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
         if c.retraction_mode == "ascent" and not self._tracking_argmax:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step
@@ -326,8 +330,9 @@ class KickController:
         if self.aim is not None and self.aim.error_deg > self.config.precision_max_deg:
             return self._break_off("low_precision")  # the kick model expects this swing to miss its direction
         self.execution_start_toe = tk.toe.copy()
-        self.route = execution_route(self.grid, tk.toe, geometry, self.config,
-                                     shorten_follow_through=self.obstacle is not None)
+        turned_in = self._turned_in_cells if self.config.turned_in_cells or self.turned_in_needed else None
+        self.route = execution_route(self.grid, tk.toe, geometry, self.config, self.obstacle is not None, self.foot,
+                                     turned_in)
         self._arrival: float | None = None
         self._enter(Phase.EXECUTION, t)
 
@@ -359,13 +364,6 @@ class KickController:
                        foot_weight=c.weights.foot_execution, toe_step=0.05,
                        toe_height_min=TOE_ABOVE_SOLE + c.clearance)
 
-    def _wrap_up(self, t: float, tk: TickKinematics) -> Targets:
-        """Foot back over its stand place, down, CoM back between the feet; then done."""
-        targets, done = self.wrapup.targets(t, tk, self.toe0, self.com0)
-        if done:
-            self._enter(Phase.DONE, t)
-        return targets
-
     # ------------------------------------------------------------------ break-off
 
     def _check_request(self, t: float, ball: BallEstimate) -> None:
@@ -381,9 +379,11 @@ class KickController:
         except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
             self.error_message = f"{type(exc).__name__}: {exc}"
             return self._break_off("error")
-        if self._reach_grid is not None and plan.reachable and not self.plans.plan(
-                position, self.direction, self.foot, self._reach_grid, self.planner.reference).reachable:
+        needed = self._reach_grid is not None and plan.reachable and not self.plans.plan(
+            position, self.direction, self.foot, self._reach_grid, self.planner.reference).reachable
+        if needed and not self.config.turned_in_fallback:
             return self._break_off("unreachable")  # turned_in_swing: the request may not need turned-in cells
+        self.turned_in_needed = needed
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
             free = self._plan(position, self._free_grid) if self.obstacle is not None else None
@@ -400,10 +400,9 @@ class KickController:
         return self.plans.plan(position, self.direction, self.foot, grid, self.planner)
 
     def _check_balance(self, t: float, com_meas: FloatArray, targets: Targets) -> None:
-        single_support = targets.polygon is self.support_polygon
-        if single_support and self.phase in (Phase.PREPARATION, Phase.RETRACTION, Phase.EXECUTION):
-            if targets.polygon.signed_distance(com_meas[:2]) < -self.config.com_margin_lost:
-                self._break_off("com_margin")
+        if self.single_support and self.phase in (Phase.PREPARATION, Phase.RETRACTION, Phase.EXECUTION) and \
+                targets.polygon.signed_distance(com_meas[:2]) < -self.config.com_margin_lost:
+            self._break_off("com_margin")
 
     def _break_off(self, reason: str) -> None:
         if self.abort_reason is None and self.phase in BREAKABLE:

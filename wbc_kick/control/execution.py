@@ -5,6 +5,7 @@ grid to p_f, and on through the ball along v_h.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -40,22 +41,49 @@ def approach_point(grid: ReachableGrid, toe: FloatArray, p_f: FloatArray, v_h: F
     return p_f
 
 
+def turned_in_only(grid: ReachableGrid) -> ReachableGrid | None:
+    """``grid``'s turned-in cells alone (stage 1 reached them only with the sole turned in),
+    prepared; None when it has none."""
+    if grid.required_yaw is None:
+        return None
+    return replace(grid, occupancy=grid.occupancy & np.isfinite(grid.required_yaw)).prepare()
+
+
+def turned_in_across(grid: ReachableGrid, geometry: KickGeometry, foot: str) -> bool:
+    """Whether the swing to ``geometry`` runs across the body (v_h towards the support foot) to a p_f
+    whose nearest reachable cell is a turned-in one (:class:`~wbc_kick.control.foot_yaw.FootYawTarget`)."""
+    if grid.required_yaw is None or (1.0 if foot == "left" else -1.0) * float(geometry.hit_direction[1]) >= 0.0:
+        return False
+    cell = grid.nearest_reachable(geometry.foot_target, grid.resolution * math.sqrt(3.0))
+    return cell is not None and bool(np.isfinite(grid.required_yaw[cell]))
+
+
 def execution_route(grid: ReachableGrid, toe: FloatArray, geometry: KickGeometry, config: KickConfig,
-                    shorten_follow_through: bool = False) -> ToeRoute:
+                    shorten_follow_through: bool = False, foot: str = "left",
+                    turned_in_cells: ReachableGrid | None = None) -> ToeRoute:
     """The toe route of the execution, at ``execution_speed × power`` [m/s].
 
     The ball leaves along the line from the toe centre to the ball centre at contact, so the last
     stretch before p_f runs along v_h even when the retraction ended off that line. With
     ``shorten_follow_through`` (an obstacle masks the grid) the follow-through is cut back until
     its end is near a reachable cell, so it does not carry the foot into the obstacle either.
+
+    With ``turned_in_cells`` (``KickConfig.turned_in_cells``: :func:`turned_in_only` of ``grid``), a
+    swing of ``foot`` across the body to a turned-in p_f (:func:`turned_in_across`) passes within
+    millimetres of the support foot's toe, and past p_f v_h runs towards it: it runs at
+    ``turned_in_power`` of the speed, and with ``turned_in_follow_through`` the support foot is its
+    obstacle: the follow-through ends near a turned-in cell (beyond them lie a straight foot's cells).
     """
     c = config
     p_f, v_h = geometry.foot_target, geometry.hit_direction
+    across = turned_in_cells is not None and turned_in_across(grid, geometry, foot)
+    cells = turned_in_cells if turned_in_cells is not None and across and c.turned_in_follow_through else grid
     approach = approach_point(grid, toe, p_f, v_h, c.approach_distance)
     follow = c.follow_through
-    if shorten_follow_through:
+    if shorten_follow_through or cells is not grid:
         near = grid.resolution * math.sqrt(3.0)
-        while follow > 0.0 and grid.nearest_reachable(p_f + v_h * follow, near) is None:
+        while follow > 0.0 and cells.nearest_reachable(p_f + v_h * follow, near) is None:
             follow = max(follow - 0.01, 0.0)
     points = grid_route(grid, toe, approach, np.array([p_f, p_f + v_h * follow]), c.clearance)
-    return ToeRoute(points, c.execution_speed * c.power, c.execution_acceleration)
+    speed = c.execution_speed * c.power * (c.turned_in_power if across else 1.0)
+    return ToeRoute(points, speed, c.execution_acceleration)

@@ -31,7 +31,7 @@ COLUMNS = ("trial", "ball_x", "ball_y", "direction_deg", "foot", "formulation", 
            "fell", "g_hat", "direction_error_deg", "lateral_deviation_max_m", "rolled_2m", "ball_distance_m",
            "ball_speed_mps", "foot_speed_at_contact_mps", "com_margin_min_m", "qp_failures", "tick_us_p50",
            "tick_us_p99", "direction_commanded_deg", "direction_predicted_deg", "precision_predicted_deg",
-           "error_predicted_deg", "kick_model")
+           "error_predicted_deg", "kick_model", "turned_in_needed")
 BACKENDS = ("loky", "threading", "dask")
 
 Row = dict[str, Any]
@@ -89,14 +89,18 @@ def split_reachable(setups: Sequence[KickSetup]) -> tuple[list[KickSetup], list[
     from wbc_kick.reach.planner import load_grids, plan_kick
     from wbc_kick.reach.request import KickRequest
 
-    grids = {(stage, turned_in): load_grids(stage, turned_in=turned_in)
-             for stage, turned_in in {(s.grid_stage, s.config.turned_in_cells) for s in setups}}
+    def turned_in(setup: KickSetup) -> bool:  # whether the kick may plan in the turned-in cells
+        c = setup.config
+        return c.turned_in_cells or (c.turned_in_swing and c.turned_in_fallback)
+
+    grids = {(stage, cells): load_grids(stage, turned_in=cells)
+             for stage, cells in {(s.grid_stage, turned_in(s)) for s in setups}}
     inside: list[KickSetup] = []
     outside: list[KickSetup] = []
     for setup in setups:
         radius = get_ball(setup.ball).radius
         request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
-        plan = plan_kick(request, grids[setup.grid_stage, setup.config.turned_in_cells], radius, setup.config.delta,
+        plan = plan_kick(request, grids[setup.grid_stage, turned_in(setup)], radius, setup.config.delta,
                          toe_lift=setup.config.toe_lift)
         ok = plan.reachable and plan.retraction.g_hat >= setup.config.g_hat_min
         (inside if ok else outside).append(setup)

@@ -172,7 +172,11 @@ class KickSession:
         if s.foot != "auto":
             return s.foot
         request = KickRequest.planar(*s.ball_xy, s.direction_deg, self.ball.radius, foot="auto")
-        return plan_kick(request, self._choice_grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift).foot
+        plan = plan_kick(request, self._choice_grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift)
+        if not plan.reachable and s.config.turned_in_swing and s.config.turned_in_fallback:
+            # No foot reaches it without the turned-in cells: the foot that reaches it in them.
+            plan = plan_kick(request, self.grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift)
+        return plan.foot
 
     def _stand_shift(self) -> float:
         """y [m] to add to a stand-frame point for Σ_sup (0 when the set-up is in Σ_sup)."""

@@ -63,6 +63,7 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "rolled_2m": outcome_ball.rolled_horizon,
         "ball_speed_mps": _round(outcome_ball.speed_after_contact_mps),
         "foot_speed_at_contact_mps": _round(session.foot_speed_at_contact()),
+        "turned_in_needed": c.turned_in_needed,
         **_retraction_distances(session),
         **_swing_result(session),
         "com_margin_min_m": _round(session.com_margin_min) if math.isfinite(session.com_margin_min) else None,
