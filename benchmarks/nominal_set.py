@@ -65,6 +65,14 @@ def precision_predictors(kicked: list[dict[str, Any]], figure: Path) -> dict[str
     return summary
 
 
+def _median(values: np.ndarray) -> float | None:
+    return round(float(np.median(values)), 3) if values.size else None
+
+
+def _p90(values: np.ndarray) -> float | None:
+    return round(float(np.percentile(values, 90)), 3) if values.size else None
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--kicks", type=int, default=200)
@@ -84,10 +92,20 @@ def main() -> None:
     errors = np.abs([r["direction_error_deg"] for r in kicked])
     predictors = precision_predictors(kicked, args.out.with_name(args.out.name + "_precision.png"))
     lateral = np.array([r["lateral_deviation_max_m"] for r in kicked])
+    # The kicks that needed the turned-in cells (KickConfig.turned_in_fallback) and the rest apart.
+    needed = [r for r in rows if bool(r.get("turned_in_needed"))]
+    rest = np.abs([r["direction_error_deg"] for r in kicked if not r.get("turned_in_needed")])
+    turned_in = np.abs([r["direction_error_deg"] for r in needed if r["outcome"] == "kicked"])
     summary = {**summarise(rows), "draws": draws,
                "direction_error_deg_median": round(float(np.median(errors)), 3) if errors.size else None,
                "direction_error_deg_p90": round(float(np.percentile(errors, 90)), 3) if errors.size else None,
                "lateral_deviation_m_median": round(float(np.median(lateral)), 4) if lateral.size else None,
+               "turned_in_needed": len(needed), "turned_in_needed_kicked": int(turned_in.size),
+               "turned_in_needed_fell": sum(bool(r["fell"]) for r in needed),
+               "direction_error_deg_median_turned_in_needed": _median(turned_in),
+               "direction_error_deg_p90_turned_in_needed": _p90(turned_in),
+               "direction_error_deg_median_without_turned_in": _median(rest),
+               "direction_error_deg_p90_without_turned_in": _p90(rest),
                **predictors,
                "kick_model": str(args.kick_model) if args.kick_model is not None else None,
                **config.variant(),

@@ -139,8 +139,8 @@ def kick_row(setup: KickSetup) -> Row:
     return result_row(setup, run_kick(setup))
 
 
-#: Columns of a sweep row that hold text; "fell" holds True/False; every other column a number.
-BOOL_COLUMNS = ("fell", "rolled_2m")
+#: Columns of a sweep row that hold text, and those that hold True/False; every other column a number.
+BOOL_COLUMNS = ("fell", "rolled_2m", "turned_in_needed")
 TEXT_COLUMNS = ("trial", "outcome", "abort_reason", "foot", "formulation", "kick_model")
 
 
