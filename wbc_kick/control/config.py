@@ -149,12 +149,11 @@ class KickConfig:
             11 (its model, the sole not yet turned out far out) it had cut seed 2's median from 2.62° to
             2.25° but raised its p90 from 8.3° to 10.3°.
         turned_in_cells: plan in the grids' turned-in cells too (in front of the support foot's
-            toe, reached only with the sole turned in; off by default). They make 14 more of the
-            map's 126 requests kickable without a fall (114 against 100), but on the nominal set 3
-            of 200 kicks fell with them and the direction error's p90 is 8.45° against 5.34° (the
-            kick model was trained without them; benchmarks/results/*_turned_in.*).
-        turned_in_swing: without ``turned_in_cells``, a request is still kicked only if it is
-            reachable without the turned-in cells, but its retraction and swing may pass them: a
+            toe, reached only with the sole turned in; off by default), for every request, and
+            choose the foot with them (the variant rows benchmarks/results/*_turned_in.*).
+        turned_in_swing: without ``turned_in_cells``, a request reachable without the turned-in
+            cells plans without needing them (``turned_in_fallback`` kicks the others), but its
+            retraction and swing may pass them: a
             ball in front of the kicking foot kicked outward needs its toe to come from the inside,
             past the support foot's toe, where only a turned-in foot clears it. On the development
             draw (``nominal_set.py --seed 7``, the kick model of the time) the direction error went

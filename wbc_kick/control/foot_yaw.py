@@ -11,9 +11,10 @@ over, so it holds only near the support foot (``KickConfig.max_foot_yaw_in``). I
 front of the support foot's toe, though, a straight foot's heel hits the support foot: stage 1
 reaches those cells only with the sole turned in and stores that yaw in the grid's
 ``required_yaw`` (:mod:`~wbc_kick.reach.kinematic_grid`). A kick whose foot target p_f lies in such a
-cell turns the sole to it, as stage 2 verified it. Only ``KickConfig.turned_in_cells`` kicks such a
-p_f; by default (``turned_in_swing``) the retraction and swing may pass those cells on the way to a
-p_f outside them, with the yaw of that p_f.
+cell turns the sole to it, as stage 2 verified it. ``KickConfig.turned_in_cells`` kicks such a p_f;
+by default (``turned_in_swing``) the retraction and swing may pass those cells on the way to a p_f
+outside them, with the yaw of that p_f, and only a request no foot reaches without them is kicked
+in them (``turned_in_fallback``).
 
 A kick across the body of a ball outside the kicking foot is the opposite case: its p_f lies far
 out (more than ``far_lateral`` from the support sole's axis) and the swing must come from farther
