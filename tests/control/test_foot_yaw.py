@@ -189,3 +189,25 @@ def test_by_default_a_request_only_the_turned_in_cells_reach_is_kicked_in_them(f
     assert controller.route is not None
     assert controller.route.speed == pytest.approx(config.execution_speed * config.power * config.turned_in_power)
     assert session.result()["turned_in_needed"] is True
+
+
+def test_the_fallback_leaves_a_request_reachable_without_the_turned_in_cells_bit_for_bit():
+    """A ball kicked −30° across the body from in front of the kicking foot (reachable without the
+    turned-in cells, its swing passing them) runs the same commands, tick for tick, with and without
+    ``turned_in_fallback``, through the execution and into the wrap-up."""
+    from wbc_kick.control.config import KickConfig
+    from wbc_kick.session.kick_session import KickSession
+    from wbc_kick.session.setup import KickSetup
+
+    commands = []
+    for fallback in (True, False):
+        session = KickSession(KickSetup(ball_xy=(0.16, 0.10), direction_deg=-30.0, vision="truth",
+                                        config=KickConfig(turned_in_fallback=fallback)))
+        run = []
+        for _ in range(320):
+            session.step()
+            if session.controller.u is not None:
+                run.append(session.controller.u.copy())
+        assert not session.controller.turned_in_needed and session.controller.phase.value in ("wrap-up", "done")
+        commands.append(np.array(run))
+    assert np.array_equal(commands[0], commands[1])
