@@ -205,7 +205,8 @@ def _fake_row(setup):
 
     row = dict.fromkeys(COLUMNS, 0.0)
     row.update(trial=trial_id(setup), foot="left", formulation="osqp", outcome="kicked", abort_reason=None,
-               fell=False, rolled_2m=True, kick_model=None, ball_x=setup.ball_xy[0], ball_y=setup.ball_xy[1])
+               fell=False, rolled_2m=True, turned_in_needed=False, kick_model=None, ball_x=setup.ball_xy[0],
+               ball_y=setup.ball_xy[1])
     return row
 
 
