@@ -68,7 +68,8 @@ def execution_route(grid: ReachableGrid, toe: FloatArray, geometry: KickGeometry
     ``shorten_follow_through`` (an obstacle masks the grid) the follow-through is cut back until
     its end is near a reachable cell, so it does not carry the foot into the obstacle either.
 
-    With ``turned_in_cells`` (``KickConfig.turned_in_cells``: :func:`turned_in_only` of ``grid``), a
+    With ``turned_in_cells`` (:func:`turned_in_only` of ``grid``; passed with ``KickConfig.turned_in_cells``
+    and for a ``turned_in_fallback`` kick), a
     swing of ``foot`` across the body to a turned-in p_f (:func:`turned_in_across`) passes within
     millimetres of the support foot's toe, and past p_f v_h runs towards it: it runs at
     ``turned_in_power`` of the speed, and with ``turned_in_follow_through`` the support foot is its
