@@ -97,8 +97,7 @@ def main() -> None:
     rest = np.abs([r["direction_error_deg"] for r in kicked if not r.get("turned_in_needed")])
     turned_in = np.abs([r["direction_error_deg"] for r in needed if r["outcome"] == "kicked"])
     summary = {**summarise(rows), "draws": draws,
-               "direction_error_deg_median": round(float(np.median(errors)), 3) if errors.size else None,
-               "direction_error_deg_p90": round(float(np.percentile(errors, 90)), 3) if errors.size else None,
+               "direction_error_deg_median": _median(errors), "direction_error_deg_p90": _p90(errors),
                "lateral_deviation_m_median": round(float(np.median(lateral)), 4) if lateral.size else None,
                "turned_in_needed": len(needed), "turned_in_needed_kicked": int(turned_in.size),
                "turned_in_needed_fell": sum(bool(r["fell"]) for r in needed),

@@ -293,6 +293,12 @@ class KickConfig:
                                "execution_dwell", "wrapup_settle_time", "replan_distance", "far_reach_lateral"),
                        allow_zero=True)
 
+    @property
+    def plans_in_turned_in_cells(self) -> bool:
+        """Whether a kick may plan its p_f in the turned-in cells: always (``turned_in_cells``), or
+        where the request needs them (``turned_in_fallback``, with ``turned_in_swing``)."""
+        return self.turned_in_cells or (self.turned_in_swing and self.turned_in_fallback)
+
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
         ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--far-reach-yaw``,

@@ -100,8 +100,7 @@ class KickController:
         self.grid.prepare()  # its derived arrays now, not on the ticks that first read them
         gate = self.config.turned_in_swing and not self.config.turned_in_cells and self.grid.required_yaw is not None
         self._reach_grid = without_turned_in(self._free_grid).prepare() if gate else None
-        fallback = gate and self.config.turned_in_fallback
-        self._turned_in_cells = turned_in_only(self.grid) if self.config.turned_in_cells or fallback else None
+        self._turned_in_cells = turned_in_only(self.grid) if self.config.plans_in_turned_in_cells else None
         self.turned_in_needed = False  # the request is reachable only in the turned-in cells (turned_in_fallback)
         self.phase, self.phase_start = Phase.PREPARATION, 0.0
         self.phases: list[dict[str, Any]] = []

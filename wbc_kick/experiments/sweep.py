@@ -89,19 +89,16 @@ def split_reachable(setups: Sequence[KickSetup]) -> tuple[list[KickSetup], list[
     from wbc_kick.reach.planner import load_grids, plan_kick
     from wbc_kick.reach.request import KickRequest
 
-    def turned_in(setup: KickSetup) -> bool:  # whether the kick may plan in the turned-in cells
-        c = setup.config
-        return c.turned_in_cells or (c.turned_in_swing and c.turned_in_fallback)
-
     grids = {(stage, cells): load_grids(stage, turned_in=cells)
-             for stage, cells in {(s.grid_stage, turned_in(s)) for s in setups}}
+             for stage, cells in {(s.grid_stage, s.config.plans_in_turned_in_cells) for s in setups}}
     inside: list[KickSetup] = []
     outside: list[KickSetup] = []
     for setup in setups:
         radius = get_ball(setup.ball).radius
         request = KickRequest.planar(*setup.ball_xy, setup.direction_deg, radius, foot=setup.foot)
-        plan = plan_kick(request, grids[setup.grid_stage, turned_in(setup)], radius, setup.config.delta,
-                         toe_lift=setup.config.toe_lift)
+        c = setup.config
+        plan = plan_kick(request, grids[setup.grid_stage, c.plans_in_turned_in_cells], radius, c.delta,
+                         toe_lift=c.toe_lift)
         ok = plan.reachable and plan.retraction.g_hat >= setup.config.g_hat_min
         (inside if ok else outside).append(setup)
     return inside, outside

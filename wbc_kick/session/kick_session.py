@@ -173,7 +173,7 @@ class KickSession:
             return s.foot
         request = KickRequest.planar(*s.ball_xy, s.direction_deg, self.ball.radius, foot="auto")
         plan = plan_kick(request, self._choice_grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift)
-        if not plan.reachable and s.config.turned_in_swing and s.config.turned_in_fallback:
+        if not plan.reachable and s.config.plans_in_turned_in_cells and self._choice_grids is not self.grids:
             # No foot reaches it without the turned-in cells: the foot that reaches it in them.
             plan = plan_kick(request, self.grids, self.ball.radius, s.config.delta, toe_lift=s.config.toe_lift)
         return plan.foot
