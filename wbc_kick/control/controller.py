@@ -23,10 +23,11 @@ from wbc_kick.arrays import FloatArray, clip
 from wbc_kick.control.aimed_planning import AimedPlanner
 from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
-from wbc_kick.control.execution import execution_route, turned_in_only
+from wbc_kick.control.execution import execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
-from wbc_kick.control.foot_yaw import FootYawTarget
+from wbc_kick.control.foot_yaw import FootYawTarget, turns_in
 from wbc_kick.control.formulation import Formulation, TickSolution
+from wbc_kick.control.kick_grids import KickGrids
 from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord, tick_record
 from wbc_kick.control.plan_memo import PlanMemo
 from wbc_kick.control.problem import TickQP
@@ -45,8 +46,8 @@ from wbc_kick.model.support import SupportPolygon, sole_footprint
 from wbc_kick.reach.aim import AimedKick, aim_in_grid
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.kick_model import KickModel
-from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
-from wbc_kick.reach.planner import KickPlan, without_turned_in
+from wbc_kick.reach.obstacle import Obstacle
+from wbc_kick.reach.planner import KickPlan
 from wbc_kick.reach.request import KickGeometry
 from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta_gradient, g_hat
 
@@ -94,13 +95,8 @@ class KickController:
 
     def __post_init__(self) -> None:
         self.support = other_foot(self.foot)
-        self._free_grid = self.grids[self.foot]
-        # With an obstacle the kick plans in the grid without the cells whose foot would touch it.
-        self.grid = self._free_grid if self.obstacle is None else mask_obstacle(self._free_grid, self.obstacle)
-        self.grid.prepare()  # its derived arrays now, not on the ticks that first read them
-        gate = self.config.turned_in_swing and not self.config.turned_in_cells and self.grid.required_yaw is not None
-        self._reach_grid = without_turned_in(self._free_grid).prepare() if gate else None
-        self._turned_in_cells = turned_in_only(self.grid) if self.config.plans_in_turned_in_cells else None
+        self.cells = KickGrids.build(self.grids[self.foot], self.obstacle, self.config)
+        self.grid = self.cells.planning  # the grid this tick's plan and swing move in
         self.turned_in_needed = False  # the request is reachable only in the turned-in cells (turned_in_fallback)
         self.phase, self.phase_start = Phase.PREPARATION, 0.0
         self.phases: list[dict[str, Any]] = []
@@ -116,7 +112,7 @@ class KickController:
         self.foot_yaw = FootYawTarget(self.config.max_foot_yaw, self.config.max_foot_yaw_in, self.foot,
                                       self.config.max_foot_yaw_in_lateral, self.config.far_reach_yaw,
                                       self.config.far_reach_lateral)
-        self.cell_postures = CellPostures(self.kin, (self.posture_grid or self._free_grid).prepare(), self.foot)
+        self.cell_postures = CellPostures(self.kin, (self.posture_grid or self.cells.free).prepare(), self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand
         self.u_stance = arms_out(self._u_arms_in, self.config.arm_abduction)
@@ -329,7 +325,7 @@ class KickController:
         if self.aim is not None and self.aim.error_deg > self.config.precision_max_deg:
             return self._break_off("low_precision")  # the kick model expects this swing to miss its direction
         self.execution_start_toe = tk.toe.copy()
-        turned_in = self._turned_in_cells if self.config.turned_in_cells or self.turned_in_needed else None
+        turned_in = self.cells.turned_in if self.config.turned_in_cells or self.turned_in_needed else None
         self.route = execution_route(self.grid, tk.toe, geometry, self.config, self.obstacle is not None, self.foot,
                                      turned_in)
         self._arrival: float | None = None
@@ -372,20 +368,25 @@ class KickController:
         if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
             position = np.array([position[0], position[1], self.ball_radius])
         try:
-            plan = self._plan(position, self.grid)
+            plan = self._plan(position, self.cells.planning)
         except InvalidRequestError:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
         except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
             self.error_message = f"{type(exc).__name__}: {exc}"
             return self._break_off("error")
-        needed = self._reach_grid is not None and plan.reachable and not self.plans.plan(
-            position, self.direction, self.foot, self._reach_grid, self.planner.reference).reachable
+        needed = self.cells.reach is not None and plan.reachable and not self.plans.plan(
+            position, self.direction, self.foot, self.cells.reach, self.planner.reference).reachable
         if needed and not self.config.turned_in_fallback:
             return self._break_off("unreachable")  # turned_in_swing: the request may not need turned-in cells
         self.turned_in_needed = needed
+        self.grid = self.cells.planning
+        if (self.cells.straight is not None and plan.reachable and not needed
+                and not turns_in(self.foot_yaw(self.grid, plan.geometry), self.foot)):
+            self.grid = self.cells.straight
+            plan = self._plan(position, self.grid)
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
-            free = self._plan(position, self._free_grid) if self.obstacle is not None else None
+            free = self._plan(position, self.cells.free) if self.obstacle is not None else None
             if not plan.reachable:
                 return self._break_off("obstacle" if free is not None and free.reachable else "unreachable")
             blocked = free is not None and free.retraction.g_hat >= self.config.g_hat_min

@@ -14,7 +14,11 @@ reaches those cells only with the sole turned in and stores that yaw in the grid
 cell turns the sole to it, as stage 2 verified it. ``KickConfig.turned_in_cells`` kicks such a p_f;
 by default (``turned_in_swing``) the retraction and swing may pass those cells on the way to a p_f
 outside them, with the yaw of that p_f, and only a request no foot reaches without them is kicked
-in them (``turned_in_fallback``).
+in them (``turned_in_fallback``). A swing whose yaw does not turn the toe in (:func:`turns_in`) keeps
+out of them: there its heel lies on the support foot's toe. The three kicks of the nominal sets that
+fell (far balls in front of the kicking foot kicked 24–45° outward) had their retraction point in
+such a cell with the sole turned 0.1 rad out; the real foot stopped 4 cm short against the support
+foot, and the swing from there stubbed the floor.
 
 A kick across the body of a ball outside the kicking foot is the opposite case: its p_f lies far
 out (more than ``far_lateral`` from the support sole's axis) and the swing must come from farther
@@ -32,7 +36,18 @@ import numpy as np
 
 from wbc_kick.geometry import direction_degrees
 from wbc_kick.reach.grid import ReachableGrid
+from wbc_kick.reach.kinematic_grid import TURN_IN_YAWS
 from wbc_kick.reach.request import KickGeometry
+
+#: A sole turned in by less than this [rad] is a straight foot for the turned-in cells: half the
+#: smallest turn stage 1 tried on them (:data:`~wbc_kick.reach.kinematic_grid.TURN_IN_YAWS`).
+STRAIGHT_FOOT_YAW = TURN_IN_YAWS[0] / 2
+
+
+def turns_in(yaw: float, foot: str) -> bool:
+    """Whether the kicking sole's yaw [rad, Σ_sup] turns ``foot``'s toe towards the support foot by at
+    least :data:`STRAIGHT_FOOT_YAW` (the left foot turns in with a negative yaw)."""
+    return (-yaw if foot == "left" else yaw) >= STRAIGHT_FOOT_YAW
 
 
 class FootYawTarget:

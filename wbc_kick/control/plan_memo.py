@@ -5,7 +5,8 @@ the connectivity check) is the dearest step of a tick after the QP (≈ 120 µs 
 at rest is seen a few µm apart from tick to tick (the support sole sways under Σ_sup), so replanning
 every tick mostly recomputes the same plan. :class:`PlanMemo` keeps it while the ball estimate stays
 within ``tolerance`` [m] of the position it was planned for, the direction is the same and the
-grid is the same object; a moving or re-estimated ball, a new direction or a masked grid replans.
+grid and the planner are the same objects; a moving or re-estimated ball, a new direction or a
+masked grid replans.
 """
 
 from __future__ import annotations
@@ -22,11 +23,12 @@ from wbc_kick.reach.request import KickRequest
 
 
 class PlanMemo:
-    """The last plan per grid, reused while the request stays within ``tolerance`` [m] (0: never)."""
+    """The last plan per grid and planner, reused while the request stays within ``tolerance`` [m]
+    (0: never)."""
 
     def __init__(self, tolerance: float) -> None:
         self.tolerance = tolerance
-        self._plans: dict[int, tuple[FloatArray, list[float], str, KickPlan]] = {}
+        self._plans: dict[tuple[int, int], tuple[FloatArray, list[float], str, KickPlan]] = {}
         #: Plans computed and plans reused (for profiles and tests).
         self.computed = 0
         self.reused = 0
@@ -34,11 +36,12 @@ class PlanMemo:
     def plan(self, position: FloatArray, direction: FloatArray, foot: str, grid: ReachableGrid,
              make: Callable[[KickRequest, ReachableGrid], KickPlan]) -> KickPlan:
         """``make(KickRequest(position, direction, foot), grid)``, or the plan kept for ``grid`` when
-        it was made for this direction and foot and a ball within the tolerance of ``position``
-        [m]. The request is built, and validated (:class:`~wbc_kick.errors.InvalidRequestError`),
-        only when a plan is made: a kept plan's ball is within the tolerance of a validated one and
-        not below the ground."""
-        kept = self._plans.get(id(grid))
+        it was made by this planner (a bound method counts as its function) for this direction and
+        foot and a ball within the tolerance of ``position`` [m]. The request is built, and
+        validated (:class:`~wbc_kick.errors.InvalidRequestError`), only when a plan is made: a kept
+        plan's ball is within the tolerance of a validated one and not below the ground."""
+        key = (id(grid), id(getattr(make, "__func__", make)))
+        kept = self._plans.get(key)
         if kept is not None and self.tolerance > 0.0:
             old_position, old_direction, old_foot, plan = kept
             # Floats, not numpy: on 3-vectors np.linalg.norm and np.array_equal cost ~8 µs each here.
@@ -51,5 +54,5 @@ class PlanMemo:
         request = KickRequest(position, direction, foot)
         plan = make(request, grid)
         self.computed += 1
-        self._plans[id(grid)] = (request.ball_position, np.asarray(direction, dtype=float).tolist(), foot, plan)
+        self._plans[key] = (request.ball_position, np.asarray(direction, dtype=float).tolist(), foot, plan)
         return plan
