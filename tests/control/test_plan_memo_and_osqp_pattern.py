@@ -51,6 +51,29 @@ def test_a_new_direction_or_another_grid_replans():
     assert make.calls == 3 and memo.reused == 0
 
 
+def test_each_planner_keeps_its_own_plan_of_a_grid():
+    """The controller's reach check (the reference planner) and its plan (the aimed one) may plan in
+    the same grid: neither is handed the other's plan, and a bound method counts as its function."""
+
+    class _Two:
+        def __init__(self) -> None:
+            self.calls = {"reference": 0, "aimed": 0}
+
+        def reference(self, request, grid):
+            self.calls["reference"] += 1
+            return "reference"
+
+        def aimed(self, request, grid):
+            self.calls["aimed"] += 1
+            return "aimed"
+
+    memo, planner, grid = PlanMemo(0.001), _Two(), object()
+    for _ in range(2):  # each bound-method access is a new object: still the same planner
+        assert memo.plan(*_request(0.16), grid, planner.reference) == "reference"
+        assert memo.plan(*_request(0.16), grid, planner.aimed) == "aimed"
+    assert planner.calls == {"reference": 1, "aimed": 1} and memo.reused == 2
+
+
 def test_a_kept_plan_still_refuses_a_ball_below_the_ground():
     memo, make, grid = PlanMemo(0.001), _Planner(), object()
     memo.plan(np.array([0.16, 0.1, 0.0003]), np.array([1.0, 0.0, 0.0]), "left", grid, make)

@@ -159,7 +159,9 @@ class KickConfig:
             draw (``nominal_set.py --seed 7``, the kick model of the time) the direction error went
             from 2.08° / 6.89° (median / p90) to 1.96° / 6.36°, none fell; the requests reachable only
             through those cells, which ``turned_in_cells`` kicks too, left 7.6° off at the median and 2
-            of their 29 fell.
+            of their 29 fell. Only a swing whose sole turns in (:func:`~wbc_kick.control.foot_yaw.turns_in`)
+            passes them (session 18): an outward kick's sole, 0.1 rad out, put its heel on the support
+            foot's toe there, and the three nominal falls of session 17 were such kicks.
         turned_in_fallback: with ``turned_in_swing`` and without ``turned_in_cells``, a request
             that no foot reaches without the turned-in cells (``foot="auto"``; with a fixed foot: that
             foot) is kicked in them, as ``turned_in_cells`` would (slower across the body, its
