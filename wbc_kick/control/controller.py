@@ -25,9 +25,9 @@ from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
-from wbc_kick.control.foot_yaw import FootYawTarget, turns_in
+from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.control.formulation import Formulation, TickSolution
-from wbc_kick.control.kick_grids import KickGrids
+from wbc_kick.control.kick_grids import KickGrids, SwingGridChoice
 from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord, tick_record
 from wbc_kick.control.plan_memo import PlanMemo
 from wbc_kick.control.problem import TickQP
@@ -112,6 +112,7 @@ class KickController:
         self.foot_yaw = FootYawTarget(self.config.max_foot_yaw, self.config.max_foot_yaw_in, self.foot,
                                       self.config.max_foot_yaw_in_lateral, self.config.far_reach_yaw,
                                       self.config.far_reach_lateral)
+        self.swing_grid = SwingGridChoice(self.cells, self.foot_yaw, self.foot)
         self.cell_postures = CellPostures(self.kin, (self.posture_grid or self.cells.free).prepare(), self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand
@@ -368,22 +369,19 @@ class KickController:
         if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
             position = np.array([position[0], position[1], self.ball_radius])
         try:
-            plan = self._plan(position, self.cells.planning)
+            reach = None if self.cells.reach is None else self.plans.plan(
+                position, self.direction, self.foot, self.cells.reach, self.planner.reference)
+            self.grid = self.swing_grid(reach)
+            plan = self._plan(position, self.grid)
         except InvalidRequestError:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
         except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
             self.error_message = f"{type(exc).__name__}: {exc}"
             return self._break_off("error")
-        needed = self.cells.reach is not None and plan.reachable and not self.plans.plan(
-            position, self.direction, self.foot, self.cells.reach, self.planner.reference).reachable
+        needed = reach is not None and plan.reachable and not reach.reachable
         if needed and not self.config.turned_in_fallback:
             return self._break_off("unreachable")  # turned_in_swing: the request may not need turned-in cells
         self.turned_in_needed = needed
-        self.grid = self.cells.planning
-        if (self.cells.straight is not None and plan.reachable and not needed
-                and not turns_in(self.foot_yaw(self.grid, plan.geometry), self.foot)):
-            self.grid = self.cells.straight
-            plan = self._plan(position, self.grid)
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
             free = self._plan(position, self.cells.free) if self.obstacle is not None else None

@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.execution import turned_in_only
+from wbc_kick.control.foot_yaw import FootYawTarget, turns_in
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
-from wbc_kick.reach.planner import without_turned_in
+from wbc_kick.reach.planner import KickPlan, without_turned_in
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,3 +48,23 @@ class KickGrids:
         straight = reach if reach is None or obstacle is None else without_turned_in(planning).prepare()
         turned_in = turned_in_only(planning) if config.plans_in_turned_in_cells else None
         return cls(free, planning, reach, straight, turned_in)
+
+
+class SwingGridChoice:
+    """The grid a request is planned in: ``cells.straight`` when it is reachable there (``reach``,
+    its reference plan in ``cells.reach``) and the swing to it does not turn the sole in
+    (:func:`~wbc_kick.control.foot_yaw.turns_in`, the yaw ``foot_yaw`` gives its geometry in
+    ``cells.planning``), else ``cells.planning``. Decided once per plan: the plan memo hands the
+    same plan back while the ball stays put, and the yaw's look-up is not free."""
+
+    def __init__(self, cells: KickGrids, foot_yaw: FootYawTarget, foot: str) -> None:
+        self.cells, self.foot_yaw, self.foot = cells, foot_yaw, foot
+        self._decided: tuple[KickPlan | None, bool] = (None, False)
+
+    def __call__(self, reach: KickPlan | None) -> ReachableGrid:
+        cells = self.cells
+        if reach is None or not reach.reachable or cells.straight is None:
+            return cells.planning
+        if reach is not self._decided[0]:
+            self._decided = (reach, not turns_in(self.foot_yaw(cells.planning, reach.geometry), self.foot))
+        return cells.straight if self._decided[1] else cells.planning
