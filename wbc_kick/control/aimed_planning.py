@@ -6,8 +6,12 @@ first turned by :func:`~wbc_kick.reach.aim.planning_turn` and the plan is made f
 so the toe waits at a retraction point on the line it will swing along; the plan keeps the
 request itself, which the aim at the start of the execution corrects against again from the toe's
 real place. The turn (two aims, ~10 ms) is kept while the ball stays within :data:`TURN_REUSE`
-of where it was found, in the same grid: a camera estimate replans every millimetre, and a turn
-moves by a fraction of a degree over a centimetre.
+of where it was found: a camera estimate replans every millimetre, and a turn moves by a
+fraction of a degree over a centimetre. The turn is kept whichever grid the next plan is made in:
+a straight swing (:class:`~wbc_kick.control.kick_grids.SwingGridChoice`) is planned right after the
+plan with the turned-in cells, and so aimed with the turn its line has there, where p_r lies on
+the line. Found anew in the grid without them, from a p_r beside the line, the turn left nominal
+seeds 1 and 2 farther off (p90 6.87° → 7.34° and 6.28° → 7.31°, 1 fall; session 18).
 """
 
 from __future__ import annotations
@@ -44,7 +48,7 @@ class AimedPlanner:
         self.foot = foot
         self.ball_radius = ball_radius
         self.kick_model = kick_model if config.aim_in_planning else None
-        self._turn: tuple[FloatArray, FloatArray, float, ReachableGrid] | None = None
+        self._turn: tuple[FloatArray, FloatArray, float] | None = None
         #: The last plan's turn of the request's direction [deg] (0 without one).
         self.turn_deg = 0.0
 
@@ -74,12 +78,12 @@ class AimedPlanner:
     def _turn_for(self, request: KickRequest, plan: KickPlan, grid: ReachableGrid) -> float:
         ball = np.asarray(request.ball_position, dtype=float)
         kept = self._turn
-        if kept is not None and kept[3] is grid and np.array_equal(kept[1], request.direction) \
+        if kept is not None and np.array_equal(kept[1], request.direction) \
                 and float(np.linalg.norm(ball - kept[0])) <= TURN_REUSE:
             return kept[2]
         assert self.kick_model is not None
         c = self.config
         turn = planning_turn(self.kick_model, request, plan.retraction.point, self.foot, self.ball_radius, grid,
                              c.follow_through, c.toe_lift)
-        self._turn = (ball, np.array(request.direction, dtype=float), turn, grid)
+        self._turn = (ball, np.array(request.direction, dtype=float), turn)
         return turn

@@ -369,19 +369,20 @@ class KickController:
         if self.config.planar:  # the paper's 2-D case: the ball rests on the floor
             position = np.array([position[0], position[1], self.ball_radius])
         try:
-            reach = None if self.cells.reach is None else self.plans.plan(
-                position, self.direction, self.foot, self.cells.reach, self.planner.reference)
-            self.grid = self.swing_grid(reach)
-            plan = self._plan(position, self.grid)
+            plan = self._plan(position, self.cells.planning)
         except InvalidRequestError:  # an impossible estimate (e.g. below ground) is an unreachable ball
             return self._break_off("unreachable")
         except Exception as exc:  # a bug: break off with reason "error", keep the message (never raise here)
             self.error_message = f"{type(exc).__name__}: {exc}"
             return self._break_off("error")
-        needed = reach is not None and plan.reachable and not reach.reachable
+        needed = self.cells.reach is not None and plan.reachable and not self.plans.plan(
+            position, self.direction, self.foot, self.cells.reach, self.planner.reference).reachable
         if needed and not self.config.turned_in_fallback:
             return self._break_off("unreachable")  # turned_in_swing: the request may not need turned-in cells
         self.turned_in_needed = needed
+        self.grid = self.swing_grid(plan, needed)
+        if self.grid is not self.cells.planning:
+            plan = self._plan(position, self.grid)
         if not plan.reachable or plan.retraction.g_hat < self.config.g_hat_min:
             # With an obstacle, the reason is the obstacle when the unmasked grid would do.
             free = self._plan(position, self.cells.free) if self.obstacle is not None else None

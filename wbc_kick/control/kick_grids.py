@@ -51,20 +51,21 @@ class KickGrids:
 
 
 class SwingGridChoice:
-    """The grid a request is planned in: ``cells.straight`` when it is reachable there (``reach``,
-    its reference plan in ``cells.reach``) and the swing to it does not turn the sole in
-    (:func:`~wbc_kick.control.foot_yaw.turns_in`, the yaw ``foot_yaw`` gives its geometry in
-    ``cells.planning``), else ``cells.planning``. Decided once per plan: the plan memo hands the
-    same plan back while the ball stays put, and the yaw's look-up is not free."""
+    """The grid a swing moves in: ``cells.straight`` when the request does not need the turned-in
+    cells and the swing to its plan in ``cells.planning`` does not turn the sole in
+    (:func:`~wbc_kick.control.foot_yaw.turns_in`, the yaw ``foot_yaw`` gives that plan's geometry),
+    else ``cells.planning``. Decided once per plan: the plan memo hands the same plan back while the
+    ball stays put, and the yaw's look-up (a nearest-cell search) need not run every tick."""
 
     def __init__(self, cells: KickGrids, foot_yaw: FootYawTarget, foot: str) -> None:
         self.cells, self.foot_yaw, self.foot = cells, foot_yaw, foot
         self._decided: tuple[KickPlan | None, bool] = (None, False)
 
-    def __call__(self, reach: KickPlan | None) -> ReachableGrid:
+    def __call__(self, plan: KickPlan, needed: bool) -> ReachableGrid:
+        """The grid for ``plan`` (made in ``cells.planning``); ``needed``: only the turned-in cells reach it."""
         cells = self.cells
-        if reach is None or not reach.reachable or cells.straight is None:
+        if needed or not plan.reachable or cells.straight is None:
             return cells.planning
-        if reach is not self._decided[0]:
-            self._decided = (reach, not turns_in(self.foot_yaw(cells.planning, reach.geometry), self.foot))
+        if plan is not self._decided[0]:
+            self._decided = (plan, not turns_in(self.foot_yaw(cells.planning, plan.geometry), self.foot))
         return cells.straight if self._decided[1] else cells.planning
