@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from wbc_kick.control.config import KickConfig
-from wbc_kick.control.execution import execution_route, turned_in_across, turned_in_only
-from wbc_kick.reach.planner import load_grids
+from wbc_kick.control.execution import execution_route, turned_in_across
+from wbc_kick.reach.planner import load_grids, turned_in_only
 from wbc_kick.reach.request import KickGeometry
 
 

@@ -5,12 +5,12 @@ grid to p_f, and on through the ball along v_h.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.config import KickConfig
+from wbc_kick.control.foot_yaw import required_yaw
 from wbc_kick.control.toe_route import ToeRoute
 from wbc_kick.control.wrapup import TOE_ABOVE_SOLE
 from wbc_kick.reach.grid import ReachableGrid
@@ -41,21 +41,12 @@ def approach_point(grid: ReachableGrid, toe: FloatArray, p_f: FloatArray, v_h: F
     return p_f
 
 
-def turned_in_only(grid: ReachableGrid) -> ReachableGrid | None:
-    """``grid``'s turned-in cells alone (stage 1 reached them only with the sole turned in),
-    prepared; None when it has none."""
-    if grid.required_yaw is None:
-        return None
-    return replace(grid, occupancy=grid.occupancy & np.isfinite(grid.required_yaw)).prepare()
-
-
 def turned_in_across(grid: ReachableGrid, geometry: KickGeometry, foot: str) -> bool:
     """Whether the swing to ``geometry`` runs across the body (v_h towards the support foot) to a p_f
-    whose nearest reachable cell is a turned-in one (:class:`~wbc_kick.control.foot_yaw.FootYawTarget`)."""
-    if grid.required_yaw is None or (1.0 if foot == "left" else -1.0) * float(geometry.hit_direction[1]) >= 0.0:
+    whose nearest reachable cell is a turned-in one (:func:`~wbc_kick.control.foot_yaw.required_yaw`)."""
+    if (1.0 if foot == "left" else -1.0) * float(geometry.hit_direction[1]) >= 0.0:
         return False
-    cell = grid.nearest_reachable(geometry.foot_target, grid.resolution * math.sqrt(3.0))
-    return cell is not None and bool(np.isfinite(grid.required_yaw[cell]))
+    return required_yaw(grid, geometry.foot_target) is not None
 
 
 def execution_route(grid: ReachableGrid, toe: FloatArray, geometry: KickGeometry, config: KickConfig,
@@ -68,12 +59,12 @@ def execution_route(grid: ReachableGrid, toe: FloatArray, geometry: KickGeometry
     ``shorten_follow_through`` (an obstacle masks the grid) the follow-through is cut back until
     its end is near a reachable cell, so it does not carry the foot into the obstacle either.
 
-    With ``turned_in_cells`` (:func:`turned_in_only` of ``grid``; passed with ``KickConfig.turned_in_cells``
-    and for a ``turned_in_fallback`` kick), a
-    swing of ``foot`` across the body to a turned-in p_f (:func:`turned_in_across`) passes within
-    millimetres of the support foot's toe, and past p_f v_h runs towards it: it runs at
-    ``turned_in_power`` of the speed, and with ``turned_in_follow_through`` the support foot is its
-    obstacle: the follow-through ends near a turned-in cell (beyond them lie a straight foot's cells).
+    With ``turned_in_cells`` (:func:`~wbc_kick.reach.planner.turned_in_only` of ``grid``; passed with
+    ``KickConfig.turned_in_cells`` and for a ``turned_in_fallback`` kick), a swing of ``foot`` across
+    the body to a turned-in p_f (:func:`turned_in_across`) passes within millimetres of the support
+    foot's toe, and past p_f v_h runs towards it: it runs at ``turned_in_power`` of the speed, and
+    with ``turned_in_follow_through`` the support foot is its obstacle: the follow-through ends near
+    a turned-in cell (beyond them lie a straight foot's cells).
     """
     c = config
     p_f, v_h = geometry.foot_target, geometry.hit_direction

@@ -50,6 +50,16 @@ def turns_in(yaw: float, foot: str) -> bool:
     return (-yaw if foot == "left" else yaw) >= STRAIGHT_FOOT_YAW
 
 
+def required_yaw(grid: ReachableGrid, point: np.ndarray) -> float | None:
+    """The yaw [rad] the reachable cell nearest ``point`` [m] (within a cell diagonal) needs: a
+    turned-in cell's; None for any other cell, or none near."""
+    if grid.required_yaw is None:
+        return None
+    cell = grid.nearest_reachable(point, grid.resolution * math.sqrt(3.0))
+    yaw = math.nan if cell is None else float(grid.required_yaw[cell])
+    return None if math.isnan(yaw) else yaw
+
+
 class FootYawTarget:
     """Yaw target [rad] of the kicking sole in Σ_sup, looked up once per swing geometry.
 
@@ -80,12 +90,8 @@ class FootYawTarget:
         self._required: float | None = None
 
     def required_yaw(self, grid: ReachableGrid, point: np.ndarray) -> float | None:
-        """The yaw [rad] the reachable cell nearest ``point`` [m] (within a cell diagonal) needs, if any."""
-        if grid.required_yaw is None:
-            return None
-        cell = grid.nearest_reachable(point, grid.resolution * math.sqrt(3.0))
-        yaw = math.nan if cell is None else float(grid.required_yaw[cell])
-        return None if math.isnan(yaw) else yaw
+        """:func:`required_yaw` of ``grid`` at ``point`` [m]."""
+        return required_yaw(grid, point)
 
     def __call__(self, grid: ReachableGrid, geometry: KickGeometry) -> float:
         """The target for a swing to ``geometry`` (p_f, v_h) in ``grid``."""

@@ -12,11 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from wbc_kick.control.config import KickConfig
-from wbc_kick.control.execution import turned_in_only
 from wbc_kick.control.foot_yaw import FootYawTarget, turns_in
 from wbc_kick.reach.grid import ReachableGrid
 from wbc_kick.reach.obstacle import Obstacle, mask_obstacle
-from wbc_kick.reach.planner import KickPlan, without_turned_in
+from wbc_kick.reach.planner import KickPlan, turned_in_only, without_turned_in
 
 
 @dataclass(frozen=True, eq=False)

@@ -70,6 +70,14 @@ def without_turned_in(grid: ReachableGrid) -> ReachableGrid:
                    meta={**grid.meta, "turned_in_cells": "dropped"})
 
 
+def turned_in_only(grid: ReachableGrid) -> ReachableGrid | None:
+    """``grid``'s turned-in cells alone (stage 1 reached them only with the sole turned in),
+    prepared; None when it has none."""
+    if grid.required_yaw is None:
+        return None
+    return replace(grid, occupancy=grid.occupancy & np.isfinite(grid.required_yaw)).prepare()
+
+
 @dataclass(frozen=True, eq=False)
 class KickPlan:
     """A planned kick in Σ_sup of the support foot.
