@@ -2,7 +2,7 @@
 the tables: the behaviour runs first, the timing runs last, so that the timings are taken with the
 machine to themselves.
 
-    MUJOCO_GL=egl python benchmarks/rerun_all.py            # everything, in order (~30 min on 2 cores)
+    MUJOCO_GL=egl python benchmarks/rerun_all.py            # everything, in order (~45 min on 2 cores)
     python benchmarks/rerun_all.py --list                   # the commands, numbered
     MUJOCO_GL=egl python benchmarks/rerun_all.py --from 31  # resume at command 31
 
@@ -26,6 +26,7 @@ from tqdm import tqdm
 
 ROOT = Path(__file__).resolve().parents[1]
 R = "benchmarks/results"
+_TILTED = f"--foot-tilt-retraction 0.5 --kick-model {R}/kick_model_tilted_retraction.json"
 _HANDS_HANGING = ("--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 --no-turned-in-swing "
                   f"--kick-model {R}/kick_model_hands_hanging.json")
 _TURNED_MODEL = f"--turned-in --kick-model {R}/kick_model_turned_in.json"
@@ -60,6 +61,14 @@ COMMANDS: tuple[str, ...] = (
     f"--json {R}/precision_breakoff.json",
     f"python benchmarks/map_clearance.py --csv {R}/map_turned_in.csv --json {R}/map_clearance.json",
     f"python benchmarks/aim_blocks.py --kicks 100 --seed 8 --json {R}/aim_blocks.json",
+    "python benchmarks/retraction_reach.py --kicks 200 --jobs 2",
+    f"python benchmarks/nominal_set.py --kicks 200 --jobs 2 {_TILTED} --out {R}/nominal_tilted_retraction",
+    f"wbc-kick experiment accuracy --kicks 50 --jobs 2 {_TILTED} --csv {R}/accuracy_tilted_retraction.csv "
+    f"--json {R}/accuracy_tilted_retraction.json",
+    f"wbc-kick experiment map --jobs 2 {_TILTED} --csv {R}/map_tilted_retraction.csv "
+    f"--json {R}/map_tilted_retraction.json",
+    f"python benchmarks/retraction_reach.py --kicks 200 --jobs 2 {_TILTED} "
+    f"--json {R}/retraction_reach_tilted_retraction.json",
     "python benchmarks/moving_ball.py --trials 12 --jobs 2",
     "python benchmarks/obstacle.py --trials 20 --jobs 2",
     f"wbc-kick experiment stabilizer --seeds 5 --plot {R}/stabilizer.png --json {R}/stabilizer.json",

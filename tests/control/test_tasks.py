@@ -116,7 +116,7 @@ def _typed_problem(qp: TickQP, tk, targets, torso_target) -> TickProblem:
     reference = qp.u_stance if targets.posture_reference is None else targets.posture_reference
     posture_weights = np.where(qp.upper_body, w.posture_upper, targets.posture_legs or w.posture_legs)
     objectives = [
-        foot_orientation_objective(tk, targets.foot_yaw, w.foot_tilt, w.foot_yaw),
+        foot_orientation_objective(tk, targets.foot_yaw, targets.foot_tilt or w.foot_tilt, w.foot_yaw),
         torso_objective(tk, torso_target, w.torso),
         com_objective(tk, targets.com_xy, com_height, w.com, w.com_height),
         yaw_momentum_objective(tk, w.yaw_momentum, qp.dt),
@@ -153,10 +153,15 @@ def test_the_built_problem_is_its_typed_tasks_and_limits(retraction_mode):
     qp = session.controller.qp
     assert len(problems) > 100 and any(args[1].ascent_gradient is not None for args in calls) == (
         retraction_mode == "ascent")
+    # The retraction lets the sole tilt (TaskWeights.foot_tilt_retraction), the preparation does not.
+    tilts = {args[1].foot_tilt for args in calls}
+    assert tilts == {0.0, qp.config.weights.foot_tilt_retraction}
     for problem, (tk, targets, torso_target) in zip(problems, calls, strict=True):
         if targets.com_height is None:
             targets = dataclasses.replace(targets, com_height=session.controller.com_height)
         typed = _typed_problem(qp, tk, targets, torso_target)
+        # Formulations that build their own tasks read the tick's weights from its context.
+        assert problem.context.weights.foot_tilt == (targets.foot_tilt or qp.config.weights.foot_tilt)
         assert problem.row_blocks == typed.row_blocks
         assert set(problem.objectives) == set(typed.objectives)
         scale = np.abs(typed.H).max()

@@ -77,7 +77,8 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     """The kick variant flags: ``--turned-in`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_cells`),
     ``--no-turned-in-swing`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_swing`),
     ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`), ``--yaw-momentum W``
-    (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`), ``--max-foot-yaw-in RAD``
+    (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`), ``--foot-tilt-retraction W``
+    (:attr:`~wbc_kick.control.config.TaskWeights.foot_tilt_retraction`), ``--max-foot-yaw-in RAD``
     (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`), ``--max-foot-yaw-in-lateral M``
     (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`), ``--far-reach-yaw RAD``
     (:attr:`~wbc_kick.control.config.KickConfig.far_reach_yaw`) and ``--no-aim-in-planning``
@@ -98,6 +99,12 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--yaw-momentum", type=float_within(0.0, 1000.0), default=default.weights.yaw_momentum,
                         metavar="W", help="weight of the tick's vertical angular momentum in the QP "
                                           f"[per (kg·m²/s)², default {default.weights.yaw_momentum:g}]")
+    parser.add_argument("--foot-tilt-retraction", type=float_within(0.0, 1000.0, low_open=True),
+                        default=default.weights.foot_tilt_retraction, metavar="W",
+                        help="weight of the kicking sole's tilt while it retracts [per rad², default "
+                             f"{default.weights.foot_tilt_retraction:g}: flat; 0.5 lets the sole roll out where the "
+                             "ankle's roll is at its limit, the variant --foot-tilt-retraction 0.5 --kick-model "
+                             "benchmarks/results/kick_model_tilted_retraction.json]")
     parser.add_argument("--max-foot-yaw-in", type=float_within(0.0, 0.8), default=default.max_foot_yaw_in,
                         metavar="RAD", help="largest yaw of the kicking sole turned towards the support foot, in "
                                             f"kicks across the body [rad, 0–0.8; default {default.max_foot_yaw_in:g}]")
@@ -128,7 +135,8 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
 
     return KickConfig(turned_in_cells=args.turned_in, turned_in_swing=not args.no_turned_in_swing,
                       arm_abduction=args.arm_abduction,
-                      weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum),
+                      weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum,
+                                                  foot_tilt_retraction=args.foot_tilt_retraction),
                       max_foot_yaw_in=args.max_foot_yaw_in,
                       max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, far_reach_yaw=args.far_reach_yaw,
                       aim_in_planning=not args.no_aim_in_planning, turned_in_power=args.turned_in_power,
@@ -147,6 +155,8 @@ def kick_flags(args: argparse.Namespace) -> str:
     flags += f" --turned-in-power {args.turned_in_power:g}" if args.turned_in_power != default.turned_in_power else ""
     flags += f" --arm-abduction {args.arm_abduction:g}" if args.arm_abduction != default.arm_abduction else ""
     flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
+    tilt = args.foot_tilt_retraction
+    flags += f" --foot-tilt-retraction {tilt:g}" if tilt != default.weights.foot_tilt_retraction else ""
     flags += f" --max-foot-yaw-in {args.max_foot_yaw_in:g}" if args.max_foot_yaw_in != default.max_foot_yaw_in else ""
     flags += f" --far-reach-yaw {args.far_reach_yaw:g}" if args.far_reach_yaw != default.far_reach_yaw else ""
     lateral = args.max_foot_yaw_in_lateral

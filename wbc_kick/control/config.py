@@ -26,6 +26,12 @@ class TaskWeights:
     foot: float = 200.0  # kicking-foot (toe) position tracking, per m²
     foot_execution: float = 2000.0  # the same during execution (the path must be followed fast)
     foot_tilt: float = 20.0  # sole parallel to the ground, per rad²
+    # While retracting, the toe row's error is clipped to the retraction step (4 mm at 0.4 m/s), so it
+    # pulls with 2 · foot · 0.004 = 1.6 per m; against foot_tilt 20 the sole tilts at most ~0.01 rad, and
+    # in kicks across the body the kicking ankle's roll sat at its limit 8 cm short of p_r
+    # (benchmarks/retraction_reach.py). Lower (the variant --foot-tilt-retraction 0.5, with its own kick
+    # model) the sole rolls out instead; a turned-in retraction, near the support foot, keeps foot_tilt.
+    foot_tilt_retraction: float = 20.0  # the sole's tilt while retracting, per rad² (20: flat, as foot_tilt)
     foot_yaw: float = 1.0  # toe along the kick direction, per rad²
     torso: float = 5.0  # torso inclination (the stabiliser's target), per rad²
     com: float = 200.0  # CoM ground projection towards its phase target, per m²
@@ -303,12 +309,14 @@ class KickConfig:
 
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
-        ``--yaw-momentum``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--far-reach-yaw``,
-        ``--no-aim-in-planning``), as result files record them."""
+        ``--yaw-momentum``, ``--foot-tilt-retraction``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``,
+        ``--far-reach-yaw``, ``--no-aim-in-planning``), as result files record them."""
         return {"turned_in_cells": self.turned_in_cells, "turned_in_swing": self.turned_in_swing,
                 "turned_in_fallback": self.turned_in_fallback,
                 "arm_abduction_rad": self.arm_abduction,
-                "yaw_momentum_weight": self.weights.yaw_momentum, "max_foot_yaw_in_rad": self.max_foot_yaw_in,
+                "yaw_momentum_weight": self.weights.yaw_momentum,
+                "foot_tilt_retraction_weight": self.weights.foot_tilt_retraction,
+                "max_foot_yaw_in_rad": self.max_foot_yaw_in,
                 "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral, "far_reach_yaw_rad": self.far_reach_yaw,
                 "aim_in_planning": self.aim_in_planning, "turned_in_power": self.turned_in_power,
                 "turned_in_follow_through": self.turned_in_follow_through}

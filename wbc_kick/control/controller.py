@@ -294,7 +294,8 @@ class KickController:
         step = c.retraction_speed * self.dt
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
                           polygon=self.support_polygon, foot_yaw=self.foot_yaw(self.grid, plan.geometry),
-                          toe_step=step, grid=self.grid, toe_height_min=TOE_ABOVE_SOLE + c.clearance)
+                          toe_step=step, grid=self.grid, toe_height_min=TOE_ABOVE_SOLE + c.clearance,
+                          foot_tilt=c.weights.foot_tilt if self.turned_in_needed else c.weights.foot_tilt_retraction)
         if c.retraction_mode == "ascent" and not self._tracking_argmax:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step

@@ -46,6 +46,7 @@ class Targets:
         polygon: the support polygon the CoM rows keep the CoM in.
         foot_yaw: toe yaw target [rad].
         foot_weight: toe weight of this tick (0: the configured default).
+        foot_tilt: the sole-tilt weight of this tick (0: the configured ``TaskWeights.foot_tilt``).
         toe_step: the per-tick clip of the toe move [m].
         ascent_gradient: ∇f_δ at the toe when the retraction ascends f_δ, else None.
         ascent_step: the ascent's step per tick [m].
@@ -62,6 +63,7 @@ class Targets:
     polygon: SupportPolygon
     foot_yaw: float = 0.0
     foot_weight: float = 0.0
+    foot_tilt: float = 0.0
     toe_step: float = 0.01
     ascent_gradient: FloatArray | None = None
     ascent_step: float = 0.0

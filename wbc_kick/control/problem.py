@@ -16,10 +16,12 @@ typed pieces use.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from wbc_kick.arrays import FloatArray
-from wbc_kick.control.config import KickConfig
+from wbc_kick.control.config import KickConfig, TaskWeights
 from wbc_kick.control.limits import (
     INF,
     POLYGON_ROWS,
@@ -114,6 +116,7 @@ class TickQP:
         # (weights, 2 diag(weights) + 2 w_reg I) of the posture and regularisation terms per leg
         # weight: they change only with the cell posture's leg weight, not every tick.
         self._diagonal: dict[float, tuple[FloatArray, FloatArray]] = {}
+        self._tilted: dict[float, TaskWeights] = {}
 
     def _posture_weights(self, legs: float) -> tuple[FloatArray, FloatArray]:
         """(weights, Hessian of the diagonal terms) with leg weight ``legs`` (0: the configured)."""
@@ -124,6 +127,15 @@ class TickQP:
             self._diagonal[legs] = (weights, hessian)
         return self._diagonal[legs]
 
+    def _weights(self, foot_tilt: float) -> TaskWeights:
+        """The configured weights, with the sole-tilt weight ``foot_tilt`` where it is not 0 (one
+        object per value, so the tick's context hands every formulation the weights it was built with)."""
+        if foot_tilt in (0.0, self.config.weights.foot_tilt):
+            return self.config.weights
+        if foot_tilt not in self._tilted:
+            self._tilted[foot_tilt] = replace(self.config.weights, foot_tilt=foot_tilt)
+        return self._tilted[foot_tilt]
+
     def build(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray, com_height: float,
               plan: KickPlan | None, retracting: bool) -> TickProblem:
         """This tick's QP: the tasks and limits of the phase's ``targets``, ``com_height`` [m] the CoM
@@ -133,7 +145,7 @@ class TickQP:
         Cost: Σ w ‖J Δu − r‖² over the :data:`RESIDUAL_TASKS` (weights [1/m², 1/rad², and for the
         yaw momentum w/dt² on J_L Δu in kg·m²]), the ascent term in "ascent" retraction, the
         posture Σ w_i (u_i + Δu_i − ref_i)² and w_reg ‖Δu‖². Rows: :data:`ROW_BLOCKS`."""
-        w = self.config.weights
+        w = self._weights(targets.foot_tilt)
         if targets.torso_attitude is not None:  # the stabiliser's inclination on top of the cell's torso
             torso_target = torso_target @ targets.torso_attitude
         if targets.com_height is not None:
