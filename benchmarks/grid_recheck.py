@@ -1,7 +1,7 @@
 """Stage 2 redone under the current physics, cell by cell against the committed physical grids.
 
     python benchmarks/grid_recheck.py [--foot left|right|both] [--yaw-momentum W] [--dwell-ticks N]
-                                      [--layers K,K,...] [--jobs 2] [--json FILE] [--save DIR]
+                                      [--kick-posture] [--layers K,K,...] [--jobs 2] [--json FILE] [--save DIR]
 
 The committed physical grids were verified in MuJoCo once, and extended later with the turned-in
 cells (README, "Reachable space"). When the scene's physics changes (session 16: the elliptic
@@ -11,7 +11,8 @@ changed, with the reasons of the committed and the new verdicts. ``--save DIR`` 
 grids there (``physical_<foot>.npz``), to be committed if they are to replace the old ones.
 ``--yaw-momentum W`` verifies at that weight of the vertical angular momentum task
 (:attr:`~wbc_kick.experiments.physical_grid.PhysicalGridSpec.yaw_momentum`; the committed grids
-were verified at 2), ``--dwell-ticks N`` gives each cell N control ticks instead of 8, ``--layers``
+were verified at 2), ``--dwell-ticks N`` gives each cell N control ticks instead of 8, ``--kick-posture``
+holds the kick's own posture instead of each cell's stage-1 one (the kicks run so), ``--layers``
 only those z-layers (the others are not compared).
 """
 
@@ -50,6 +51,7 @@ def recheck(foot: str, spec: PhysicalGridSpec, jobs: int,
                           for a, b in zip(committed.reason[changed], new.reason[changed], strict=True))
     kept_old, kept_new = committed.occupancy & visited, new.occupancy & visited
     summary = {"foot": foot, "yaw_momentum_weight": new.meta["yaw_momentum_weight"], "dwell_ticks": spec.dwell_ticks,
+               "cell_posture": spec.cell_posture,
                "stage1_cells": int(visited.sum()), "kept_committed": int(kept_old.sum()),
                "kept_new": int(kept_new.sum()), "kept_both": int((kept_old & kept_new).sum()),
                "verdicts_changed": int(changed.sum()),
@@ -66,13 +68,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--yaw-momentum", type=float, default=None, help="weight while verifying (default: the kick's)")
     parser.add_argument("--dwell-ticks", type=int, default=PhysicalGridSpec.dwell_ticks,
                         help="control ticks at each cell (default: the committed grids' 8)")
+    parser.add_argument("--kick-posture", action="store_true",
+                        help="verify with the kick's own posture (cell_posture off) instead of each cell's stage-1 one")
     parser.add_argument("--layers", type=str, default=None, help="comma-separated z-layer indices (default: all)")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--json", type=Path, default=Path("benchmarks/results/grid_recheck.json"))
     parser.add_argument("--save", type=Path, default=None, help="write the new grids into this folder")
     args = parser.parse_args(argv)
     try:
-        spec = PhysicalGridSpec(dwell_ticks=args.dwell_ticks, yaw_momentum=args.yaw_momentum)
+        spec = PhysicalGridSpec(dwell_ticks=args.dwell_ticks, yaw_momentum=args.yaw_momentum,
+                                cell_posture=not args.kick_posture)
         layers = None if args.layers is None else [int(k) for k in args.layers.split(",")]
         check_output_path(args.json, (".json",))
         if args.save is not None:

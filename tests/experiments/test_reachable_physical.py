@@ -71,6 +71,10 @@ def test_spec_weight_reaches_the_controller():
     for weight, expected in ((None, TaskWeights().yaw_momentum), (2.0, 2.0)):
         session, _ = _new_session(grid, PhysicalGridSpec(yaw_momentum=weight))
         assert session.controller.config.weights.yaw_momentum == expected
+    # The committed grids were verified in each cell's stage-1 posture; --kick-posture holds the kick's own.
+    for cell_posture in (True, False):
+        session, _ = _new_session(grid, PhysicalGridSpec(cell_posture=cell_posture))
+        assert session.controller.config.cell_posture is cell_posture
 
 
 def _cells_near(grid: ReachableGrid, layer: int, point: tuple[float, float], count: int) -> np.ndarray:

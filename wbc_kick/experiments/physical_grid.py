@@ -10,8 +10,8 @@ A cell is physically reachable when balance held and the reached point is within
 
 The controller's posture reference near each cell is that cell's stage-1 joint solution (the
 grid being verified carries them, ``KickConfig.cell_posture`` on; the kicks themselves run with it
-off, see there). Every visited cell gets a reason code
-(:data:`wbc_kick.reach.grid_file.CELL_REASONS`): ok, fell, com_margin,
+off, see there; ``PhysicalGridSpec.cell_posture`` False verifies with the kick's own posture). Every
+visited cell gets a reason code (:data:`wbc_kick.reach.grid_file.CELL_REASONS`): ok, fell, com_margin,
 qp_failure, collision (the kicking leg's geoms touched the support leg's in MuJoCo) or short; a
 short cell also records the joint whose limit stopped the toe (``blocked_joint``: the joint at a
 limit whose toe-Jacobian column points most along the remaining toe error). Cells stage 1 rejected
@@ -64,6 +64,9 @@ class PhysicalGridSpec:
             verifying (None: the kick's default, ``TaskWeights.yaw_momentum``). The committed grids
             were verified at 2, the default then; at today's 20 the toe is slower to settle, and
             half the cells end an 8-tick dwell more than 15 mm short (``benchmarks/grid_recheck.py``).
+        cell_posture: the controller's legs follow each cell's stage-1 posture (True, how every
+            committed grid was verified), or hold the kick's own posture strategy (False, as the kicks
+            run: legs towards the one-leg stance, the stand's CoM height, the sole straight ahead).
     """
 
     dwell_ticks: int = 8
@@ -71,6 +74,7 @@ class PhysicalGridSpec:
     mismatch: str = "none"
     seed: int = 0
     yaw_momentum: float | None = None
+    cell_posture: bool = True
 
     def __post_init__(self) -> None:
         if self.dwell_ticks < 1:
@@ -105,7 +109,8 @@ LIMIT_EPS = 1e-3
 def _new_session(grid: ReachableGrid, spec: PhysicalGridSpec) -> tuple[KickSession, HeldToeTarget]:
     """A session standing on the support foot, in retraction, its toe held where the target says
     (the foot is placed cell by cell; no ball is planned for), with the postures of ``grid``."""
-    config = KickConfig(hold_retraction=True, retraction_mode="argmax", cell_posture=True, weights=spec.weights)
+    config = KickConfig(hold_retraction=True, retraction_mode="argmax", cell_posture=spec.cell_posture,
+                        weights=spec.weights)
     setup = KickSetup(ball_xy=(0.6, 0.0), foot=grid.foot, config=config, mismatch=spec.mismatch, seed=spec.seed,
                       grid_stage="kinematic")
     target = HeldToeTarget()
@@ -249,7 +254,7 @@ def generate_physical_grid(kinematic: ReachableGrid, spec: PhysicalGridSpec | No
             reason[:, :, k] = np.where(kinematic.occupancy[:, :, k], CELL_REASONS.index("untested"), reason[:, :, k])
     meta = {**kinematic.meta, "verified_from": "kinematic", "dwell_ticks": spec.dwell_ticks,
             "tolerance_m": spec.tolerance, "mismatch": spec.mismatch, "seed": spec.seed,
-            "yaw_momentum_weight": spec.weights.yaw_momentum,
+            "yaw_momentum_weight": spec.weights.yaw_momentum, "cell_posture": spec.cell_posture,
             "support_foot": other_foot(kinematic.foot),
             "kinematic_cells": kinematic.reachable_count}
     if layers is not None:
