@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wbc_kick.control.config import KickConfig
-from wbc_kick.control.foot_yaw import FootYawTarget
+from wbc_kick.control.foot_yaw import FootYawTarget, required_yaw
 from wbc_kick.errors import ConfigError
 from wbc_kick.geometry import direction_vector
 from wbc_kick.reach.grid import ReachableGrid
@@ -124,7 +124,7 @@ def test_a_ball_in_front_of_the_support_toe_is_kicked_with_the_foot_turned_in():
     controller = session.controller
     assert result["outcome"] == "kicked" and not result["fell"], result["abort_reason"]
     assert controller.foot == "left" and controller.swing is not None
-    required = controller.foot_yaw.required_yaw(controller.grid, controller.swing.foot_target)
+    required = required_yaw(controller.grid, controller.swing.foot_target)
     assert required is not None and required < -0.15, "the swing's p_f is a turned-in cell (left: yaw < 0)"
     assert controller.foot_yaw(controller.grid, controller.swing) == required
 

@@ -89,16 +89,12 @@ class FootYawTarget:
         self._key: tuple[ReachableGrid, KickGeometry] | None = None
         self._required: float | None = None
 
-    def required_yaw(self, grid: ReachableGrid, point: np.ndarray) -> float | None:
-        """:func:`required_yaw` of ``grid`` at ``point`` [m]."""
-        return required_yaw(grid, point)
-
     def __call__(self, grid: ReachableGrid, geometry: KickGeometry) -> float:
         """The target for a swing to ``geometry`` (p_f, v_h) in ``grid``."""
         key = self._key
         if key is None or key[0] is not grid or key[1] is not geometry:
             self._key = (grid, geometry)
-            self._required = self.required_yaw(grid, geometry.foot_target)
+            self._required = required_yaw(grid, geometry.foot_target)
         if self._required is not None:
             return self._required
         lateral = self._side * float(geometry.foot_target[1])
