@@ -220,7 +220,8 @@ def table() -> str:
         native = whole.get("placo-native") or next((r for r in bench["rows"] if r["formulation"] == "placo-native"),
                                                    None)
         cells = [f"{name} p50 {w['tick_us_p50']:.0f} µs = {w['ratio_to_placo_native']:.1f}× placo-native, "
-                 f"p99 / p50 {w['p99_over_p50']:.2f}" for name in ("osqp", "daqp") if (w := whole.get(name))]
+                 f"p99 / p50 {w['p99_over_p50']:.2f}"
+                 for name in ("osqp", "osqp-admm", "daqp") if (w := whole.get(name))]
         if native is not None:
             cells.append(f"placo-native {native['tick_us_p50']:.0f} µs")
         machine = bench["machine"]

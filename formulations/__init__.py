@@ -15,6 +15,7 @@ from wbc_kick.errors import FormulationUnavailableError, UnknownNameError
 #: name → "module:attribute" of a formulation factory ``create(**settings) -> Formulation``.
 REGISTRY: dict[str, str] = {
     "osqp": "formulations.osqp_qp:create",
+    "osqp-admm": "formulations.osqp_qp:create_admm",
     "grid": "formulations.grid_dls:create",
     "qpsolvers-proxqp": "formulations.qpsolvers_qp:create_proxqp",
     "qpsolvers-daqp": "formulations.qpsolvers_qp:create_daqp",

@@ -23,11 +23,23 @@ row (about four ticks in ten here). On 2,494 recorded ticks of eight kicks
 (``python benchmarks/osqp_settings.py --kicks 8``) this takes 0.8× the time of ADMM alone at 1e-5
 at the median and a third at the p99, and is daqp's exact solution to rounding on every tick, where ADMM
 alone was 6 % off at the p90 and up to 42 % off.
+
+**The last tick's active set.** From one tick to the next the active set rarely changes, so each
+tick first solves the KKT system on the last tick's optimal set (corrected up to
+:data:`ACTIVE_SET_CHANGES` times, :func:`optimum_on`) and takes it where it is this tick's exact
+optimum, checked as the polish's is; only where it is not does ADMM run (warm-started from the last
+optimum) and polish. The answer is the same optimum either way (H ≻ 0: there is one), so the kick is
+the same to rounding. On the benchmark's four kicks ADMM then runs on 1.5 % of the ticks, and the
+solve's median falls from ~120 µs (ADMM 30, its data update 20, the polish 25, the rest the checks)
+to ~30 µs (``python benchmarks/bench_formulations.py``: rows ``osqp`` and ``osqp-admm``, the latter
+ADMM and its polish every tick). ``reuse_active_set=False`` turns it off.
 """
 
 from __future__ import annotations
 
+import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 import osqp
@@ -56,6 +68,10 @@ _STATUS = {
 #: every 10 iterations, with the same share of polished ticks.
 SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-3, "eps_rel": 1e-3,
             "max_iter": 4000, "adaptive_rho": True, "check_termination": 3, "scaling": 0}
+#: Corrections of the last tick's active set tried before ADMM runs (:func:`optimum_on`). On the
+#: 2,179 ticks of the benchmark's four kicks, 0 / 1 / 3 / 6 corrections solve 91.9 / 97.2 / 98.5 /
+#: 99.1 % of the ticks without ADMM; each costs one KKT solve (~8 µs), ADMM and its polish ~100 µs.
+ACTIVE_SET_CHANGES = 3
 #: ADMM's tolerance where the first polish fails (ADMM alone used it before the polish).
 REFINED_EPS = 1e-5
 #: A polished solution is the optimum if it violates no row by more than this [rad, m] and no
@@ -63,33 +79,70 @@ REFINED_EPS = 1e-5
 POLISH_VIOLATION, POLISH_DUAL = 1e-7, 1e-9
 
 
-def polished(problem: TickProblem, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float] | None:
+class ActiveSetOptimum(NamedTuple):
+    """The QP's optimum found on an active set: x, its ``problem.violation``, the multipliers y (m,
+    OSQP's signs: > 0 at an upper bound, 0 off the set) and the set (rows, which at the upper bound)."""
+
+    x: np.ndarray
+    violation: float
+    y: np.ndarray
+    active: np.ndarray
+    upper: np.ndarray
+
+
+def polished(problem: TickProblem, x: np.ndarray, y: np.ndarray) -> ActiveSetOptimum | None:
     """The exact optimum on the active set that ADMM's primal and dual iterate (x, y) indicate, with
     its ``problem.violation``, or None where that set is not the optimal one.
 
     A row is taken as active at its lower bound where z − l < −y, at its upper where u − z < y
-    (z = clip(A x, l, u); OSQP's rule, y > 0 on an upper bound). On those rows G x = b the KKT system
-    [H Gᵀ; G 0] [x; λ] = [−c; b] gives stationarity and complementarity; the solution is returned if
-    it is also primal feasible (violation ≤ POLISH_VIOLATION) and dual feasible (λ ≥ 0 on upper, ≤ 0
-    on lower bounds, within POLISH_DUAL): then it satisfies all of the QP's optimality conditions."""
+    (z = clip(A x, l, u); OSQP's rule, y > 0 on an upper bound); :func:`optimum_on` does the rest."""
     z = np.minimum(np.maximum(problem.A @ x, problem.lower), problem.upper)
     upper = problem.upper - z < y
-    active = upper | (z - problem.lower < -y)
-    n, k = problem.n, int(np.count_nonzero(active))
-    if k == 0:
-        kkt, rhs = problem.H, -problem.c
-    else:
-        G = problem.A[active]
-        kkt = np.zeros((n + k, n + k))
-        kkt[:n, :n], kkt[:n, n:], kkt[n:, :n] = problem.H, G.T, G
-        rhs = np.concatenate([-problem.c, np.where(upper[active], problem.upper[active], problem.lower[active])])
-    _, _, solution, info = lapack.dgesv(kkt, rhs)
-    if info != 0 or not np.isfinite(solution).all():
-        return None
-    if k and (np.where(upper[active], solution[n:], -solution[n:]) < -POLISH_DUAL).any():
-        return None
-    violation = problem.violation(solution[:n])
-    return (solution[:n], violation) if violation <= POLISH_VIOLATION else None
+    return optimum_on(problem, upper | (z - problem.lower < -y), upper)
+
+
+def optimum_on(problem: TickProblem, active: np.ndarray, upper: np.ndarray,
+               changes: int = 0) -> ActiveSetOptimum | None:
+    """The QP's optimum with the rows ``active`` held at their upper bound (where ``upper``) or their
+    lower bound, or None where that set is not the optimal one; with ``changes`` > 0 the set may be
+    corrected that many times first.
+
+    On the active rows G x = b the KKT system [H Gᵀ; G 0] [x; λ] = [−c; b] gives stationarity and
+    complementarity; the solution is returned if it is also primal feasible (no row violated by more
+    than POLISH_VIOLATION) and dual feasible (λ ≥ 0 on upper, ≤ 0 on lower bounds, within
+    POLISH_DUAL): then it satisfies all of the QP's optimality conditions, and H ≻ 0 makes it the
+    only optimum. A correction (a primal-dual active-set step) adds every violated row at the bound
+    it violates and drops every row whose multiplier has the wrong sign; it is not guaranteed to
+    converge, which is why the number is bounded and the answer checked."""
+    n = problem.n
+    A, lower, upper_bound = problem.A, problem.lower, problem.upper
+    for _ in range(changes + 1):
+        k = int(np.count_nonzero(active))
+        if k == 0:
+            kkt, rhs = problem.H, -problem.c
+        else:
+            G = A[active]
+            kkt = np.zeros((n + k, n + k))
+            kkt[:n, :n], kkt[:n, n:], kkt[n:, :n] = problem.H, G.T, G
+            rhs = np.concatenate([-problem.c, np.where(upper[active], upper_bound[active], lower[active])])
+        _, _, solution, info = lapack.dgesv(kkt, rhs)
+        if info != 0 or not math.isfinite(float(solution @ solution)):  # one number: NaN or inf anywhere
+            return None
+        x, multipliers = solution[:n], solution[n:]
+        ax = A @ x
+        below, above = lower - ax, ax - upper_bound
+        violation = float(np.maximum.reduce(np.maximum(below, above), initial=0.0))
+        wrong = np.zeros(len(active), dtype=bool)
+        if k:
+            wrong[active] = np.where(upper[active], multipliers, -multipliers) < -POLISH_DUAL
+        if violation <= POLISH_VIOLATION and not wrong.any():
+            y = np.zeros(problem.m)
+            y[active] = multipliers
+            return ActiveSetOptimum(x, violation, y, active, upper)
+        low, high = below > POLISH_VIOLATION, above > POLISH_VIOLATION
+        active = (active & ~wrong) | low | high
+        upper = (upper & ~low) | high
+    return None
 
 
 def _upper_pattern(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -135,24 +188,30 @@ class OsqpFormulation:
 
     name = "osqp"
 
-    def __init__(self, polish: bool = True, **settings: object) -> None:
+    def __init__(self, polish: bool = True, reuse_active_set: bool = True, **settings: object) -> None:
         self.polish = polish
+        self.reuse_active_set = polish and reuse_active_set
         self.settings = {**SETTINGS, **({} if polish else {"eps_abs": REFINED_EPS, "eps_rel": REFINED_EPS}),
                          **settings}
         self._solver: osqp.OSQP | None = None
         self._patterns: tuple[_Pattern, _Pattern] | None = None
+        #: The last tick's optimum and its active set (None: not found on an active set).
+        self._last: ActiveSetOptimum | None = None
         self.setups = 0
-        #: Ticks whose solution is the polished one after the first / after the refined ADMM.
-        self.polished, self.refined = 0, 0
+        #: Ticks whose solution is the polished one after the first / after the refined ADMM, and
+        #: ticks solved on the last tick's active set without ADMM.
+        self.polished, self.refined, self.reused = 0, 0, 0
         self._infinity = 1e30
 
     def reset(self) -> None:
         self._solver = None
         self._patterns = None
+        self._last = None
 
-    def _setup(self, problem: TickProblem, P: _Pattern, A: _Pattern) -> osqp.OSQP:
-        """A new workspace over the patterns, warm-started from the last solution if there is one."""
-        last = self._solver._solver.solution.x if self._solver is not None else None
+    def _setup(self, problem: TickProblem, P: _Pattern, A: _Pattern, warm: np.ndarray | None) -> osqp.OSQP:
+        """A new workspace over the patterns, warm-started from ``warm`` (the last tick's optimum) or
+        else the last workspace's solution, if there is one."""
+        last = warm if warm is not None else (self._solver._solver.solution.x if self._solver is not None else None)
         solver = self._solver = osqp.OSQP()
         solver.setup(P=P.csc(problem.H), q=problem.c, A=A.csc(problem.A), l=problem.lower, u=problem.upper,
                      **self.settings)
@@ -164,6 +223,18 @@ class OsqpFormulation:
 
     def solve(self, problem: TickProblem) -> TickSolution:
         t0 = time.perf_counter()
+        last = self._last
+        if self.reuse_active_set and last is not None and last.active.shape == (problem.m,) \
+                and last.x.shape == (problem.n,):
+            # From tick to tick the active set rarely changes: where the last one is still optimal
+            # its KKT solve is this tick's exact optimum, the polish's answer without ADMM.
+            found = optimum_on(problem, last.active, last.upper, ACTIVE_SET_CHANGES)
+            if found is not None:
+                self._last = found
+                self.reused += 1
+                return checked_solution(problem, found.x, "solved", 0.0, time.perf_counter() - t0, 0,
+                                        "solved on the last tick's active set", violation=found.violation)
+        self._last = None
         try:
             solver, patterns = self._solver, self._patterns
             if solver is None or patterns is None or patterns[1].shape != problem.A.shape:
@@ -171,15 +242,17 @@ class OsqpFormulation:
                 patterns[0].grow(problem.H)
                 patterns[1].grow(problem.A, problem.structure)
                 self._solver = None
-                solver = self._setup(problem, *patterns)
+                solver = self._setup(problem, *patterns, None if last is None else last.x)
             elif patterns[0].grow(problem.H) | patterns[1].grow(problem.A, problem.structure):
-                solver = self._setup(problem, *patterns)
+                solver = self._setup(problem, *patterns, None if last is None else last.x)
             else:
                 workspace = solver._solver
                 workspace.update_data_vec(q=problem.c, l=np.maximum(problem.lower, -self._infinity),
                                           u=np.minimum(problem.upper, self._infinity))
                 workspace.update_data_mat(P_x=problem.H.take(patterns[0].flat), P_i=None,
                                           A_x=problem.A.take(patterns[1].flat), A_i=None)
+                if last is not None and last.x.shape == (problem.n,) and last.y.shape == (problem.m,):
+                    workspace.warm_start(last.x, last.y)  # the workspace's own iterate is ticks old
             t1 = time.perf_counter()
             workspace = solver._solver
             workspace.solve()
@@ -212,11 +285,20 @@ class OsqpFormulation:
             return checked_solution(problem, workspace.solution.x if status in USABLE else None, status, t1 - t0,
                                     time.perf_counter() - t1, iterations, info.status,
                                     primal_residual=float(workspace.info.prim_res))
-        x, violation = found  # a polished solution's residual is its own violation
-        return checked_solution(problem, x, status, t1 - t0, time.perf_counter() - t1, iterations, info.status,
-                                violation=violation)
+        self._last = found  # a polished solution's residual is its own violation
+        return checked_solution(problem, found.x, status, t1 - t0, time.perf_counter() - t1, iterations,
+                                info.status, violation=found.violation)
 
 
-def create(polish: bool = True, **settings: object) -> OsqpFormulation:
-    """Registry factory (``polish=False``: ADMM alone, to 1e-5)."""
-    return OsqpFormulation(polish, **settings)
+def create(polish: bool = True, reuse_active_set: bool = True, **settings: object) -> OsqpFormulation:
+    """Registry factory (``polish=False``: ADMM alone, to 1e-5; ``reuse_active_set=False``: ADMM
+    and its polish every tick)."""
+    return OsqpFormulation(polish, reuse_active_set, **settings)
+
+
+def create_admm(**settings: object) -> OsqpFormulation:
+    """``osqp-admm``: ADMM and its polish every tick, no active set kept from tick to tick (what
+    ``osqp`` was before session 20; the benchmark's row of OSQP itself)."""
+    formulation = OsqpFormulation(polish=True, reuse_active_set=False, **settings)
+    formulation.name = "osqp-admm"
+    return formulation

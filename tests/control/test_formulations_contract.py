@@ -72,6 +72,7 @@ TOLERANCES: dict[str, Tolerance] = {
     # First-order/interior methods stop at their tolerances: rows met to ~eps, the cost to ~eps
     # (H has weak directions, λ_min ≈ 5e-4, where a small cost difference is a large Δx).
     "osqp": Tolerance(joint_limits=5e-5, com_polygon=5e-5, cost_gap=1e-5),
+    "osqp-admm": Tolerance(joint_limits=5e-5, com_polygon=5e-5, cost_gap=1e-5),
     # ProxQP differs between replays by up to ~1e-13 rad (seen), amplified by its iterations; its
     # cost stops up to 6e-5 above the optimum on retraction ticks (seen).
     "qpsolvers-proxqp": Tolerance(joint_limits=1e-6, com_polygon=1e-6, cost_gap=1e-4, determinism=1e-9),

@@ -72,3 +72,52 @@ def test_a_failed_polish_refines_admm_and_polishes_again(monkeypatch: pytest.Mon
     solution = OsqpFormulation().solve(problem)
     assert solution.status == "solved"
     assert 1e-12 < np.abs(solution.x - exact).max() < 1e-3
+
+
+def _nearby(problem: TickProblem, seed: int, scale: float) -> TickProblem:
+    """``problem`` with its linear term moved by ``scale`` (the next tick of a slowly changing QP)."""
+    rng = np.random.default_rng(100 + seed)
+    return TickProblem(problem.H, problem.c + scale * rng.normal(size=problem.n), problem.A, problem.lower,
+                       problem.upper, problem.row_blocks, problem.objectives, problem.x_scale)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_next_tick_is_solved_on_the_last_active_set_without_admm(seed: int) -> None:
+    """A tick close to the last one is solved on the last tick's active set (``reused``, no ADMM:
+    the polish counters stay), and the answer is daqp's exact optimum; with the reuse off, ADMM and
+    its polish run on every tick and give the same optimum."""
+    first, second = _problem(seed), _nearby(_problem(seed), seed, 1e-3)
+    osqp, admm = OsqpFormulation(), formulations.create("osqp-admm")
+    for problem in (first, second):
+        exact = formulations.create("daqp").solve(problem).x
+        np.testing.assert_allclose(osqp.solve(problem).x, exact, atol=1e-10)
+        np.testing.assert_allclose(admm.solve(problem).x, exact, atol=1e-10)
+    assert osqp.reused == 1 and osqp.polished + osqp.refined == 1
+    assert admm.reused == 0 and admm.polished + admm.refined == 2
+
+
+def test_a_changed_active_set_is_corrected_or_left_to_admm() -> None:
+    """A tick whose optimum holds three rows other than the last tick's: the last set alone is
+    refused (None), two primal-dual corrections reach the exact optimum. A tick farther off, whose
+    optimum the corrections do not reach, runs ADMM and its polish, and is exact too."""
+    problem = _problem(3)
+    osqp = OsqpFormulation()
+    osqp.solve(problem)
+    last = osqp._last
+    assert last is not None
+    moved = _nearby(problem, 3, 0.5)
+    exact = formulations.create("daqp").solve(moved).x
+    held = (np.abs(moved.A @ exact - moved.upper) < 1e-9) | (np.abs(moved.A @ exact - moved.lower) < 1e-9)
+    assert int((held != last.active).sum()) == 3
+    assert osqp_qp.optimum_on(moved, last.active, last.upper) is None
+    found = osqp_qp.optimum_on(moved, last.active, last.upper, changes=2)
+    assert found is not None and found.violation <= osqp_qp.POLISH_VIOLATION
+    np.testing.assert_allclose(found.x, exact, atol=1e-10)
+
+    problem = _problem(1)
+    osqp = OsqpFormulation()
+    osqp.solve(problem)
+    far = _nearby(problem, 1, 2.0)  # four rows change: three corrections do not get there
+    assert osqp_qp.optimum_on(far, osqp._last.active, osqp._last.upper, osqp_qp.ACTIVE_SET_CHANGES) is None
+    np.testing.assert_allclose(osqp.solve(far).x, formulations.create("daqp").solve(far).x, atol=1e-10)
+    assert osqp.reused == 0 and osqp.polished + osqp.refined == 2

@@ -118,7 +118,7 @@ def test_osqp_sets_up_again_when_a_new_entry_becomes_non_zero():
     A1 = np.diag(np.full(n, 3.0))
     A2 = A1.copy()
     A2[0, n - 1] = 2.0
-    osqp = formulations.create("osqp", eps_abs=1e-8, eps_rel=1e-8)
+    osqp = formulations.create("osqp", reuse_active_set=False, eps_abs=1e-8, eps_rel=1e-8)
     for tick, (A, seed) in enumerate([(A1, 1), (A2, 2), (A1, 3)], start=1):
         problem = _problem(A, seed)
         solution = osqp.solve(problem)
@@ -139,7 +139,7 @@ def test_osqp_stores_a_used_rows_whole_structure_at_once():
     A2[0, n - 1] = 2.0
     A3 = A2.copy()
     A3[1, 0] = -1.0
-    osqp = formulations.create("osqp", eps_abs=1e-8, eps_rel=1e-8)
+    osqp = formulations.create("osqp", reuse_active_set=False, eps_abs=1e-8, eps_rel=1e-8)
     for tick, (A, seed) in enumerate([(A1, 1), (A2, 2), (A3, 3)], start=1):
         problem = replace(_problem(A, seed), structure=structure)
         solution = osqp.solve(problem)

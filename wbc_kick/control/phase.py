@@ -133,4 +133,4 @@ def tick_record(t: float, phase: Phase, tk: TickKinematics, targets: Targets, co
         retraction_point=plan.retraction.point if plan is not None else np.full(3, np.nan),
         g_hat=plan.retraction.g_hat if plan is not None else math.nan, fdelta_gap=gap,
         violation=solution.constraint_violation, controller_time_s=now - marks[0],
-        stage_times_s=tuple(b - a for a, b in zip(marks, [*marks[1:], now], strict=True)))
+        stage_times_s=tuple([b - a for a, b in zip(marks, [*marks[1:], now], strict=True)]))

@@ -169,9 +169,12 @@ class TickQP:
         weights = np.array([toe_weight, toe_weight, toe_weight, w.foot_tilt, w.foot_tilt, w.foot_yaw, w.torso,
                             w.torso, w.torso, w.com, w.com, w.com_height, w.yaw_momentum / self.dt**2])
         J = tk.task_rows
-        JtW = J.T * weights
-        H = JtW @ J
-        c = JtW @ r
+        # H = Jᵀ W J as M Mᵀ with M = Jᵀ √W: numpy computes a product with its own transpose as one
+        # symmetric rank-k update (BLAS syrk), so H comes out exactly symmetric and needs no averaging.
+        root = np.sqrt(weights)
+        M = J.T * root
+        H = M @ M.T
+        c = M @ (root * r)
         objectives: tuple[str, ...] = RESIDUAL_TASKS
         if ascent:
             assert targets.ascent_gradient is not None
@@ -187,7 +190,6 @@ class TickQP:
         c *= -2.0
         H *= 2.0
         H += diagonal
-        H = 0.5 * (H + H.T)
         A, lower, upper = self._A.copy(), self._lower.copy(), self._upper.copy()
         blocks = self.row_blocks
         joints = blocks["joint_limits"]
