@@ -29,10 +29,10 @@ tick first solves the KKT system on the last tick's optimal set (corrected up to
 :data:`ACTIVE_SET_CHANGES` times, :func:`optimum_on`) and takes it where it is this tick's exact
 optimum, checked as the polish's is; only where it is not does ADMM run (warm-started from the last
 optimum) and polish. The answer is the same optimum either way (H ≻ 0: there is one), so the kick is
-the same to rounding. On the benchmark's four kicks ADMM then runs on 1.5 % of the ticks, and the
-solve's median falls from ~120 µs (ADMM 30, its data update 20, the polish 25, the rest the checks)
-to ~30 µs (``python benchmarks/bench_formulations.py``: rows ``osqp`` and ``osqp-admm``, the latter
-ADMM and its polish every tick). ``reuse_active_set=False`` turns it off.
+the same to rounding. On the benchmark's four kicks ADMM then runs on 0.7 % of the ticks (four of
+them the kicks' first), and the solve's median falls from ~120 µs (ADMM 30, its data update 20, the
+polish 25, the rest the checks) to ~25 µs (``python benchmarks/bench_formulations.py``: rows ``osqp``
+and ``osqp-admm``, the latter ADMM and its polish every tick). ``reuse_active_set=False`` turns it off.
 """
 
 from __future__ import annotations
@@ -69,9 +69,11 @@ _STATUS = {
 SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-3, "eps_rel": 1e-3,
             "max_iter": 4000, "adaptive_rho": True, "check_termination": 3, "scaling": 0}
 #: Corrections of the last tick's active set tried before ADMM runs (:func:`optimum_on`). On the
-#: 2,179 ticks of the benchmark's four kicks, 0 / 1 / 3 / 6 corrections solve 91.9 / 97.2 / 98.5 /
-#: 99.1 % of the ticks without ADMM; each costs one KKT solve (~8 µs), ADMM and its polish ~100 µs.
-ACTIVE_SET_CHANGES = 3
+#: 2,179 ticks of the benchmark's four kicks, 0 / 1 / 3 / 6 / 10 corrections solve 91.9 / 97.2 / 98.5 /
+#: 99.1 / 99.3 % of the ticks without ADMM. A correction costs one KKT solve (~8 µs); ADMM from the
+#: last optimum, where the set has changed that much, took ~45 iterations and ~550 µs (p50), so the
+#: fewer such ticks, the lower the p99.
+ACTIVE_SET_CHANGES = 10
 #: ADMM's tolerance where the first polish fails (ADMM alone used it before the polish).
 REFINED_EPS = 1e-5
 #: A polished solution is the optimum if it violates no row by more than this [rad, m] and no
