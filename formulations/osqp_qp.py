@@ -190,9 +190,11 @@ class OsqpFormulation:
 
     name = "osqp"
 
-    def __init__(self, polish: bool = True, reuse_active_set: bool = True, **settings: object) -> None:
+    def __init__(self, polish: bool = True, reuse_active_set: bool = True,
+                 active_set_changes: int = ACTIVE_SET_CHANGES, **settings: object) -> None:
         self.polish = polish
         self.reuse_active_set = polish and reuse_active_set
+        self.active_set_changes = active_set_changes
         self.settings = {**SETTINGS, **({} if polish else {"eps_abs": REFINED_EPS, "eps_rel": REFINED_EPS}),
                          **settings}
         self._solver: osqp.OSQP | None = None
@@ -230,7 +232,7 @@ class OsqpFormulation:
                 and last.x.shape == (problem.n,):
             # From tick to tick the active set rarely changes: where the last one is still optimal
             # its KKT solve is this tick's exact optimum, the polish's answer without ADMM.
-            found = optimum_on(problem, last.active, last.upper, ACTIVE_SET_CHANGES)
+            found = optimum_on(problem, last.active, last.upper, self.active_set_changes)
             if found is not None:
                 self._last = found
                 self.reused += 1
@@ -292,15 +294,16 @@ class OsqpFormulation:
                                 info.status, violation=found.violation)
 
 
-def create(polish: bool = True, reuse_active_set: bool = True, **settings: object) -> OsqpFormulation:
+def create(polish: bool = True, reuse_active_set: bool = True, active_set_changes: int = ACTIVE_SET_CHANGES,
+           **settings: object) -> OsqpFormulation:
     """Registry factory (``polish=False``: ADMM alone, to 1e-5; ``reuse_active_set=False``: ADMM
-    and its polish every tick)."""
-    return OsqpFormulation(polish, reuse_active_set, **settings)
+    and its polish every tick; ``active_set_changes``: corrections of the last active set tried)."""
+    return OsqpFormulation(polish, reuse_active_set, active_set_changes, **settings)
 
 
 def create_admm(**settings: object) -> OsqpFormulation:
     """``osqp-admm``: ADMM and its polish every tick, no active set kept from tick to tick (what
     ``osqp`` was before session 20; the benchmark's row of OSQP itself)."""
-    formulation = OsqpFormulation(polish=True, reuse_active_set=False, **settings)
+    formulation = OsqpFormulation(True, False, ACTIVE_SET_CHANGES, **settings)
     formulation.name = "osqp-admm"
     return formulation
