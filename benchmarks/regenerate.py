@@ -53,7 +53,7 @@ def _run_power_sweep(powers: list[float]) -> None:
 
 #: The rows run with the committed kick model, without one, and the variants (turned-in cells, with the
 #: committed model and with one trained with them; the hands hanging as they stand, the default before
-#: session 9, with the kick model trained so):
+#: session 9, with the kick model trained so; session 19's default, with its kick model):
 #: (file suffix, label, CLI flag). A variant whose file is missing has no row.
 RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", " --kick-model none"),
                    ("_turned_in", "kick model aims, turned-in cells too", " --turned-in"),
@@ -63,7 +63,10 @@ RESULT_VARIANTS = (("", "kick model aims", ""), ("_no_model", "no kick model", "
                     "limited to 0.1 rad across the body too, the toe not turned out far out, the swing kept out of "
                     "the turned-in cells, kick model trained so",
                     " --arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 --no-turned-in-swing"
-                    " --kick-model benchmarks/results/kick_model_hands_hanging.json"))
+                    " --kick-model benchmarks/results/kick_model_hands_hanging.json"),
+                   ("_session19", "session 19's default: the toe's retraction weight 200, no lean across the body, "
+                    "kick model M26", " --foot-retraction 200 --across-lean 0 --kick-model "
+                    "benchmarks/results/kick_model_m26.json"))
 
 
 #: The map row also counts the requests kicked within this many degrees of their direction.

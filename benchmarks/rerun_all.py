@@ -26,7 +26,9 @@ from tqdm import tqdm
 
 ROOT = Path(__file__).resolve().parents[1]
 R = "benchmarks/results"
-_TILTED = f"--foot-tilt-retraction 0.5 --kick-model {R}/kick_model_tilted_retraction.json"
+_SESSION19 = "--foot-retraction 200 --across-lean 0"
+_TILTED = f"{_SESSION19} --foot-tilt-retraction 0.5 --kick-model {R}/kick_model_tilted_retraction.json"
+_M26 = f"{_SESSION19} --kick-model {R}/kick_model_m26.json"
 _HANDS_HANGING = ("--arm-abduction 0 --yaw-momentum 2 --max-foot-yaw-in 0.1 --far-reach-yaw 0 --no-turned-in-swing "
                   f"--kick-model {R}/kick_model_hands_hanging.json")
 _TURNED_MODEL = f"--turned-in --kick-model {R}/kick_model_turned_in.json"
@@ -42,6 +44,7 @@ COMMANDS: tuple[str, ...] = (
     f"python benchmarks/nominal_set.py --kicks 200 --jobs 2 --turned-in --out {R}/nominal_turned_in",
     f"python benchmarks/nominal_set.py --kicks 200 --jobs 2 {_TURNED_MODEL} --out {R}/nominal_turned_in_model",
     f"python benchmarks/nominal_set.py --kicks 200 --jobs 2 {_HANDS_HANGING} --out {R}/nominal_hands_hanging",
+    f"python benchmarks/nominal_set.py --kicks 200 --jobs 2 {_M26} --out {R}/nominal_session19",
     f"python benchmarks/nominal_set.py --kicks 300 --jobs 2 --seed 1 --out {R}/nominal_seed1",
     f"python benchmarks/nominal_set.py --kicks 300 --jobs 2 --seed 2 --out {R}/nominal_seed2",
     f"wbc-kick experiment accuracy --kicks 50 --jobs 2 --csv {R}/accuracy.csv --plot {R}/accuracy.png "
@@ -50,6 +53,8 @@ COMMANDS: tuple[str, ...] = (
     f"--json {R}/accuracy_no_model.json",
     f"wbc-kick experiment accuracy --kicks 50 --jobs 2 {_HANDS_HANGING} --csv {R}/accuracy_hands_hanging.csv "
     f"--json {R}/accuracy_hands_hanging.json",
+    f"wbc-kick experiment accuracy --kicks 50 --jobs 2 {_M26} --csv {R}/accuracy_session19.csv "
+    f"--json {R}/accuracy_session19.json",
     f"wbc-kick experiment map --jobs 2 --csv {R}/map.csv --plot {R}/map.png --json {R}/map.json",
     f"wbc-kick experiment map --jobs 2 --kick-model none --csv {R}/map_no_model.csv --json {R}/map_no_model.json",
     f"wbc-kick experiment map --jobs 2 --turned-in --csv {R}/map_turned_in.csv --json {R}/map_turned_in.json",
@@ -57,6 +62,7 @@ COMMANDS: tuple[str, ...] = (
     f"--json {R}/map_turned_in_model.json",
     f"wbc-kick experiment map --jobs 2 {_HANDS_HANGING} --csv {R}/map_hands_hanging.csv "
     f"--json {R}/map_hands_hanging.json",
+    f"wbc-kick experiment map --jobs 2 {_M26} --csv {R}/map_session19.csv --json {R}/map_session19.json",
     f"python benchmarks/precision_breakoff.py --csv {R}/nominal.csv {R}/map.csv --thresholds 3,5,8 "
     f"--json {R}/precision_breakoff.json",
     f"python benchmarks/map_clearance.py --csv {R}/map_turned_in.csv --json {R}/map_clearance.json",

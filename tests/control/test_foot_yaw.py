@@ -84,8 +84,9 @@ def test_a_kick_across_the_body_from_far_out_turns_the_toe_out():
 
 def test_the_toe_turned_out_reaches_the_swing_of_a_ball_outside_the_kicking_foot():
     """A ball 4 cm outside the left foot kicked 44° across (a kick of the nominal set that left 34°
-    off): straight, the retraction stalls with the toe 10 cm beside the hit line and the foot
-    sweeps sideways into the ball; turned out, it starts the swing about 5 cm nearer the line."""
+    off): straight, the retraction stalls with the toe 5 cm beside the hit line (10 cm with session 19's
+    weaker retraction pull, ``TaskWeights.foot_retraction`` 200) and the foot sweeps sideways into the
+    ball; turned out, it starts the swing about 4 cm nearer the line."""
     from wbc_kick.session.kick_session import KickSession
     from wbc_kick.session.setup import KickSetup
 
@@ -97,7 +98,7 @@ def test_the_toe_turned_out_reaches_the_swing_of_a_ball_outside_the_kicking_foot
     for result in results.values():
         assert result["outcome"] == "kicked" and not result["fell"] and result["foot"] == "left"
     straight, turned = (abs(results[y]["swing_features"]["lateral_offset_m"]) for y in (0.0, 0.5))
-    assert straight > 0.08 and turned < straight - 0.03, (straight, turned)
+    assert straight > 0.04 and turned < straight - 0.03, (straight, turned)  # seen: 5.1 cm, 1.4 cm
     assert abs(results[0.5]["direction_error_deg"]) < abs(results[0.0]["direction_error_deg"]) - 10.0
 
 

@@ -78,7 +78,9 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
     ``--no-turned-in-swing`` (:attr:`~wbc_kick.control.config.KickConfig.turned_in_swing`),
     ``--arm-abduction RAD`` (:attr:`~wbc_kick.control.config.KickConfig.arm_abduction`), ``--yaw-momentum W``
     (:attr:`~wbc_kick.control.config.TaskWeights.yaw_momentum`), ``--foot-tilt-retraction W``
-    (:attr:`~wbc_kick.control.config.TaskWeights.foot_tilt_retraction`), ``--max-foot-yaw-in RAD``
+    (:attr:`~wbc_kick.control.config.TaskWeights.foot_tilt_retraction`), ``--foot-retraction W``
+    (:attr:`~wbc_kick.control.config.TaskWeights.foot_retraction`), ``--across-lean M``
+    (:attr:`~wbc_kick.control.config.KickConfig.across_lean`), ``--max-foot-yaw-in RAD``
     (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in`), ``--max-foot-yaw-in-lateral M``
     (:attr:`~wbc_kick.control.config.KickConfig.max_foot_yaw_in_lateral`), ``--far-reach-yaw RAD``
     (:attr:`~wbc_kick.control.config.KickConfig.far_reach_yaw`) and ``--no-aim-in-planning``
@@ -105,6 +107,14 @@ def add_kick_options(parser: argparse.ArgumentParser) -> None:
                              f"{default.weights.foot_tilt_retraction:g}: flat; 0.5 lets the sole roll out where the "
                              "ankle's roll is at its limit, the variant --foot-tilt-retraction 0.5 --kick-model "
                              "benchmarks/results/kick_model_tilted_retraction.json]")
+    parser.add_argument("--foot-retraction", type=float_within(0.0, 10000.0, low_open=True),
+                        default=default.weights.foot_retraction, metavar="W",
+                        help="weight of the toe's tracking while it retracts [per m², default "
+                             f"{default.weights.foot_retraction:g}; 200: session 19's default, with "
+                             "--across-lean 0 and the kick model benchmarks/results/kick_model_m26.json]")
+    parser.add_argument("--across-lean", type=float_within(0.0, 0.04), default=default.across_lean, metavar="M",
+                        help="in a kick across the body the CoM target leans this far towards the kicking foot "
+                             f"during the swing [m at 45° across, 0–0.04; default {default.across_lean:g}; 0: none]")
     parser.add_argument("--max-foot-yaw-in", type=float_within(0.0, 0.8), default=default.max_foot_yaw_in,
                         metavar="RAD", help="largest yaw of the kicking sole turned towards the support foot, in "
                                             f"kicks across the body [rad, 0–0.8; default {default.max_foot_yaw_in:g}]")
@@ -136,7 +146,9 @@ def kick_config(args: argparse.Namespace, **fields: Any) -> KickConfig:
     return KickConfig(turned_in_cells=args.turned_in, turned_in_swing=not args.no_turned_in_swing,
                       arm_abduction=args.arm_abduction,
                       weights=dataclasses.replace(TaskWeights(), yaw_momentum=args.yaw_momentum,
-                                                  foot_tilt_retraction=args.foot_tilt_retraction),
+                                                  foot_tilt_retraction=args.foot_tilt_retraction,
+                                                  foot_retraction=args.foot_retraction),
+                      across_lean=args.across_lean,
                       max_foot_yaw_in=args.max_foot_yaw_in,
                       max_foot_yaw_in_lateral=args.max_foot_yaw_in_lateral, far_reach_yaw=args.far_reach_yaw,
                       aim_in_planning=not args.no_aim_in_planning, turned_in_power=args.turned_in_power,
@@ -157,6 +169,9 @@ def kick_flags(args: argparse.Namespace) -> str:
     flags += f" --yaw-momentum {args.yaw_momentum:g}" if args.yaw_momentum != default.weights.yaw_momentum else ""
     tilt = args.foot_tilt_retraction
     flags += f" --foot-tilt-retraction {tilt:g}" if tilt != default.weights.foot_tilt_retraction else ""
+    pull = args.foot_retraction
+    flags += f" --foot-retraction {pull:g}" if pull != default.weights.foot_retraction else ""
+    flags += f" --across-lean {args.across_lean:g}" if args.across_lean != default.across_lean else ""
     flags += f" --max-foot-yaw-in {args.max_foot_yaw_in:g}" if args.max_foot_yaw_in != default.max_foot_yaw_in else ""
     flags += f" --far-reach-yaw {args.far_reach_yaw:g}" if args.far_reach_yaw != default.far_reach_yaw else ""
     lateral = args.max_foot_yaw_in_lateral

@@ -24,13 +24,20 @@ class TaskWeights:
     """Weights of the QP's cost terms (dimensionless multipliers of squared errors in m, rad)."""
 
     foot: float = 200.0  # kicking-foot (toe) position tracking, per m²
+    # While retracting, the toe row's error is clipped to the retraction step (4 mm at 0.4 m/s): at
+    # ``foot`` 200 it pulls with 2 · 200 · 0.004 = 1.6 per m, too weak against the sole's tilt, the
+    # CoM and posture rows, and kicks across the body stopped a median 8.2 cm short of p_r (session
+    # 19, benchmarks/retraction_reach.py). At 1000 (8 per m) the toe gets closer and their balls roll
+    # farther (development seed 8: the across kicks 1.98 m → 3.09 m); ``KickConfig.across_lean``
+    # keeps the longer swing's push from tipping the robot over.
+    foot_retraction: float = 1000.0  # the toe's tracking while it retracts, per m² (200 before session 20)
     foot_execution: float = 2000.0  # the same during execution (the path must be followed fast)
     foot_tilt: float = 20.0  # sole parallel to the ground, per rad²
-    # While retracting, the toe row's error is clipped to the retraction step (4 mm at 0.4 m/s), so it
-    # pulls with 2 · foot · 0.004 = 1.6 per m; against foot_tilt 20 the sole tilts at most ~0.01 rad, and
-    # in kicks across the body the kicking ankle's roll sat at its limit 8 cm short of p_r
-    # (benchmarks/retraction_reach.py). Lower (the variant --foot-tilt-retraction 0.5, with its own kick
-    # model) the sole rolls out instead; a turned-in retraction, near the support foot, keeps foot_tilt.
+    # With the toe's old retraction weight (200: a pull of 1.6 per m) the sole tilted at most ~0.01 rad
+    # against foot_tilt 20, and in kicks across the body the kicking ankle's roll sat at its limit 8 cm
+    # short of p_r (benchmarks/retraction_reach.py). Lower (the variant --foot-retraction 200
+    # --across-lean 0 --foot-tilt-retraction 0.5, with its own kick model) the sole rolls out instead;
+    # a turned-in retraction, near the support foot, keeps foot_tilt.
     foot_tilt_retraction: float = 20.0  # the sole's tilt while retracting, per rad² (20: flat, as foot_tilt)
     foot_yaw: float = 1.0  # toe along the kick direction, per rad²
     torso: float = 5.0  # torso inclination (the stabiliser's target), per rad²
@@ -195,6 +202,12 @@ class KickConfig:
         approach_distance: the execution route reaches p_f along v_h over up to this distance [m]
             (from a reachable point behind p_f), wherever the retraction ended.
         follow_through: how far past p_f the foot pushes along v_h [m].
+        across_lean: during the execution of a kick across the body, the CoM target moves this far
+            towards the kicking foot [m] at 45° across, in proportion to the across component of v_h
+            (0 straight or outward). The swing towards the support side pushes the body over the support
+            sole's outer edge as the leg is stopped; leaning against it first, the longer run-up of
+            ``TaskWeights.foot_retraction`` 1000 kicked development seed 7 without a fall (6 of 200
+            fell without the lean). 0: none (the default before session 20).
         execution_dwell: time the target stays at the end of the path before wrap-up [s].
         execution_timeout: [s].
         wrapup_speed: [m/s].
@@ -256,6 +269,7 @@ class KickConfig:
     turned_in_follow_through: bool = True
     approach_distance: float = 0.05
     follow_through: float = 0.06
+    across_lean: float = 0.02
     execution_dwell: float = 0.1
     execution_timeout: float = 0.6
     wrapup_speed: float = 0.25
@@ -298,7 +312,8 @@ class KickConfig:
                                "wrapup_speed"))
         _check_positive(self, ("max_foot_yaw", "max_foot_yaw_in", "capture_point_margin", "approach_distance",
                                "com_margin_lost", "clearance", "hold_time", "retraction_min_time", "follow_through",
-                               "execution_dwell", "wrapup_settle_time", "replan_distance", "far_reach_lateral"),
+                               "execution_dwell", "wrapup_settle_time", "replan_distance", "far_reach_lateral",
+                               "across_lean"),
                        allow_zero=True)
 
     @property
@@ -309,13 +324,15 @@ class KickConfig:
 
     def variant(self) -> dict[str, Any]:
         """The settings the command line's kick variants set (``--turned-in``, ``--arm-abduction``,
-        ``--yaw-momentum``, ``--foot-tilt-retraction``, ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``,
-        ``--far-reach-yaw``, ``--no-aim-in-planning``), as result files record them."""
+        ``--yaw-momentum``, ``--foot-tilt-retraction``, ``--foot-retraction``, ``--across-lean``,
+        ``--max-foot-yaw-in``, ``--max-foot-yaw-in-lateral``, ``--far-reach-yaw``, ``--no-aim-in-planning``),
+        as result files record them."""
         return {"turned_in_cells": self.turned_in_cells, "turned_in_swing": self.turned_in_swing,
                 "turned_in_fallback": self.turned_in_fallback,
                 "arm_abduction_rad": self.arm_abduction,
                 "yaw_momentum_weight": self.weights.yaw_momentum,
                 "foot_tilt_retraction_weight": self.weights.foot_tilt_retraction,
+                "foot_retraction_weight": self.weights.foot_retraction, "across_lean_m": self.across_lean,
                 "max_foot_yaw_in_rad": self.max_foot_yaw_in,
                 "max_foot_yaw_in_lateral_m": self.max_foot_yaw_in_lateral, "far_reach_yaw_rad": self.far_reach_yaw,
                 "aim_in_planning": self.aim_in_planning, "turned_in_power": self.turned_in_power,

@@ -23,7 +23,7 @@ from wbc_kick.arrays import FloatArray, clip
 from wbc_kick.control.aimed_planning import AimedPlanner
 from wbc_kick.control.cell_posture import LEGS, CellPostures
 from wbc_kick.control.config import KickConfig
-from wbc_kick.control.execution import execution_route
+from wbc_kick.control.execution import across_lean, execution_route
 from wbc_kick.control.feedforward import ServoFeedforward
 from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.control.formulation import Formulation, TickSolution
@@ -295,7 +295,8 @@ class KickController:
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
                           polygon=self.support_polygon, foot_yaw=self.foot_yaw(self.grid, plan.geometry),
                           toe_step=step, grid=self.grid, toe_height_min=TOE_ABOVE_SOLE + c.clearance,
-                          foot_tilt=c.weights.foot_tilt if self.turned_in_needed else c.weights.foot_tilt_retraction)
+                          foot_tilt=c.weights.foot_tilt if self.turned_in_needed else c.weights.foot_tilt_retraction,
+                          foot_weight=c.weights.foot_retraction)
         if c.retraction_mode == "ascent" and not self._tracking_argmax:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step
@@ -345,10 +346,9 @@ class KickController:
 
     def _execution(self, t: float, elapsed: float, tk: TickKinematics) -> Targets:
         """Move the toe along the grid's shortest path to p_f and through the ball."""
-        assert self.route is not None and self.plan is not None
+        assert self.route is not None and self.plan is not None and self.swing is not None
         c = self.config
         target = self.route.advance(self.dt)
-        assert self.swing is not None
         yaw = self.foot_yaw(self.grid, self.swing)
         arrived = self.route.finished and np.linalg.norm(tk.toe - self.route.points[-1]) < 0.015
         if arrived and self._arrival is None:
@@ -357,8 +357,9 @@ class KickController:
         dwelt = self._arrival is not None and elapsed - self._arrival >= c.execution_dwell
         if dwelt or elapsed > c.execution_timeout:
             self._enter(Phase.WRAP_UP, t)
-        return Targets(toe=target, com_xy=self.com_support, polygon=self.support_polygon, foot_yaw=yaw,
-                       foot_weight=c.weights.foot_execution, toe_step=0.05,
+        lean = across_lean(self.swing.hit_direction, self.foot, c.across_lean)
+        return Targets(toe=target, com_xy=self.com_support + lean, polygon=self.support_polygon,
+                       foot_yaw=yaw, foot_weight=c.weights.foot_execution, toe_step=0.05,
                        toe_height_min=TOE_ABOVE_SOLE + c.clearance)
 
     # ------------------------------------------------------------------ break-off

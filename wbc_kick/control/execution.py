@@ -1,5 +1,5 @@
 """The execution's toe route (paper §II.A): from where the retraction ended, through the reachable
-grid to p_f, and on through the ball along v_h.
+grid to p_f, and on through the ball along v_h; and its lean across the body.
 """
 
 from __future__ import annotations
@@ -79,3 +79,12 @@ def execution_route(grid: ReachableGrid, toe: FloatArray, geometry: KickGeometry
     points = grid_route(grid, toe, approach, np.array([p_f, p_f + v_h * follow]), c.clearance)
     speed = c.execution_speed * c.power * (c.turned_in_power if across else 1.0)
     return ToeRoute(points, speed, c.execution_acceleration)
+
+
+def across_lean(hit_direction: FloatArray, foot: str, lean: float) -> FloatArray:
+    """The execution's CoM-target shift (x, y) [m] in Σ_sup towards the kicking ``foot``: ``lean`` [m] at
+    45° across the body, in proportion to v_h's component towards the support foot (0 for a swing that
+    does not cross; ``KickConfig.across_lean``)."""
+    side = 1.0 if foot == "left" else -1.0  # the kicking foot's side of the support sole (Σ_sup y)
+    across = max(0.0, -side * float(hit_direction[1]))
+    return np.array([0.0, side * lean * across / math.sin(math.pi / 4)])
