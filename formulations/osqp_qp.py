@@ -30,9 +30,10 @@ tick first solves the KKT system on the last tick's optimal set (corrected up to
 optimum, checked as the polish's is; only where it is not does ADMM run (warm-started from the last
 optimum) and polish. The answer is the same optimum either way (H ≻ 0: there is one), so the kick is
 the same to rounding. On the benchmark's four kicks ADMM then runs on 0.7 % of the ticks (four of
-them the kicks' first), and the solve's median falls from ~120 µs (ADMM 30, its data update 20, the
-polish 25, the rest the checks) to ~25 µs (``python benchmarks/bench_formulations.py``: rows ``osqp``
-and ``osqp-admm``, the latter ADMM and its polish every tick). ``reuse_active_set=False`` turns it off.
+them the kicks' first), and the whole tick's solve stage takes 41 µs at the median against 110–177 µs
+with ADMM and its polish every tick (``python benchmarks/bench_formulations.py``, rows ``osqp`` and
+``osqp-admm``, session 20). The price is the p99: where the set has changed too much, ADMM starts from
+an iterate ticks old. ``reuse_active_set=False`` turns it off.
 """
 
 from __future__ import annotations
