@@ -229,8 +229,9 @@ class OsqpFormulation:
     def solve(self, problem: TickProblem) -> TickSolution:
         t0 = time.perf_counter()
         last = self._last
-        if self.reuse_active_set and last is not None and last.active.shape == (problem.m,) \
-                and last.x.shape == (problem.n,):
+        if last is not None and (last.x.shape, last.active.shape) != ((problem.n,), (problem.m,)):
+            last = None  # another problem's shape: neither its set nor its warm start fits
+        if self.reuse_active_set and last is not None:
             # From tick to tick the active set rarely changes: where the last one is still optimal
             # its KKT solve is this tick's exact optimum, the polish's answer without ADMM.
             found = optimum_on(problem, last.active, last.upper, self.active_set_changes)
@@ -256,7 +257,7 @@ class OsqpFormulation:
                                           u=np.minimum(problem.upper, self._infinity))
                 workspace.update_data_mat(P_x=problem.H.take(patterns[0].flat), P_i=None,
                                           A_x=problem.A.take(patterns[1].flat), A_i=None)
-                if last is not None and last.x.shape == (problem.n,) and last.y.shape == (problem.m,):
+                if last is not None:
                     workspace.warm_start(last.x, last.y)  # the workspace's own iterate is ticks old
             t1 = time.perf_counter()
             workspace = solver._solver
