@@ -114,9 +114,12 @@ def optimum_on(problem: TickProblem, active: np.ndarray, upper: np.ndarray,
     complementarity; the solution is returned if it is also primal feasible (no row violated by more
     than POLISH_VIOLATION) and dual feasible (λ ≥ 0 on upper, ≤ 0 on lower bounds, within
     POLISH_DUAL): then it satisfies all of the QP's optimality conditions, and H ≻ 0 makes it the
-    only optimum. A correction (a primal-dual active-set step) adds every violated row at the bound
-    it violates and drops every row whose multiplier has the wrong sign; it is not guaranteed to
-    converge, which is why the number is bounded and the answer checked."""
+    only optimum. A correction changes one row: the row whose multiplier is the most wrong leaves
+    the set, or, where every sign is right, the most violated row joins it at the bound it violates.
+    Changing every such row at once (a primal-dual active-set step, session 20) cycled where a joint
+    velocity row goes from one bound to the other in a tick: dropping it violates its neighbours, and
+    the next step adds them all. One row at a time is not guaranteed to converge either, which is why
+    the number is bounded and the answer checked."""
     n = problem.n
     A, lower, upper_bound = problem.A, problem.lower, problem.upper
     for _ in range(changes + 1):
@@ -135,16 +138,19 @@ def optimum_on(problem: TickProblem, active: np.ndarray, upper: np.ndarray,
         ax = A @ x
         below, above = lower - ax, ax - upper_bound
         violation = float(np.maximum.reduce(np.maximum(below, above), initial=0.0))
-        wrong = np.zeros(len(active), dtype=bool)
-        if k:
-            wrong[active] = np.where(upper[active], multipliers, -multipliers) < -POLISH_DUAL
-        if violation <= POLISH_VIOLATION and not wrong.any():
+        # Each multiplier with the sign its bound wants (≥ 0), the most wrong first if any is wrong.
+        signed = np.where(upper[active], multipliers, -multipliers)
+        wrong = k > 0 and float(signed.min()) < -POLISH_DUAL
+        if violation <= POLISH_VIOLATION and not wrong:
             y = np.zeros(problem.m)
             y[active] = multipliers
             return ActiveSetOptimum(x, violation, y, active, upper)
-        low, high = below > POLISH_VIOLATION, above > POLISH_VIOLATION
-        active = (active & ~wrong) | low | high
-        upper = (upper & ~low) | high
+        active, upper = active.copy(), upper.copy()
+        if wrong:
+            active[np.flatnonzero(active)[int(np.argmin(signed))]] = False
+        else:
+            row = int(np.argmax(np.maximum(below, above)))
+            active[row], upper[row] = True, bool(above[row] > POLISH_VIOLATION)
     return None
 
 

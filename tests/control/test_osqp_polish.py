@@ -98,8 +98,9 @@ def test_the_next_tick_is_solved_on_the_last_active_set_without_admm(seed: int) 
 
 def test_a_changed_active_set_is_corrected_or_left_to_admm() -> None:
     """A tick whose optimum holds three rows other than the last tick's: the last set alone is
-    refused (None), two primal-dual corrections reach the exact optimum. A tick farther off, whose
-    optimum the corrections do not reach, runs ADMM and its polish, and is exact too."""
+    refused (None), and so are two corrections (each changes one row); three reach the exact optimum.
+    A tick farther off, whose optimum the corrections do not reach, runs ADMM and its polish, and is
+    exact too."""
     problem = _problem(3)
     osqp = OsqpFormulation()
     osqp.solve(problem)
@@ -110,14 +111,15 @@ def test_a_changed_active_set_is_corrected_or_left_to_admm() -> None:
     held = (np.abs(moved.A @ exact - moved.upper) < 1e-9) | (np.abs(moved.A @ exact - moved.lower) < 1e-9)
     assert int((held != last.active).sum()) == 3
     assert osqp_qp.optimum_on(moved, last.active, last.upper) is None
-    found = osqp_qp.optimum_on(moved, last.active, last.upper, changes=2)
+    assert osqp_qp.optimum_on(moved, last.active, last.upper, changes=2) is None
+    found = osqp_qp.optimum_on(moved, last.active, last.upper, changes=3)
     assert found is not None and found.violation <= osqp_qp.POLISH_VIOLATION
     np.testing.assert_allclose(found.x, exact, atol=1e-10)
 
     problem = _problem(1)
     osqp = OsqpFormulation()
     osqp.solve(problem)
-    far = _nearby(problem, 1, 2.0)  # four rows change: three corrections do not get there
+    far = _nearby(problem, 1, 20.0)  # six rows change, and the corrections wander: ten do not get there
     assert osqp_qp.optimum_on(far, osqp._last.active, osqp._last.upper, osqp_qp.ACTIVE_SET_CHANGES) is None
     np.testing.assert_allclose(osqp.solve(far).x, formulations.create("daqp").solve(far).x, atol=1e-10)
     assert osqp.reused == 0 and osqp.polished + osqp.refined == 2
