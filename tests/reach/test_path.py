@@ -14,7 +14,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from wbc_kick.errors import InvalidRequestError
 from wbc_kick.reach.grid import ReachableGrid
-from wbc_kick.reach.grid_path import ExecutionPath, shortest_path
+from wbc_kick.reach.grid_path import ExecutionPath, line_in_grid, pull_string, shortest_path
 
 RES = 0.01
 
@@ -164,3 +164,22 @@ def test_random_paths_are_valid(occupancy: np.ndarray, data: st.DataObject) -> N
     np.testing.assert_allclose(path.waypoints[-1], goal)
     assert path.length_m >= np.linalg.norm(goal - start) - 1e-12
     assert path.length_m == pytest.approx(reference, abs=1e-12)
+
+
+def test_the_route_is_pulled_straight_through_unverified_cells_not_through_holes() -> None:
+    """``pull_string`` shortcuts through a cell stage 1 reached and stage 2 did not verify (it has a
+    posture: the QP's reachable-space rows let the toe pass it), so a straight line broken only by
+    such a cell stays straight; a cell no stage reached still bends the route around it."""
+    occupancy = np.ones((12, 5, 3), dtype=bool)
+    occupancy[6, 2, 1] = False  # one cell on the line from (1, 2, 1) to (10, 2, 1)
+    start, goal = np.array([0.01, 0.02, 0.01]), np.array([0.10, 0.02, 0.01])
+    hole = make_grid(occupancy)
+    unverified = ReachableGrid(occupancy=occupancy, origin=np.zeros(3), resolution=RES, stage="physical", foot="left",
+                               model_hash="test", generator_version="test",
+                               postures=np.zeros((12, 5, 3, 25), dtype=np.float32))  # stage 1 reached every cell
+    assert not line_in_grid(unverified, start, goal) and line_in_grid(unverified, start, goal, passable=True)
+    for grid, straight in ((unverified, True), (hole, False)):
+        path = shortest_path(grid, start, goal)
+        route = pull_string(grid, np.array([start, *path.waypoints[1:-1], goal]))
+        off_line = np.abs(route[:, 1] - 0.02).max() + np.abs(route[:, 2] - 0.01).max()
+        assert (len(route) == 2 and off_line == 0.0) if straight else off_line >= RES - 1e-12

@@ -108,19 +108,30 @@ def shortest_path(
     return ExecutionPath(reachable=True, waypoints=waypoints, length_m=length, reason=None, indices=indices)
 
 
-def line_in_grid(grid: ReachableGrid, a: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
-    """Whether the straight segment a → b [m] stays in reachable cells (sampled at res/4)."""
+def line_in_grid(grid: ReachableGrid, a: NDArray[np.float64], b: NDArray[np.float64], passable: bool = False) -> bool:
+    """Whether the straight segment a → b [m] stays in reachable cells (sampled at res/4); with
+    ``passable``, in :attr:`~wbc_kick.reach.grid.ReachableGrid.passable` cells."""
     length = float(np.linalg.norm(b - a))
     samples = max(2, math.ceil(4 * length / grid.resolution) + 1)
     points = a + np.linspace(0.0, 1.0, samples)[:, None] * (b - a)
-    return all(grid.contains(p) for p in points)
+    cells = grid.passable if passable else grid.occupancy
+    for p in points:
+        index = grid.index_of(p)
+        if index is None or not cells[index]:
+            return False
+    return True
 
 
 def pull_string(grid: ReachableGrid, points: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Shorten a polyline through the grid by straight shortcuts that stay in reachable cells.
+    """Shorten a polyline through the grid by straight shortcuts that stay in passable cells.
 
     A 26-neighbour grid path only moves in 26 directions; the kick's direction is set by the
-    final approach, so the path is pulled taut (greedy line of sight from each kept point).
+    final approach, so the path is pulled taut (greedy line of sight from each kept point). The line
+    of sight may cross the cells stage 1 reached and stage 2 did not verify
+    (:attr:`~wbc_kick.reach.grid.ReachableGrid.passable`), as the QP's reachable-space rows let the
+    toe do: through verified cells only, a single unverified cell on the straight line bent the
+    route through cell centres up to 13 mm beside it, and the servos' lag turned that zigzag into
+    a toe 5–8 mm off the hit line at contact (the default kick with the camera: 2.6° off).
     """
     points = np.asarray(points, dtype=float)
     if len(points) <= 2:
@@ -129,7 +140,7 @@ def pull_string(grid: ReachableGrid, points: NDArray[np.float64]) -> NDArray[np.
     i = 0
     while i < len(points) - 1:
         j = len(points) - 1
-        while j > i + 1 and not line_in_grid(grid, points[i], points[j]):
+        while j > i + 1 and not line_in_grid(grid, points[i], points[j], passable=True):
             j -= 1
         kept.append(points[j])
         i = j
