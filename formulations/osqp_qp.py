@@ -26,14 +26,14 @@ alone was 6 % off at the p90 and up to 42 % off.
 
 **The last tick's active set.** From one tick to the next the active set rarely changes, so each
 tick first solves the KKT system on the last tick's optimal set (corrected up to
-:data:`ACTIVE_SET_CHANGES` times, :func:`optimum_on`) and takes it where it is this tick's exact
-optimum, checked as the polish's is; only where it is not does ADMM run (warm-started from the last
-optimum) and polish. The answer is the same optimum either way (H ≻ 0: there is one), so the kick is
-the same to rounding. On the benchmark's four kicks ADMM then runs on 0.7 % of the ticks (four of
-them the kicks' first), and the whole tick's solve stage takes 41 µs at the median against 110–177 µs
-with ADMM and its polish every tick (``python benchmarks/bench_formulations.py``, rows ``osqp`` and
-``osqp-admm``, session 20). The price is the p99: where the set has changed too much, ADMM starts from
-an iterate ticks old. ``reuse_active_set=False`` turns it off.
+:data:`ACTIVE_SET_CHANGES` times, one row at a time, :func:`optimum_on`) and takes it where it is this
+tick's exact optimum, checked as the polish's is; only where it is not does ADMM run (warm-started from
+the last optimum) and polish. The answer is the same optimum either way (H ≻ 0: there is one), so the
+kick is the same to rounding. On the benchmark's four kicks (2,154 ticks) ADMM then runs on 7 of them,
+four of them the kicks' first, and the whole tick's solve stage takes 33 µs at the median against
+~100 µs with ADMM and its polish every tick (``python benchmarks/bench_formulations.py``, rows ``osqp``
+and ``osqp-admm``, session 21). A tick that does run ADMM costs ~0.6–1.5 ms, so the fewer, the lower
+the p99. ``reuse_active_set=False`` turns it off.
 """
 
 from __future__ import annotations
@@ -70,10 +70,11 @@ _STATUS = {
 SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False, "eps_abs": 1e-3, "eps_rel": 1e-3,
             "max_iter": 4000, "adaptive_rho": True, "check_termination": 3, "scaling": 0}
 #: Corrections of the last tick's active set tried before ADMM runs (:func:`optimum_on`). On the
-#: 2,179 ticks of the benchmark's four kicks, 0 / 1 / 3 / 6 / 10 corrections solve 91.9 / 97.2 / 98.5 /
-#: 99.1 / 99.3 % of the ticks without ADMM. A correction costs one KKT solve (~8 µs); ADMM from the
-#: last optimum, where the set has changed that much, took ~45 iterations and ~550 µs (p50), so the
-#: fewer such ticks, the lower the p99.
+#: 2,154 ticks of the benchmark's four kicks (session 21), 0 / 1 / 2 / 4 / 10 corrections solve 85.4 /
+#: 90.7 / 97.2 / 99.1 / 99.7 % of the ticks without ADMM; session 20's step, which changed every wrong
+#: row at once, left 50 of them to ADMM at 10, against 3 now. A correction costs one KKT solve (~30 µs
+#: with its checks); ADMM from the last optimum, where the set has changed that much, took 20–300
+#: iterations and 0.6–1.5 ms, so the fewer such ticks, the lower the p99.
 ACTIVE_SET_CHANGES = 10
 #: ADMM's tolerance where the first polish fails (ADMM alone used it before the polish).
 REFINED_EPS = 1e-5

@@ -149,13 +149,14 @@ def strong_session():
 
 def test_default_kick_is_strong_and_ends_in_the_stand_pose(strong_session):
     """The default kick's swing without a kick model: ball ≥ 1.8 m/s, a roll ≥ 2 m (issue #12's
-    bars), |direction error| ≤ 3° (seen: 2.33°; #12's 2° bar holds with the committed model, the
+    bars), |direction error| ≤ 3.5° (seen: 2.98° since the route runs straight, session 21; 2.33°
+    before; #12's 2° bar holds with the committed model, the
     next test); the swing starts from p_r; the wrap-up brings the joints back to the posture the
     kick began in."""
     r = strong_session.result()
     assert r["outcome"] == "kicked" and not r["fell"]
     assert r["ball_speed_mps"] >= 1.8 and r["ball_distance_m"] >= 2.0, r
-    assert abs(r["direction_error_deg"]) <= 3.0, r["direction_error_deg"]
+    assert abs(r["direction_error_deg"]) <= 3.5, r["direction_error_deg"]
     assert r["retraction_point_error_m"] <= 0.03, r["retraction_point_error_m"]
     assert r["foot_speed_at_contact_mps"] >= 1.5, r["foot_speed_at_contact_mps"]
     assert r["capture_point_margin_min_m"] > 0.0
@@ -164,12 +165,12 @@ def test_default_kick_is_strong_and_ends_in_the_stand_pose(strong_session):
 
 
 def test_the_default_kick_with_the_kick_model_stays_strong_and_straight():
-    """With the committed kick model the default kick keeps #12's bars: the model predicts almost
-    no turn for it, so it is barely re-aimed (a degree-2 ridge model re-aimed it by 3° and sent it
-    +3.9° off; the spline turns it by 1.5° since the retraction is planned for the aimed line,
-    session 15, and it leaves 0.8° off)."""
+    """With the committed kick model the default kick keeps #12's bars and is re-aimed by a few
+    degrees at most (a degree-2 ridge model re-aimed it by 3° and sent it +3.9° off; since the route
+    runs straight, session 21, the swing alone leaves +3.0° off, to the left; M42 turns it by 3.0° and
+    it leaves +0.2° off)."""
     r = KickSession(KickSetup(vision="truth")).run()
     assert r["kick_model"] is not None and r["precision_predicted_deg"] > 0.0
-    assert abs(r["direction_commanded_deg"]) <= 2.0, r["direction_commanded_deg"]
+    assert abs(r["direction_commanded_deg"]) <= 3.5, r["direction_commanded_deg"]
     assert r["outcome"] == "kicked" and r["ball_speed_mps"] >= 1.8 and r["ball_distance_m"] >= 2.0, r
     assert abs(r["direction_error_deg"]) <= 2.0, r["direction_error_deg"]
