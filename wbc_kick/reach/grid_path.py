@@ -131,7 +131,7 @@ def pull_string(grid: ReachableGrid, points: NDArray[np.float64]) -> NDArray[np.
     (:attr:`~wbc_kick.reach.grid.ReachableGrid.passable`), as the QP's reachable-space rows let the
     toe do: through verified cells only, a single unverified cell on the straight line bent the
     route through cell centres up to 13 mm beside it, and the servos' lag turned that zigzag into
-    a toe 5–8 mm off the hit line at contact (the default kick with the camera: 2.6° off).
+    a toe about 5 mm off the hit line at contact (the default kick with the camera: 2.6° off).
     """
     points = np.asarray(points, dtype=float)
     if len(points) <= 2:
