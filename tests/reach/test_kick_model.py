@@ -232,3 +232,23 @@ def test_aiming_picks_the_best_usable_candidate_of_the_exhaustive_scan():
         assert len(asked) < 81 or best is None
         found += best is not None and best != wanted
     assert found >= 6  # most requests are corrected, past some blocked candidates
+
+
+def test_a_request_outside_the_training_range_is_aimed_only_where_the_model_expects_to_reach_it():
+    # Training directions end at feature_max[0]; the request lies 2° past it, so its own swing is out
+    # of the model's domain. Where the ball always leaves 5° to the left, the command 5° to the right
+    # is in the domain and predicted to reach the request: taken. Where it always leaves 15° to the
+    # right, every candidate in the domain is predicted to miss by more than σ̂: none is taken, and
+    # the request is kicked as asked (a guess the model cannot check beats one it expects to miss).
+    for turn, corrected in ((5.0, True), (-15.0, False)):
+        model = _model(law=lambda x, turn=turn: np.full(len(x), turn))
+        wanted = math.degrees(float(model.feature_max[0])) + 2.0
+        request = _request(wanted)
+        nominal = kick_geometry(request, RADIUS)
+        toe = nominal.foot_target - 0.12 * nominal.hit_direction
+        aimed = aim_kick(model, request, toe, "left", RADIUS, reachable=lambda g: True, max_extra_offset=0.1)
+        assert aimed.corrected is corrected
+        if corrected:
+            assert aimed.commanded_deg == pytest.approx(wanted - 5.0, abs=0.3)
+        else:
+            assert aimed.commanded_deg == pytest.approx(wanted)

@@ -8,7 +8,13 @@ among those whose swing is reachable, no more crooked than the request's own (it
 :data:`MAX_EXTRA_OFFSET` farther beside the hit line), whose p_f keeps its distance from the
 support sole (at least :data:`MIN_SUPPORT_CLEARANCE`, or the request's own where that is less)
 and whose features lie inside the model's training range (the model is not trusted outside it).
-Ties go to the smallest correction.
+Ties go to the smallest correction. Where the request's own swing lies outside the training range, a
+candidate is taken only where its predicted miss is within its σ̂: one the model expects to miss is
+no better than the request, whose outcome it cannot tell. Without that, the map's balls outside the
+kicking foot kicked 45° across were turned 12–13° back into the range, predicted 12° off, and left
+11.1–11.6° off (session 21's run), where the request itself leaves 0.0–2.1° off; on development
+seeds 7 and 8 it changed 17 of 400 commands, 15 of them for the better (1.05° / 5.82° → 0.93° / 5.72°
+and 0.95° / 9.52° → 0.98° / 9.02°).
 The reachability test covers the whole swing, not p_f alone: turning v_h about the ball moves p_f
 and the follow-through, and a follow-through that ends outside the verified space (e.g. against
 the support foot, for a ball between the feet kicked inward) tipped the robot over in wrap-up. Every candidate
@@ -176,6 +182,10 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
     scan = scan_aim(model, request, toe, foot, ball_radius, toe_lift, max_correction_deg, step_deg,
                     max_extra_offset, min_support_clearance)
     usable, miss = scan.usable, scan.miss_deg
+    if not scan.in_domain[0]:
+        # The request's own swing lies outside the training range: nothing says a candidate that the
+        # model expects to miss does better than it, so only one expected to reach it is taken.
+        usable = usable & (miss <= scan.spread_deg)
     # The swing's reachability (two grid look-ups) is asked in the order of the predicted miss,
     # smallest correction first among equals, until one passes: that one is the best usable.
     for best in np.argsort(np.where(usable, miss, np.inf), kind="stable"):
