@@ -30,10 +30,10 @@ tick first solves the KKT system on the last tick's optimal set (corrected up to
 tick's exact optimum, checked as the polish's is; only where it is not does ADMM run (warm-started from
 the last optimum) and polish. The answer is the same optimum either way (H ≻ 0: there is one), so the
 kick is the same to rounding. On the benchmark's four kicks (2,154 ticks) ADMM then runs on 7 of them,
-four of them the kicks' first, and the whole tick's solve stage takes 33 µs at the median against
-~100 µs with ADMM and its polish every tick (``python benchmarks/bench_formulations.py``, rows ``osqp``
-and ``osqp-admm``, session 21). A tick that does run ADMM costs ~0.6–1.5 ms, so the fewer, the lower
-the p99. ``reuse_active_set=False`` turns it off.
+four of them the kicks' first, and the whole tick's solve stage takes 28 µs at the median against
+92 µs with ADMM and its polish every tick (``python benchmarks/bench_formulations.py``, rows ``osqp``
+and ``osqp-admm``, session 21's table run). A tick that does run ADMM costs ~0.6–1.5 ms, so the
+fewer, the lower the p99. ``reuse_active_set=False`` turns it off.
 """
 
 from __future__ import annotations
