@@ -145,8 +145,11 @@ class AimScan:
 
     @property
     def usable(self) -> np.ndarray:
-        """Candidates that meet every condition but the swing's reachability."""
-        return self.in_domain & self.straight & self.clear & np.isfinite(self.miss_deg)
+        """Candidates that meet every condition but the swing's reachability (with the request's own
+        swing outside the training range, only those predicted within their σ̂ of it: module doc)."""
+        miss = self.miss_deg
+        trusted = self.in_domain[0] | (miss <= self.spread_deg)
+        return self.in_domain & self.straight & self.clear & np.isfinite(miss) & trusted
 
 
 def scan_aim(model: KickModel, request: KickRequest, toe: FloatArray, foot: str, ball_radius: float,
@@ -182,10 +185,6 @@ def aim_kick(model: KickModel, request: KickRequest, toe: FloatArray, foot: str,
     scan = scan_aim(model, request, toe, foot, ball_radius, toe_lift, max_correction_deg, step_deg,
                     max_extra_offset, min_support_clearance)
     usable, miss = scan.usable, scan.miss_deg
-    if not scan.in_domain[0]:
-        # The request's own swing lies outside the training range: nothing says a candidate that the
-        # model expects to miss does better than it, so only one expected to reach it is taken.
-        usable = usable & (miss <= scan.spread_deg)
     # The swing's reachability (two grid look-ups) is asked in the order of the predicted miss,
     # smallest correction first among equals, until one passes: that one is the best usable.
     for best in np.argsort(np.where(usable, miss, np.inf), kind="stable"):

@@ -115,11 +115,7 @@ def line_in_grid(grid: ReachableGrid, a: NDArray[np.float64], b: NDArray[np.floa
     samples = max(2, math.ceil(4 * length / grid.resolution) + 1)
     points = a + np.linspace(0.0, 1.0, samples)[:, None] * (b - a)
     cells = grid.passable if passable else grid.occupancy
-    for p in points:
-        index = grid.index_of(p)
-        if index is None or not cells[index]:
-            return False
-    return True
+    return all(index is not None and bool(cells[index]) for index in map(grid.index_of, points))
 
 
 def pull_string(grid: ReachableGrid, points: NDArray[np.float64]) -> NDArray[np.float64]:
