@@ -53,3 +53,7 @@ class FormulationUnavailableError(WbcKickError):
 
 class SessionFinishedError(WbcKickError, RuntimeError):
     """A finished kick was asked to change (direction, ball, push): its result is final."""
+
+
+class CompileError(WbcKickError):
+    """A CasADi function could not be compiled to C or loaded (no C compiler, a compiler error)."""

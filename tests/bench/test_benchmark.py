@@ -18,12 +18,15 @@ def test_benchmark_rows_for_both_formulations():
     native = report.row("placo-native")
     assert native is not None and native["available"] and math.isfinite(native["tick_us_p50"]), native
     # placo-native is timed in each formulation's whole-tick pass, once per tick that controller built
-    assert [r["formulation"] for r in report.whole_tick] == ["osqp", "daqp", "placo-native"]
+    # (and the default formulation's tick again with Pinocchio's kinematics instead of the compiled)
+    pinocchio = "osqp · pinocchio kinematics"
+    assert [r["formulation"] for r in report.whole_tick] == ["osqp", "daqp", pinocchio, "placo-native"]
     assert all(r["ticks"] > 0 and r["ratio_to_placo_native"] > 0 for r in report.whole_tick), report.whole_tick
     whole = {r["formulation"]: r for r in report.whole_tick}
     assert whole["placo-native"]["ratio_to_placo_native"] == 1.0
-    assert 0 < whole["placo-native"]["ticks"] <= whole["osqp"]["ticks"] + whole["daqp"]["ticks"]
-    for name in ("osqp", "daqp"):  # each ratio against the peer of its own pass
+    assert 0 < whole["placo-native"]["ticks"] <= sum(whole[n]["ticks"] for n in ("osqp", "daqp", pinocchio))
+    assert whole[pinocchio]["ticks"] == whole["osqp"]["ticks"]  # the same replayed kicks
+    for name in ("osqp", "daqp", pinocchio):  # each ratio against the peer of its own pass
         row = whole[name]
         assert row["placo_native_us_p50"] > 0
         assert math.isclose(row["ratio_to_placo_native"], row["tick_us_p50"] / row["placo_native_us_p50"])

@@ -9,9 +9,10 @@ import pytest
 from wbc_kick.control.config import KickConfig
 from wbc_kick.control.feedforward import ServoFeedforward, single_support_torques
 from wbc_kick.control.sources import HeldToeTarget
+from wbc_kick.control.tick import tick_kinematics
 from wbc_kick.errors import ConfigError
 from wbc_kick.model import nao_data as nd
-from wbc_kick.model.stance import root_at_sole
+from wbc_kick.model.stance import root_at_sole, single_support_stance
 from wbc_kick.session.kick_session import KickSession, run_kick
 from wbc_kick.session.setup import KickSetup
 from wbc_kick.sim.mismatch import MismatchConfig, apply_mismatch, mismatch_preset
@@ -67,15 +68,31 @@ def test_the_feedforward_removes_most_of_the_servo_sag():
     assert sag(True) < 0.2 * sag(False)
 
 
+@pytest.mark.parametrize("support", ["left", "right"])
+def test_static_torques_are_the_weight_times_the_rooted_com_jacobian(support):
+    """Virtual work: with the support sole fixed, the static torques M g ∂c_z/∂u the feed-forward
+    uses are Pinocchio's g(q) with the sole wrench taken out (:func:`single_support_torques`)."""
+    kin = KickSession(KickSetup()).controller.kin
+    rng = np.random.default_rng(3)
+    stance = single_support_stance(kin, support)
+    weight = ServoFeedforward(kin).weight
+    for _ in range(3):
+        tk = tick_kinematics(kin, kin.actuated_from_q(stance) + 0.05 * rng.standard_normal(25), support)
+        torques = single_support_torques(kin, tk.q, support)
+        assert np.abs(torques).max() > 1.0
+        np.testing.assert_allclose(weight * tk.J_com[2], torques, atol=1e-12)
+
+
 def test_feedforward_offset_without_load_is_zero_and_is_clipped():
     session = KickSession(KickSetup())
     kin = session.controller.kin
-    feedforward = ServoFeedforward(kin, "right")
-    q = root_at_sole(kin, kin.q_from_actuated(session.controller.u_stance), "right")
-    np.testing.assert_array_equal(feedforward.offset(q, 0.0), 0.0)
-    full = feedforward.offset(q, 1.0)
-    np.testing.assert_allclose(feedforward.offset(q, 0.5), 0.5 * full, atol=1e-12)
+    feedforward = ServoFeedforward(kin)
+    dz_du = tick_kinematics(kin, session.controller.u_stance, "right").J_com[2]
+    np.testing.assert_array_equal(feedforward.offset(dz_du, 0.0), 0.0)
+    full = feedforward.offset(dz_du, 1.0)
+    np.testing.assert_allclose(feedforward.offset(dz_du, 0.5), 0.5 * full, atol=1e-12)
     assert np.all(np.abs(full) <= 0.12) and np.abs(full).max() > 0.005
+    np.testing.assert_array_equal(np.abs(feedforward.offset(100.0 * dz_du, 1.0)).max(), 0.12)
 
 
 def test_the_default_kick_with_feedforward():

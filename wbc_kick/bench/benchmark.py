@@ -32,7 +32,14 @@ from typing import Any
 import numpy as np
 
 from wbc_kick.bench.closed_loop import KickOutcome, closed_loop
-from wbc_kick.bench.native import PLACO_NATIVE, PlacoNative, record_inputs, whole_tick, whole_tick_rows
+from wbc_kick.bench.native import (
+    PLACO_NATIVE,
+    PlacoNative,
+    record_inputs,
+    whole_tick,
+    whole_tick_rows,
+    whole_tick_variant,
+)
 from wbc_kick.bench.replay import TickStats, median_iterations, record_kick, replay
 from wbc_kick.bench.scaling import active_constraint_scaling, argmax_scaling, casadi_scaling
 from wbc_kick.bench.setup import (
@@ -142,9 +149,9 @@ def run_benchmark(config: BenchConfig) -> BenchReport:
         outcomes = closed_loop(closed_names, scenarios[: config.kicks], bar.update)
         bar.set_postfix_str("whole tick")
         inputs = [record_inputs(scenario, RECORDING_FORMULATION) for scenario in scenarios]
-        bar.total = bar.total + sum(len(k.inputs) for k in inputs)
-        whole, whole_peer, whole_stages = whole_tick(formulation_names, inputs, bar.update,
-                                                     instances.get(PLACO_NATIVE))
+        whole_names = [*formulation_names, *([whole_tick_variant("osqp")] if "osqp" in formulation_names else [])]
+        bar.total = bar.total + sum(len(k.inputs) for k in inputs) * len(whole_names)  # one pass per row
+        whole, whole_peer, whole_stages = whole_tick(whole_names, inputs, bar.update, instances.get(PLACO_NATIVE))
         scaling: dict[str, Any] = {"tick_vs_active_constraints": active_constraint_scaling(stats)}
         if config.scaling:
             bar.set_postfix_str("argmax scaling")

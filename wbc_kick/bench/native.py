@@ -13,7 +13,9 @@
   closed-loop kicks replayed from their recorded sensor readings and ball estimates. Each
   formulation's controller runs in a pass of its own, and placo-native runs in that pass, on the
   tick the controller has just built, so that each ratio compares times taken at the same moments
-  under the same cache load (:func:`whole_tick`).
+  under the same cache load (:func:`whole_tick`). The default formulation's tick also runs with
+  Pinocchio's kinematics instead of the compiled ones (row ``osqp · pinocchio kinematics``,
+  :func:`whole_tick_variant`), so the compiled kinematics' share is measured in the same run.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -39,6 +41,13 @@ from wbc_kick.stats import percentiles_us
 
 #: Name of the native placo row.
 PLACO_NATIVE = "placo-native"
+#: What a whole-tick row name adds after the formulation to run the tick with other kinematics.
+KINEMATICS_VARIANT = " · pinocchio kinematics"
+
+
+def whole_tick_variant(formulation: str) -> str:
+    """The whole-tick row of ``formulation`` with Pinocchio's kinematics (``KickConfig.kinematics``)."""
+    return formulation + KINEMATICS_VARIANT
 
 
 class _NativeTasks:
@@ -117,7 +126,7 @@ class RecordedInputs:
 
     scenario: str
     inputs: list[tuple[Any, Any]]
-    make_controller: Callable[[str], Any]
+    make_controller: Callable[..., Any]
 
 
 def record_inputs(scenario: KickScenario, formulation: str = "osqp") -> RecordedInputs:
@@ -141,9 +150,10 @@ def record_inputs(scenario: KickScenario, formulation: str = "osqp") -> Recorded
             break
         session.step()
 
-    def make_controller(name: str) -> Any:
+    def make_controller(name: str, kinematics: str | None = None) -> Any:
+        config = controller.config if kinematics is None else replace(controller.config, kinematics=kinematics)
         return KickController(kin=NaoKinematics(), grids=session.grids, formulation=formulations.create(name),
-                              config=controller.config, ball_radius=controller.ball_radius, foot=controller.foot,
+                              config=config, ball_radius=controller.ball_radius, foot=controller.foot,
                               direction=np.array(controller.direction, dtype=float), dt=controller.dt)
 
     return RecordedInputs(scenario.label, inputs, make_controller)
@@ -170,7 +180,8 @@ Samples = dict[str, list[float]]
 
 def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs], advance: Callable[[int], object] = lambda n: None,
                peer: Any = None) -> tuple[Samples, Samples, dict[str, list[tuple[float, ...]]]]:
-    """name → wall time [s] of every replayed ``KickController.tick`` call; name → the ``peer``'s time
+    """name (a formulation, or its :func:`whole_tick_variant`) → wall time [s] of every replayed
+    ``KickController.tick`` call; name → the ``peer``'s time
     [s] (a :class:`PlacoNative`; empty without one) on the problem that formulation's controller built,
     timed right after each of its ticks; name → each tick's stage times [s] (``TickRecord.stage_times_s``,
     ``TICK_STAGES``).
@@ -185,8 +196,9 @@ def whole_tick(names: Sequence[str], kicks: Sequence[RecordedInputs], advance: C
     stages: dict[str, list[tuple[float, ...]]] = {name: [] for name in names}
     peer_samples: dict[str, list[float]] = {name: [] for name in names}
     for name in names:
+        formulation = name.removesuffix(KINEMATICS_VARIANT)
         for kick in kicks:
-            controller = kick.make_controller(name)
+            controller = kick.make_controller(formulation, "pinocchio" if formulation != name else None)
             capture = _LastProblem(controller.formulation) if peer is not None else None
             if capture is not None:
                 controller.formulation = capture

@@ -18,6 +18,7 @@ from wbc_kick.cli.args import (
     output_file,
     seed_int,
 )
+from wbc_kick.control.config import KINEMATICS_BACKENDS
 from wbc_kick.paths import FIGURE_SUFFIXES, TRAJECTORY_SUFFIXES, VIDEO_SUFFIXES
 
 
@@ -32,7 +33,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         raise ConfigError(f"--ball takes X,Y [m], got {len(args.ball)} numbers")
     if args.obstacle is not None and len(args.obstacle) != 3:
         raise ConfigError(f"--obstacle takes X,Y,RADIUS [m], got {len(args.obstacle)} numbers")
-    config = kick_config(args, power=args.power, retraction_mode=args.retraction_mode,
+    config = kick_config(args, power=args.power, retraction_mode=args.retraction_mode, kinematics=args.kinematics,
                          stabilizer=StabilizerConfig(enabled=not args.no_stabilizer))
     setup = KickSetup(ball_xy=(args.ball[0], args.ball[1]), direction_deg=args.direction, foot=args.foot,
                       formulation=args.formulation, config=config, mismatch=args.mismatch, seed=args.seed,
@@ -80,6 +81,9 @@ def register(sub: Any) -> None:
     kick.add_argument("--retraction-mode", choices=("climb", "ascent", "argmax"), default="climb",
                       help="hill-climb of f_δ over the grid cells (default), f_δ gradient ascent inside the QP, "
                            "or tracking of the grid argmax")
+    kick.add_argument("--kinematics", choices=KINEMATICS_BACKENDS, default="compiled",
+                      help="the tick's kinematics: the model's tree compiled to C (default; Pinocchio where no C "
+                           "compiler runs) or Pinocchio")
     kick.add_argument("--vision", choices=("camera", "truth"), default="camera",
                       help="where the ball estimate comes from: the robot's camera (default) or ground truth")
     kick.add_argument("--camera-video", type=output_file(*VIDEO_SUFFIXES),

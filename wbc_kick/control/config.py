@@ -19,6 +19,9 @@ def _check_positive(obj: object, names: tuple[str, ...], allow_zero: bool = Fals
                               f"got {value!r}")
 
 
+#: Valid values of :attr:`KickConfig.kinematics`.
+KINEMATICS_BACKENDS = ("compiled", "pinocchio")
+
 @dataclass(frozen=True)
 class TaskWeights:
     """Weights of the QP's cost terms (dimensionless multipliers of squared errors in m, rad)."""
@@ -235,6 +238,9 @@ class KickConfig:
             it (27 with it also in the wrap-up) and 0 times without it (99 of 126 kicked either way
             within 7; ``wbc-kick experiment map``, session 4).
         planar: the paper's 2-D case (foot height = ball radius).
+        kinematics: where the tick's kinematics come from (:mod:`~wbc_kick.control.kinematics_backend`):
+            "compiled" (the Pinocchio model's tree compiled to C, the same numbers; Pinocchio where
+            no C compiler runs) or "pinocchio".
     """
 
     delta: float = DEFAULT_DELTA
@@ -282,6 +288,7 @@ class KickConfig:
     replan_distance: float = 0.001
     cell_posture: bool = False
     planar: bool = True
+    kinematics: str = "compiled"
     weights: TaskWeights = field(default_factory=TaskWeights)
     stabilizer: StabilizerConfig = field(default_factory=StabilizerConfig)
 
@@ -299,6 +306,8 @@ class KickConfig:
                 raise ConfigError(f"{name} must be within (0, 1], got {value!r}")
         if self.retraction_mode not in ("climb", "ascent", "argmax"):
             raise ConfigError(f"retraction_mode must be 'climb', 'ascent' or 'argmax', got {self.retraction_mode!r}")
+        if self.kinematics not in KINEMATICS_BACKENDS:
+            raise ConfigError(f"kinematics must be one of {', '.join(KINEMATICS_BACKENDS)}, got {self.kinematics!r}")
         if not (math.isfinite(self.toe_lift) and 0.0 <= self.toe_lift < 0.015):
             raise ConfigError(f"toe_lift must be within [0, 0.015) m (the toe's half height), got {self.toe_lift!r}")
         for name in ("arm_abduction", "far_reach_yaw"):

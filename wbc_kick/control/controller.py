@@ -28,6 +28,7 @@ from wbc_kick.control.feedforward import ServoFeedforward
 from wbc_kick.control.foot_yaw import FootYawTarget
 from wbc_kick.control.formulation import Formulation, TickSolution
 from wbc_kick.control.kick_grids import KickGrids, SwingGridChoice
+from wbc_kick.control.kinematics_backend import tick_kinematics_backend
 from wbc_kick.control.phase import BREAKABLE, Phase, Targets, TickRecord, tick_record
 from wbc_kick.control.plan_memo import PlanMemo
 from wbc_kick.control.problem import TickQP
@@ -35,7 +36,7 @@ from wbc_kick.control.proprioception import Proprioception
 from wbc_kick.control.qp import TickProblem
 from wbc_kick.control.sources import HeadTargetSource, ToeTargetSource
 from wbc_kick.control.stabilizer import BodyInclinationController
-from wbc_kick.control.tick import TickKinematics, tick_kinematics
+from wbc_kick.control.tick import TickKinematics
 from wbc_kick.control.toe_route import ToeRoute, smooth
 from wbc_kick.control.wrapup import TOE_ABOVE_SOLE, BothFeetPolygon, WrapUp
 from wbc_kick.errors import InvalidRequestError
@@ -103,21 +104,21 @@ class KickController:
         self.abort_reason: str | None = None
         self.withdrawn, self.qp_failures = False, 0
         #: Ticks that raised inside the controller (each held the last command), and the last message.
-        self.tick_errors = 0
+        self.tick_errors, self._consecutive_failures = 0, 0
         self.error_message: str | None = None
-        self._consecutive_failures = 0
         self.stabilizer = BodyInclinationController(self.config.stabilizer)
-        self._feedforward = ServoFeedforward(self.kin, self.support)
-        self.sensing = Proprioception(self.kin, self.support)
-        self.foot_yaw = FootYawTarget(self.config.max_foot_yaw, self.config.max_foot_yaw_in, self.foot,
-                                      self.config.max_foot_yaw_in_lateral, self.config.far_reach_yaw,
-                                      self.config.far_reach_lateral)
+        self._feedforward = ServoFeedforward(self.kin)
+        self.kinematics = tick_kinematics_backend(self.kin, self.support, self.config.kinematics)
+        self.sensing = Proprioception(self.kin, self.support, self.kinematics)
+        c = self.config
+        self.foot_yaw = FootYawTarget(c.max_foot_yaw, c.max_foot_yaw_in, self.foot, c.max_foot_yaw_in_lateral,
+                                      c.far_reach_yaw, c.far_reach_lateral)
         self.swing_grid = SwingGridChoice(self.cells, self.foot_yaw, self.foot)
         self.cell_postures = CellPostures(self.kin, (self.posture_grid or self.cells.free).prepare(), self.foot)
         stance = single_support_stance(self.kin, self.support, self.config.lift_height)
         self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand
         self.u_stance = arms_out(self._u_arms_in, self.config.arm_abduction)
-        tk = tick_kinematics(self.kin, self.u_stance, self.support)
+        tk = self.kinematics(self.u_stance)
         self.toe_stance, self.com_support = tk.toe.copy(), tk.com[:2].copy()
         self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
         self.qp = TickQP(self.kin, self.config, self.u_stance, self.support, self.dt, self.head_source)
@@ -184,7 +185,7 @@ class KickController:
             self.u = self.sensing.actuated(reading)
             self.wrapup.stand_posture = self.u.copy()
             self.t0 = reading.time
-            tk0 = tick_kinematics(self.kin, self.u, self.support)
+            tk0 = self.kinematics(self.u)
             self.toe0 = tk0.toe.copy()
             self.com0 = self.both_feet.at(tk0).centroid
             self.com_height = float(tk0.com[2])
@@ -196,7 +197,7 @@ class KickController:
         marks = [t_start]  # the start of each stage (TICK_STAGES); the first includes the first tick's set-up
         com_meas = self.sensing.com(reading)
         marks.append(clock())
-        tk = tick_kinematics(self.kin, self.u, self.support)
+        tk = self.kinematics(self.u)
         self._tk = tk
         marks.append(clock())
         targets = self._phase_targets(t, tk, ball)
@@ -441,10 +442,9 @@ class KickController:
         targets.foot_yaw, targets.com_height, targets.torso_attitude = pose.foot_yaw, pose.com_height, pose.torso
 
     def _servo_command(self, tk: TickKinematics, reading: SensorReading) -> FloatArray:
-        """The servo targets: the planned joints u, or with ``servo_feedforward`` u led by the
-        servos' static sag (:mod:`wbc_kick.control.feedforward`, at this tick's rooted configuration)."""
+        """The servo targets: u, or with ``servo_feedforward`` u led by the servos' static sag (:mod:`.feedforward`)."""
         assert self.u is not None
         if not self.config.servo_feedforward:
             return self.u.copy()
-        return clip(self.u + self._feedforward.offset(tk.q, self.sensing.support_share(reading), tk.J_support),
+        return clip(self.u + self._feedforward.offset(tk.J_com[2], self.sensing.support_share(reading)),
                     self.lower, self.upper)

@@ -11,10 +11,13 @@ torques of the posture standing on the support sole:
 
     g(q) = Sᵀτ + J_sᵀ f,   f = J_s,baseᵀ⁻¹ g_base,   τ_u = Sᵀ (g − J_sᵀ f)
 
-(the sole wrench f from the six unactuated base rows). Standing on one leg the deflection falls
-from up to 0.64° to below 0.05°. The servos' velocity lag (k_v + d) u̇ / k_p and the inertial
-terms are left out on purpose: leading by the QP's per-tick steps fed their dither back into the
-servos (a chatter at 50 Hz), and by their second differences shook the robot off its feet.
+(the sole wrench f from the six unactuated base rows, :func:`single_support_torques`). With the
+sole fixed this is the gradient of the potential energy M g c_z(u), so the controller takes it
+from the tick's rooted CoM Jacobian, τ_u = M g ∂c_z/∂u (:meth:`ServoFeedforward.offset`; a test
+checks the two to 1e-12). Standing on one leg the deflection falls from up to 0.64° to below
+0.05°. The servos' velocity lag (k_v + d) u̇ / k_p and the inertial terms are left out on purpose:
+leading by the QP's per-tick steps fed their dither back into the servos (a chatter at 50 Hz), and
+by their second differences shook the robot off its feet.
 """
 
 from __future__ import annotations
@@ -50,20 +53,22 @@ def single_support_torques(kin: NaoKinematics, q: FloatArray, support: str, data
 
 
 class ServoFeedforward:
-    """The command offset u_cmd − u [rad] of the module docstring, for the ``support`` sole."""
+    """The command offset u_cmd − u [rad] of the module docstring.
 
-    def __init__(self, kin: NaoKinematics, support: str) -> None:
-        self.kin = kin
-        self.support = support
-        self._data = kin.model.createData()
+    Args:
+        kin: the model (its mass and gravity).
+    """
+
+    def __init__(self, kin: NaoKinematics) -> None:
+        #: M g [N]: the static torques are M g ∂c_z/∂u [N·m].
+        self.weight = float(pin.computeTotalMass(kin.model)) * float(np.linalg.norm(kin.model.gravity.linear))
         self.kp = np.array([j.kp for j in nd.ACTUATED_JOINTS])
 
-    def offset(self, q_rooted: FloatArray, support_share: float, J_sole: FloatArray | None = None) -> FloatArray:
-        """Offset [rad] (25) at the rooted configuration ``q_rooted``; ``support_share`` ∈ [0, 1] is
-        the fraction of the weight on the support sole; ``J_sole`` the support sole's Jacobian at
-        ``q_rooted`` if the caller has it (:func:`single_support_torques`)."""
+    def offset(self, com_height_jacobian: FloatArray, support_share: float) -> FloatArray:
+        """Offset [rad] (25) from ∂c_z/∂u [m/rad] (25: the z row of the rooted CoM Jacobian,
+        ``TickKinematics.J_com[2]``); ``support_share`` ∈ [0, 1] is the fraction of the weight on
+        the support sole."""
         share = min(max(float(support_share), 0.0), 1.0)  # a scalar: np.clip costs ~15 µs here
         if share == 0.0:
             return np.zeros(len(self.kp))
-        torque = single_support_torques(self.kin, q_rooted, self.support, self._data, J_sole)
-        return clip(share * torque / self.kp, -MAX_OFFSET, MAX_OFFSET)
+        return clip((share * self.weight) * com_height_jacobian / self.kp, -MAX_OFFSET, MAX_OFFSET)

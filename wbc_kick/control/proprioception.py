@@ -7,28 +7,27 @@ of the support foot [m].
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from wbc_kick.arrays import FloatArray
+from wbc_kick.control.kinematics_backend import PinocchioTickKinematics, TickKinematicsBackend
 from wbc_kick.control.limits import GRAVITY
 from wbc_kick.control.stabilizer import measured_com
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import FSR_NAMES, SensorReading
-from wbc_kick.model.stance import SOLE_FRAME
 
 #: A support CoP this close to the edge of the FSRs' rectangle [m] means the sole tips on that edge.
 TIPPING_MARGIN = 0.004
 
 
 class Proprioception:
-    """Estimates from one :class:`~wbc_kick.model.sensors.SensorReading` for the support foot ``support``."""
+    """Estimates from one :class:`~wbc_kick.model.sensors.SensorReading` for the support foot ``support``;
+    ``kinematics`` computes the encoders' CoM (default: Pinocchio)."""
 
-    def __init__(self, kin: NaoKinematics, support: str) -> None:
+    def __init__(self, kin: NaoKinematics, support: str, kinematics: TickKinematicsBackend | None = None) -> None:
         self.kin = kin
         self.support = support
-        self._data = kin.model.createData()
-        self._sole = kin.frame_id(SOLE_FRAME[support])
+        self.kinematics = kinematics if kinematics is not None else PinocchioTickKinematics(kin, support)
         prefix = "L" if support == "left" else "R"
         self._support_fsr = np.array([i for i, n in enumerate(FSR_NAMES) if n.startswith(prefix)])
         frames = {f.name: f for f in nd.FRAMES}
@@ -44,12 +43,8 @@ class Proprioception:
 
     def com(self, reading: SensorReading) -> FloatArray:
         """CoM from encoders + IMU in the gravity-aligned Σ_sup [m]."""
-        # One kinematics pass with the base at identity (the torso frame): c_sup = R_sᵀ (c − p_s)
-        # and the torso's attitude R_sᵀ, with (p_s, R_s) the support sole's placement in the torso.
-        com = pin.centerOfMass(self.kin.model, self._data, self.kin.q_from_naoqi(reading.joint_positions))
-        sole = pin.updateFramePlacement(self.kin.model, self._data, self._sole)
-        torso = sole.rotation.T
-        return measured_com(torso @ (com - sole.translation), torso, reading.imu_orientation)
+        com, torso = self.kinematics.com_and_torso(reading.joint_positions)
+        return measured_com(com, torso, reading.imu_orientation)
 
     def support_cop(self, reading: SensorReading, flat_only: bool = False) -> FloatArray | None:
         """Centre of pressure of the support sole's FSRs in Σ_sup [m]; None unless it carries at

@@ -4,7 +4,8 @@ All quantities are in Σ_sup: the configuration is rooted at the support sole, a
 foot is held fixed by eliminating the base: with the support sole's Jacobian J_s = [J_sb J_sj],
 a joint change Δu moves the base by ξ = −J_sb⁻¹ J_sj S Δu, so every task Jacobian in Δu is
 J B with B = S − E_b J_sb⁻¹ J_s S (E_b: the six base columns). Kinematics are computed once per
-tick (:func:`tick_kinematics`) and shared by every task.
+tick (:func:`tick_kinematics`, Pinocchio; the controller runs the same numbers compiled to C,
+:mod:`~wbc_kick.control.kinematics_backend`) and shared by every task.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from wbc_kick.model.support import SupportPolygon
 from wbc_kick.reach.grid import ReachableGrid
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TickKinematics:
     """Everything the tasks need at one tick, in Σ_sup [m, rad]; Jacobians are 3×25 in Δu."""
 
@@ -44,12 +45,9 @@ class TickKinematics:
     #: The task Jacobians stacked (13×25): rows 0–2 J_toe, 3–5 J_kick_angular, 6–8 J_torso_angular,
     #: 9–11 J_com, 12 J_yaw_momentum (the fields above are views of it).
     task_rows: FloatArray
-    #: The support sole's 6×nv Jacobian at q (LOCAL_WORLD_ALIGNED, in v), which the servo
-    #: feed-forward reuses instead of a second Jacobian pass; None where it was not kept.
-    J_support: FloatArray | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TickContext:
     """Everything one tick's QP was built from, for formulations that solve their own version.
 
@@ -151,6 +149,5 @@ def tick_kinematics(kin: NaoKinematics, u: FloatArray, support: str) -> TickKine
         toe=toe.translation.copy(), J_toe=rows[0:3],
         kick_sole=sole.translation.copy(), kick_rotation=sole.rotation.copy(), J_kick_angular=rows[3:6],
         torso_rotation=torso.rotation.copy(), J_torso_angular=rows[6:9],
-        com=kin.data.com[0].copy(), J_com=rows[9:12], J_yaw_momentum=rows[12:13], J_support=J_support,
-        task_rows=rows,
+        com=kin.data.com[0].copy(), J_com=rows[9:12], J_yaw_momentum=rows[12:13], task_rows=rows,
     )

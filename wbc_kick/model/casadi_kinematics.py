@@ -47,6 +47,29 @@ class RootedKinematics:
     com: ca.SX
 
 
+@dataclass(frozen=True)
+class RootedTaskRows:
+    """One tick's task quantities in Σ_sup as SX expressions of the joint angles θ [m, rad], with
+    their Jacobians in the 25 actuated rates u̇ (the hip pair's two columns summed).
+
+    Attributes:
+        toe, kick_sole, kick_rotation, torso_rotation, com: as :class:`RootedKinematics`.
+        support_rotation, support_translation: the support sole's placement in the torso frame.
+        rows: 13×25, rows 0–2 the toe's linear Jacobian, 3–5 and 6–8 the kicking sole's and the
+            torso's angular Jacobians, 9–11 the CoM's, 12 the centroidal yaw momentum's [kg·m²]
+            (the layout of :attr:`~wbc_kick.control.tick.TickKinematics.task_rows`).
+    """
+
+    toe: ca.SX
+    kick_sole: ca.SX
+    kick_rotation: ca.SX
+    torso_rotation: ca.SX
+    com: ca.SX
+    support_rotation: ca.SX
+    support_translation: ca.SX
+    rows: ca.SX
+
+
 def _axis_rotation(axis: np.ndarray, angle: ca.SX) -> ca.SX:
     """Rot(a, θ) = I + sin θ [a]ₓ + (1 − cos θ) [a]ₓ² for a unit axis a (Rodrigues)."""
     K = ca.DM(pin.skew(axis))
@@ -87,6 +110,11 @@ class CasadiKinematics:
 
     def placements(self, u: ca.SX) -> list[tuple[ca.SX, ca.SX]]:
         """(R, p) of every Pinocchio joint in the torso frame (index = joint id; 0 and 1 identity)."""
+        return self.joint_placements({j: u[k] for j, k in self._coordinate.items()})
+
+    def joint_placements(self, angles: dict[int, ca.SX]) -> list[tuple[ca.SX, ca.SX]]:
+        """(R, p) of every Pinocchio joint in the torso frame for the joint angles [rad] by joint id
+        (≥ 2), which need not keep the hip pair together (an encoder reading)."""
         model = self.kin.model
         eye, zero = ca.SX.eye(3), ca.SX.zeros(3, 1)
         out: list[tuple[ca.SX, ca.SX]] = [(eye, zero), (eye, zero)]
@@ -95,7 +123,7 @@ class CasadiKinematics:
             M0 = model.jointPlacements[joint_id]
             R_fixed = R_parent @ ca.DM(M0.rotation)
             p = p_parent + R_parent @ ca.DM(M0.translation)
-            R = R_fixed @ _axis_rotation(self._axes[joint_id], u[self._coordinate[joint_id]])
+            R = R_fixed @ _axis_rotation(self._axes[joint_id], angles[joint_id])
             out.append((R, p))
         return out
 
@@ -129,6 +157,81 @@ class CasadiKinematics:
         return RootedKinematics(
             toe=R_inv @ (p_toe - p_s), kick_sole=R_inv @ (p_k - p_s), kick_rotation=R_inv @ R_k,
             torso_rotation=R_inv, com=R_inv @ (self.com_in_torso(joints) - p_s))
+
+    def _path(self, joint_id: int) -> set[int]:
+        """The revolute joints (ids ≥ 2) between the torso and joint ``joint_id``, itself included."""
+        path = set()
+        while joint_id >= 2:
+            path.add(joint_id)
+            joint_id = self.kin.model.parents[joint_id]
+        return path
+
+    def rooted_task_rows(self, theta: ca.SX, support: str) -> RootedTaskRows:
+        """The tick's task quantities for the 26 joint angles θ (Pinocchio's q[7:]) rooted at the
+        ``support`` sole, with geometric Jacobians (no symbolic differentiation).
+
+        With the support sole fixed, a point of body i moves with joint j (axis a_j through o_j, in
+        Σ_sup) by σ_ij (a_j × (p − o_j)) and turns by σ_ij a_j, σ_ij = [j ∈ P(i)] − [j ∈ P(s)]
+        (P: the joints between the torso and a body; a support-leg joint turns the torso's side
+        the other way). The CoM's Jacobian is Σ m_i J_ci / M, and the centroidal momentum's vertical
+        row Σ_i e_zᵀ (m_i (c_i − c) × J_ci + R_i Ī_i R_iᵀ J_ωi) (Ī_i about the body's CoM), the rows of
+        Pinocchio's ``getFrameJacobian``, ``jacobianCenterOfMass`` and ``computeCentroidalMap``
+        times the rooted basis B (a test checks them to 1e-12)."""
+        check_foot(support)
+        model = self.kin.model
+        joints = self.joint_placements({j: theta[model.joints[j].idx_q - 7] for j in range(2, model.njoints)})
+        R_s, p_s = self.frame(joints, SOLE_FRAME[support])
+        R_inv = R_s.T
+        origin = {j: R_inv @ (joints[j][1] - p_s) for j in range(2, model.njoints)}
+        axis = {j: R_inv @ joints[j][0] @ ca.DM(self._axes[j]) for j in range(2, model.njoints)}
+        support_path = self._path(model.frames[self.kin.frame_id(SOLE_FRAME[support])].parentJoint)
+
+        def moving(body: int) -> list[tuple[int, float]]:
+            path = self._path(body)
+            return [(j, 1.0) for j in sorted(path - support_path)] + [(j, -1.0) for j in sorted(support_path - path)]
+
+        def angular(body: int) -> ca.SX:
+            columns = [ca.SX.zeros(3, 1) for _ in range(self.n)]
+            for j, sign in moving(body):
+                columns[self._coordinate[j]] += sign * axis[j]
+            return ca.horzcat(*columns)
+
+        def linear(point: ca.SX, body: int) -> ca.SX:
+            columns = [ca.SX.zeros(3, 1) for _ in range(self.n)]
+            for j, sign in moving(body):
+                columns[self._coordinate[j]] += sign * ca.cross(axis[j], point - origin[j])
+            return ca.horzcat(*columns)
+
+        def rooted_frame(name: str) -> tuple[int, ca.SX, ca.SX]:
+            R, p = self.frame(joints, name)
+            return model.frames[self.kin.frame_id(name)].parentJoint, R_inv @ R, R_inv @ (p - p_s)
+
+        kick = other_foot(support)
+        toe_body, _, toe = rooted_frame(TOE_FRAME[kick])
+        sole_body, kick_rotation, kick_sole = rooted_frame(SOLE_FRAME[kick])
+        bodies = []
+        mass = 0.0
+        com = ca.SX.zeros(3, 1)
+        for j in range(1, model.njoints):  # the universe's inertia is left out, as Pinocchio does
+            inertia = model.inertias[j]
+            R, p = joints[j]
+            centre = R_inv @ (p + R @ ca.DM(inertia.lever) - p_s)
+            bodies.append((j, inertia, centre, R_inv @ R))
+            com += inertia.mass * centre
+            mass += inertia.mass
+        com /= mass
+        J_com, J_yaw = ca.SX.zeros(3, self.n), ca.SX.zeros(1, self.n)
+        for j, inertia, centre, R in bodies:
+            if inertia.mass == 0.0:
+                continue
+            J_c = linear(centre, j)
+            J_com += inertia.mass * J_c
+            d = centre - com
+            spin = (R @ ca.DM(inertia.inertia) @ R.T)[2, :] @ angular(j)  # e_zᵀ R Ī Rᵀ J_ω
+            J_yaw += inertia.mass * (d[0] * J_c[1, :] - d[1] * J_c[0, :]) + spin
+        rows = ca.vertcat(linear(toe, toe_body), angular(sole_body), angular(1), J_com / mass, J_yaw)
+        return RootedTaskRows(toe=toe, kick_sole=kick_sole, kick_rotation=kick_rotation, torso_rotation=R_inv,
+                              com=com, support_rotation=R_s, support_translation=p_s, rows=rows)
 
     # ---------------------------------------------------------------- numeric functions
 

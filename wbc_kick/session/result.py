@@ -72,6 +72,8 @@ def kick_result(session: KickSession) -> dict[str, Any]:
         "qp_inaccurate": sum(r.status == "inaccurate" for r in records),
         "controller_error": c.error_message,
         "controller_tick_errors": c.tick_errors,
+        "kinematics": c.kinematics.backend,
+        "kinematics_note": c.kinematics.note,
         "tick_us": percentiles(tick_us, digits=1),
         "tick_stages_us_p50": _stage_cell(records),
         "realtime_factor": _round(session.realtime_factor, 2),
