@@ -1,11 +1,12 @@
 """Where the tick's kinematics come from: Pinocchio, or the same tree compiled to C.
 
 :func:`~wbc_kick.control.tick.tick_kinematics` runs Pinocchio's passes on the rooted configuration
-(~40 µs of a tick on this project's machine, most of it Python around small calls).
+(~30 µs alone, ~45 µs of a tick on this project's machine, most of it Python around small calls).
 :class:`CompiledTickKinematics` evaluates :meth:`~wbc_kick.model.casadi_kinematics.CasadiKinematics.rooted_task_rows`
 (the Pinocchio model transcribed into CasADi, with geometric Jacobians) compiled to C
 (:mod:`~wbc_kick.model.compiled`): the same numbers to rounding (a test compares them to 1e-12)
-in ~2 µs of C. Both backends also give the encoder CoM that
+in ~2.4 µs of C, ~11 µs with the Python that packs them into a
+:class:`~wbc_kick.control.tick.TickKinematics`. Both backends also give the encoder CoM that
 :class:`~wbc_kick.control.proprioception.Proprioception` reads. Where no C compiler is available
 the controller falls back to Pinocchio and says why (``kinematics_note`` in the result).
 """
