@@ -34,20 +34,17 @@ from wbc_kick.model.stance import SOLE_FRAME
 MAX_OFFSET = 0.12
 
 
-def single_support_torques(kin: NaoKinematics, q: FloatArray, support: str, data: pin.Data | None = None,
-                           J_sole: FloatArray | None = None) -> FloatArray:
-    """Static motor torques [N·m] (25, actuated order) that hold ``q`` standing on ``support``.
+def single_support_torques(kin: NaoKinematics, q: FloatArray, support: str) -> FloatArray:
+    """Static motor torques [N·m] (25, actuated order) that hold ``q`` standing on ``support``: the
+    reference the controller's M g ∂c_z/∂u is tested against.
 
     The base of ``q`` must be rooted with the support sole flat (gravity along −z of Σ_sup).
-    ``J_sole``: the support sole's 6×nv Jacobian at ``q`` (LOCAL_WORLD_ALIGNED) where the caller
-    already has it (the tick's kinematics), else it is computed here.
     """
-    data = data if data is not None else kin.model.createData()
+    data = kin.model.createData()
     gravity = pin.computeGeneralizedGravity(kin.model, data, q)
-    if J_sole is None:
-        pin.computeJointJacobians(kin.model, data, q)
-        pin.updateFramePlacements(kin.model, data)
-        J_sole = pin.getFrameJacobian(kin.model, data, kin.frame_id(SOLE_FRAME[support]), pin.LOCAL_WORLD_ALIGNED)
+    pin.computeJointJacobians(kin.model, data, q)
+    pin.updateFramePlacements(kin.model, data)
+    J_sole = pin.getFrameJacobian(kin.model, data, kin.frame_id(SOLE_FRAME[support]), pin.LOCAL_WORLD_ALIGNED)
     wrench = solve(J_sole[:, :6].T, gravity[:6])
     return np.asarray(kin.selection.T @ (gravity - J_sole.T @ wrench))
 

@@ -133,17 +133,18 @@ class CasadiKinematics:
         R_joint, p_joint = joints[frame.parentJoint]
         return R_joint @ ca.DM(frame.placement.rotation), p_joint + R_joint @ ca.DM(frame.placement.translation)
 
-    def com_in_torso(self, joints: list[tuple[ca.SX, ca.SX]]) -> ca.SX:
-        """Whole-body CoM in the torso frame [m] (universe inertia excluded, as Pinocchio does)."""
+    def body_centres(self, joints: list[tuple[ca.SX, ca.SX]]) -> list[tuple[int, pin.Inertia, ca.SX]]:
+        """(joint id, inertia, centre of mass in the torso frame [m]) of every body (the universe's
+        inertia excluded, as Pinocchio does)."""
         model = self.kin.model
-        weighted = ca.SX.zeros(3, 1)
-        mass = 0.0
-        for joint_id in range(1, model.njoints):
-            inertia = model.inertias[joint_id]
-            R, p = joints[joint_id]
-            weighted += inertia.mass * (p + R @ ca.DM(inertia.lever))
-            mass += inertia.mass
-        return weighted / mass
+        return [(j, model.inertias[j], joints[j][1] + joints[j][0] @ ca.DM(model.inertias[j].lever))
+                for j in range(1, model.njoints)]
+
+    def com_in_torso(self, joints: list[tuple[ca.SX, ca.SX]]) -> ca.SX:
+        """Whole-body CoM in the torso frame [m]."""
+        bodies = self.body_centres(joints)
+        return sum((inertia.mass * centre for _, inertia, centre in bodies), ca.SX.zeros(3, 1)) / sum(
+            inertia.mass for _, inertia, _ in bodies)
 
     def rooted(self, u: ca.SX, support: str) -> RootedKinematics:
         """Task quantities of u rooted at the ``support`` sole (Σ_sup)."""
@@ -209,17 +210,10 @@ class CasadiKinematics:
         kick = other_foot(support)
         toe_body, _, toe = rooted_frame(TOE_FRAME[kick])
         sole_body, kick_rotation, kick_sole = rooted_frame(SOLE_FRAME[kick])
-        bodies = []
-        mass = 0.0
-        com = ca.SX.zeros(3, 1)
-        for j in range(1, model.njoints):  # the universe's inertia is left out, as Pinocchio does
-            inertia = model.inertias[j]
-            R, p = joints[j]
-            centre = R_inv @ (p + R @ ca.DM(inertia.lever) - p_s)
-            bodies.append((j, inertia, centre, R_inv @ R))
-            com += inertia.mass * centre
-            mass += inertia.mass
-        com /= mass
+        bodies = [(j, inertia, R_inv @ (centre - p_s), R_inv @ joints[j][0])
+                  for j, inertia, centre in self.body_centres(joints)]
+        mass = sum(inertia.mass for _, inertia, _, _ in bodies)
+        com = sum((inertia.mass * centre for _, inertia, centre, _ in bodies), ca.SX.zeros(3, 1)) / mass
         J_com, J_yaw = ca.SX.zeros(3, self.n), ca.SX.zeros(1, self.n)
         for j, inertia, centre, R in bodies:
             if inertia.mass == 0.0:
