@@ -140,7 +140,7 @@ def optimum_on(problem: TickProblem, active: np.ndarray, upper: np.ndarray,
         below, above = lower - ax, ax - upper_bound
         violation = float(np.maximum.reduce(np.maximum(below, above), initial=0.0))
         # Each multiplier with the sign its bound wants (≥ 0), the most wrong first if any is wrong.
-        signed = np.where(upper[active], multipliers, -multipliers)
+        signed = np.where(upper[active], multipliers, -multipliers) if k > 0 else multipliers
         wrong = k > 0 and float(signed.min()) < -POLISH_DUAL
         if violation <= POLISH_VIOLATION and not wrong:
             y = np.zeros(problem.m)
@@ -236,17 +236,24 @@ class OsqpFormulation:
     def solve(self, problem: TickProblem) -> TickSolution:
         t0 = time.perf_counter()
         last = self._last
-        if last is not None and (last.x.shape, last.active.shape) != ((problem.n,), (problem.m,)):
+        if last is not None and (len(last.x), len(last.active)) != problem.H.shape[0:1] + problem.lower.shape:
             last = None  # another problem's shape: neither its set nor its warm start fits
-        if self.reuse_active_set and last is not None:
+        if self.reuse_active_set and (last is not None or self._solver is None):
             # From tick to tick the active set rarely changes: where the last one is still optimal
-            # its KKT solve is this tick's exact optimum, the polish's answer without ADMM.
-            found = optimum_on(problem, last.active, last.upper, self.active_set_changes)
+            # its KKT solve is this tick's exact optimum, the polish's answer without ADMM. A kick's
+            # first tick (no workspace yet) starts from no active row, so that ADMM's set-up waits
+            # for a tick that needs it.
+            if last is not None:
+                active, upper, note = last.active, last.upper, "solved on the last tick's active set"
+            else:
+                active, upper = np.zeros(problem.m, dtype=bool), np.zeros(problem.m, dtype=bool)
+                note = "solved on an active set grown from no active row"
+            found = optimum_on(problem, active, upper, self.active_set_changes)
             if found is not None:
                 self._last = found
                 self.reused += 1
-                return checked_solution(problem, found.x, "solved", 0.0, time.perf_counter() - t0, 0,
-                                        "solved on the last tick's active set", violation=found.violation)
+                return checked_solution(problem, found.x, "solved", 0.0, time.perf_counter() - t0, 0, note,
+                                        violation=found.violation)
         self._last = None
         try:
             solver, patterns = self._solver, self._patterns

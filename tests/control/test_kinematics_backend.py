@@ -41,10 +41,12 @@ def test_compiled_tick_kinematics_match_pinocchio(kin: NaoKinematics, support: s
         for name in FIELDS:
             np.testing.assert_allclose(getattr(got, name), getattr(expected, name), rtol=0, atol=1e-12, err_msg=name)
         assert np.abs(expected.J_yaw_momentum).max() > 1e-3  # a row that is not trivially zero
-        # The encoders' CoM, with the hip pair apart as a reading may have it.
+        # The measured CoM, with the hip pair apart as a reading may have it and a tilted IMU.
         naoqi = kin.naoqi_from_q(kin.random_configuration(rng))
-        for a, b in zip(compiled.com_and_torso(naoqi), reference.com_and_torso(naoqi), strict=True):
-            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+        imu = rng.normal(size=4)
+        imu /= np.linalg.norm(imu)
+        np.testing.assert_allclose(compiled.measured_com(naoqi, imu), reference.measured_com(naoqi, imu),
+                                   rtol=0, atol=1e-12)
 
 
 def test_each_call_returns_its_own_arrays(kin: NaoKinematics) -> None:

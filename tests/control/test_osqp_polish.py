@@ -29,7 +29,7 @@ def test_polish_from_a_loose_admm_iterate_is_the_exact_optimum(seed: int) -> Non
     exact = formulations.create("daqp").solve(problem).x
     assert (np.abs(problem.A @ exact - problem.upper) < 1e-9).any() or (
         np.abs(problem.A @ exact - problem.lower) < 1e-9).any()  # some row is active
-    osqp = OsqpFormulation()
+    osqp = OsqpFormulation(reuse_active_set=False)  # ADMM, not the active set grown from no row
     solution = osqp.solve(problem)
     assert solution.status == "solved" and osqp.polished + osqp.refined == 1
     np.testing.assert_allclose(solution.x, exact, atol=1e-10)
@@ -62,14 +62,14 @@ def test_a_failed_polish_refines_admm_and_polishes_again(monkeypatch: pytest.Mon
         return None if len(calls) == 1 else real(*args)  # type: ignore[arg-type]
 
     monkeypatch.setattr(osqp_qp, "polished", first_refused)
-    osqp = OsqpFormulation()
+    osqp = OsqpFormulation(reuse_active_set=False)
     solution = osqp.solve(problem)
     assert len(calls) == 2 and osqp.refined == 1 and osqp.polished == 0
     np.testing.assert_allclose(solution.x, exact, atol=1e-10)
     assert osqp.settings["eps_abs"] == 1e-3  # the loose tolerance is back for the next tick
 
     monkeypatch.setattr(osqp_qp, "polished", lambda *args: None)
-    solution = OsqpFormulation().solve(problem)
+    solution = OsqpFormulation(reuse_active_set=False).solve(problem)
     assert solution.status == "solved"
     assert 1e-12 < np.abs(solution.x - exact).max() < 1e-3
 
@@ -88,11 +88,13 @@ def test_the_next_tick_is_solved_on_the_last_active_set_without_admm(seed: int) 
     its polish run on every tick and give the same optimum."""
     first, second = _problem(seed), _nearby(_problem(seed), seed, 1e-3)
     osqp, admm = OsqpFormulation(), formulations.create("osqp-admm")
+    counts = []
     for problem in (first, second):
         exact = formulations.create("daqp").solve(problem).x
         np.testing.assert_allclose(osqp.solve(problem).x, exact, atol=1e-10)
         np.testing.assert_allclose(admm.solve(problem).x, exact, atol=1e-10)
-    assert osqp.reused == 1 and osqp.polished + osqp.refined == 1
+        counts.append((osqp.reused, osqp.polished + osqp.refined))
+    assert counts[1] == (counts[0][0] + 1, counts[0][1])  # the second tick: reused, no ADMM
     assert admm.reused == 0 and admm.polished + admm.refined == 2
 
 
@@ -119,7 +121,25 @@ def test_a_changed_active_set_is_corrected_or_left_to_admm() -> None:
     problem = _problem(1)
     osqp = OsqpFormulation()
     osqp.solve(problem)
+    assert (osqp.reused, osqp._solver) == (1, None)  # its first tick: from no active row, no ADMM
     far = _nearby(problem, 1, 20.0)  # six rows change, and the corrections wander: ten do not get there
     assert osqp_qp.optimum_on(far, osqp._last.active, osqp._last.upper, osqp_qp.ACTIVE_SET_CHANGES) is None
     np.testing.assert_allclose(osqp.solve(far).x, formulations.create("daqp").solve(far).x, atol=1e-10)
-    assert osqp.reused == 0 and osqp.polished + osqp.refined == 2
+    assert osqp.reused == 1 and osqp.polished + osqp.refined == 1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_first_tick_grows_its_active_set_from_no_row(seed: int) -> None:
+    """A kick's first tick (no workspace yet) is solved on the active set the corrections grow from
+    no active row where they reach the optimum within ACTIVE_SET_CHANGES, without setting ADMM up;
+    where they do not (seeds 3 and 4: more rows change), ADMM is set up and runs. Both are exact."""
+    problem = _problem(seed)
+    osqp = OsqpFormulation()
+    solution = osqp.solve(problem)
+    np.testing.assert_allclose(solution.x, formulations.create("daqp").solve(problem).x, atol=1e-10)
+    grown = osqp_qp.optimum_on(problem, np.zeros(problem.m, bool), np.zeros(problem.m, bool),
+                               osqp_qp.ACTIVE_SET_CHANGES)
+    if seed in (3, 4):
+        assert grown is None and osqp.reused == 0 and osqp.setups == 1 and osqp.polished + osqp.refined == 1
+    else:
+        assert grown is not None and osqp.reused == 1 and osqp.setups == 0 and osqp._solver is None

@@ -139,11 +139,16 @@ def _typed_problem(qp: TickQP, tk, targets, torso_target) -> TickProblem:
     return assemble(objectives, constraints, 25)
 
 
-@pytest.mark.parametrize("retraction_mode", ["climb", "ascent"])
-def test_the_built_problem_is_its_typed_tasks_and_limits(retraction_mode):
-    """TickQP.build (one stacked residual, a fixed-shape template) against the typed pieces summed
-    and stacked by assemble, on every tick of the preparation and the retraction."""
-    session = KickSession(KickSetup(config=KickConfig(retraction_mode=retraction_mode)))
+@pytest.mark.parametrize(("retraction_mode", "kinematics"),
+                         [("climb", "compiled"), ("ascent", "compiled"), ("climb", "pinocchio")])
+def test_the_built_problem_is_its_typed_tasks_and_limits(retraction_mode, kinematics):
+    """TickQP.build (one stacked residual, a fixed-shape template; compiled to C with the compiled
+    kinematics, numpy with Pinocchio's) against the typed pieces summed and stacked by assemble, on
+    every tick of the preparation and the retraction. The numpy build's bounds are the typed ones'
+    bit for bit; the compiled build's sums are grouped differently (rounding)."""
+    session = KickSession(KickSetup(config=KickConfig(retraction_mode=retraction_mode, kinematics=kinematics)))
+    assert (session.controller.kinematics.backend, session.controller.qp.compiled) == (kinematics,
+                                                                                      kinematics == "compiled")
     calls: list[tuple] = []
     problems = _record_builds(session, calls)
     while session.controller.phase.value != "retraction":
@@ -168,8 +173,9 @@ def test_the_built_problem_is_its_typed_tasks_and_limits(retraction_mode):
         np.testing.assert_allclose(problem.H, typed.H, rtol=0, atol=1e-12 * scale)
         np.testing.assert_allclose(problem.c, typed.c, rtol=0, atol=1e-12 * max(np.abs(typed.c).max(), scale))
         np.testing.assert_allclose(problem.A, typed.A, rtol=1e-13, atol=1e-15)
-        np.testing.assert_array_equal(problem.lower, typed.lower)
-        np.testing.assert_array_equal(problem.upper, typed.upper)
+        bound_tolerance = 1e-15 if kinematics == "compiled" else 0.0
+        np.testing.assert_allclose(problem.lower, typed.lower, rtol=0, atol=bound_tolerance)
+        np.testing.assert_allclose(problem.upper, typed.upper, rtol=0, atol=bound_tolerance)
 
 
 def test_built_matrices_have_the_documented_rows(recorded):

@@ -402,3 +402,30 @@ def test_climb_step_is_its_definition_over_cell_indices() -> None:
             assert cell is not None
             expected = _climb_by_definition(grid, toe, p_f, v_h, 0.03, radius, MAX_RETRACTION_DISTANCE)
             np.testing.assert_array_equal(cell, expected)
+
+
+def test_one_hill_climb_serves_every_cycle_of_its_plan() -> None:
+    """The controller's HillClimb steps each toe as the definition does, keeping the layer's scores
+    while the plan's objects stay, and computing them anew for another p_h (even an equal copy) or height."""
+    from wbc_kick.reach.planner import load_grids
+    from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, HillClimb
+
+    grid = load_grids("physical")["left"]
+    rng = np.random.default_rng(3)
+    p_f, v_h = np.array([0.16, 0.1, 0.04]), np.array([math.cos(0.3), math.sin(0.3), 0.0])
+    climb = HillClimb()
+    scores = None
+    for _ in range(30):
+        toe = np.array([rng.uniform(0.0, 0.2), rng.uniform(0.0, 0.2), 0.03])
+        cell = climb.step(grid, toe, p_f, v_h, DEFAULT_DELTA, 0.03, max_distance=MAX_RETRACTION_DISTANCE)
+        np.testing.assert_array_equal(cell, _climb_by_definition(grid, toe, p_f, v_h, 0.03, 4, MAX_RETRACTION_DISTANCE))
+        assert scores is None or climb.scores is scores  # kept
+        scores = climb.scores
+    other = p_f + np.array([0.02, 0.0, 0.0])
+    toe = np.array([0.05, 0.08, 0.03])
+    for p_h, height in ((p_f.copy(), 0.03), (other, 0.03), (p_f, 0.045)):
+        cell = climb.step(grid, toe, p_h, v_h, DEFAULT_DELTA, height, max_distance=MAX_RETRACTION_DISTANCE)
+        assert climb.scores is not scores
+        scores = climb.scores
+        np.testing.assert_array_equal(cell, _climb_by_definition(grid, toe, p_h, v_h, height, 4,
+                                                                 MAX_RETRACTION_DISTANCE))

@@ -50,7 +50,7 @@ from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle
 from wbc_kick.reach.planner import KickPlan
 from wbc_kick.reach.request import KickGeometry
-from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, climb_step, f_delta_gradient, g_hat
+from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, HillClimb, f_delta_gradient, g_hat
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
 BALL_AT_REST = 0.05
@@ -70,12 +70,12 @@ class KickController:
         direction: requested kick direction v_b in Σ_sup (unit, z = 0).
         dt: control period [s].
         obstacle: an opponent's leg on the floor (the grid's cells it blocks are masked), or None.
-        toe_source: a toe target that replaces the planned retraction (no ball is planned for; the
-            stage-2 grid generator, the stabiliser experiment).
-        head_source: the head's (yaw, pitch) target [rad], asked every tick (a camera observer keeping
-            the ball in view), or None to hold the stance's.
-        posture_grid: the grid whose stage-1 postures guide the legs (None: the kicking foot's; the
-            stage-2 generator passes the grid it verifies).
+        toe_source: a toe target replacing the planned retraction (no ball is planned for; the stage-2
+            grid generator, the stabiliser experiment).
+        head_source: the head's (yaw, pitch) target [rad], asked every tick (a camera observer keeping the
+            ball in view), or None to hold the stance's.
+        posture_grid: the grid whose stage-1 postures guide the legs (None: the kicking foot's; the stage-2
+            generator passes the grid it verifies).
         kick_model: aims the swing when the execution starts (:mod:`~wbc_kick.reach.aim`), or None.
     """
 
@@ -115,13 +115,14 @@ class KickController:
                                       c.far_reach_yaw, c.far_reach_lateral)
         self.swing_grid = SwingGridChoice(self.cells, self.foot_yaw, self.foot)
         self.cell_postures = CellPostures(self.kin, (self.posture_grid or self.cells.free).prepare(), self.foot)
-        stance = single_support_stance(self.kin, self.support, self.config.lift_height)
-        self._u_arms_in = self.kin.actuated_from_q(stance)  # done: the stance with the arms as they stand
-        self.u_stance = arms_out(self._u_arms_in, self.config.arm_abduction)
+        # done: the stance with the arms as they stand
+        self._u_arms_in = self.kin.actuated_from_q(single_support_stance(self.kin, self.support, c.lift_height))
+        self.u_stance = arms_out(self._u_arms_in, c.arm_abduction)
         tk = self.kinematics(self.u_stance)
         self.toe_stance, self.com_support = tk.toe.copy(), tk.com[:2].copy()
         self.support_polygon = SupportPolygon.from_points(sole_footprint(self.support))
-        self.qp = TickQP(self.kin, self.config, self.u_stance, self.support, self.dt, self.head_source)
+        self.qp = TickQP(self.kin, c, self.u_stance, self.support, self.dt, self.head_source,
+                         self.kinematics.qp_function)
         self.lower, self.upper, self.max_step = self.qp.lower, self.qp.upper, self.qp.max_step
         self.u: FloatArray | None = None
         self.plan: KickPlan | None = None
@@ -130,10 +131,10 @@ class KickController:
         #: The execution's toe route (grid path to p_f and on through the ball).
         self.route: ToeRoute | None = None
         self.both_feet = BothFeetPolygon(self.support, self.foot)
-        self.wrapup = WrapUp(self.config, self.foot, self.dt, self.toe_stance, self.com_support,
-                             self.support_polygon, self.both_feet)
+        self.wrapup = WrapUp(c, self.foot, self.dt, self.toe_stance, self.com_support, self.support_polygon,
+                             self.both_feet)
         self._toe_history: list[FloatArray] = []
-        self._tracking_argmax = False
+        self.climb = HillClimb()  # the retraction's hill-climb, its scores kept per plan
         #: Times the f_δ ascent stalled on a poor local optimum and handed over to the grid argmax.
         self.retraction_handovers = 0
         #: The commanded toe [m, Σ_sup] when execution started (None before).
@@ -143,11 +144,10 @@ class KickController:
         #: The swing's p_f and v_h from execution start on: the plan's, or the aimed ones.
         self.swing: KickGeometry | None = None
         self.last_ball: BallEstimate | None = None
-        self._now = 0.0
+        self._now, self.t0, self._tracking_argmax = 0.0, 0.0, False
         self._tk: TickKinematics | None = None
         #: Whether this tick's targets keep the robot on the support foot alone.
         self.single_support = False
-        self.t0 = 0.0
         self.toe0, self.com0 = self.toe_stance.copy(), self.com_support.copy()
         self.com_height = float(tk.com[2])
         if self.kick_model is not None:
@@ -302,7 +302,7 @@ class KickController:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step
         elif c.retraction_mode == "climb" and not self._tracking_argmax:
-            cell = climb_step(self.grid, tk.toe, p_f, v_h, c.delta, height, max_distance=MAX_RETRACTION_DISTANCE)
+            cell = self.climb.step(self.grid, tk.toe, p_f, v_h, c.delta, height, max_distance=MAX_RETRACTION_DISTANCE)
             if cell is not None:
                 targets.toe = np.array([cell[0], cell[1], height])
         self._toe_history = [*self._toe_history[-9:], tk.toe.copy()]

@@ -6,9 +6,11 @@
 (the Pinocchio model transcribed into CasADi, with geometric Jacobians) compiled to C
 (:mod:`~wbc_kick.model.compiled`): the same numbers to rounding (a test compares them to 1e-12)
 in ~2.4 µs of C, ~11 µs with the Python that packs them into a
-:class:`~wbc_kick.control.tick.TickKinematics`. Both backends also give the encoder CoM that
-:class:`~wbc_kick.control.proprioception.Proprioception` reads. Where no C compiler is available
-the controller falls back to Pinocchio and says why (``kinematics_note`` in the result).
+:class:`~wbc_kick.control.tick.TickKinematics`. Both backends also give the measured CoM (encoders
+and IMU) that :class:`~wbc_kick.control.proprioception.Proprioception` reads, and the compiled one
+the tick QP's build of the same library (:mod:`~wbc_kick.control.compiled_build`). Where no C
+compiler is available the controller falls back to Pinocchio and numpy, and says why
+(``kinematics_note`` in the result).
 """
 
 from __future__ import annotations
@@ -21,16 +23,18 @@ import numpy as np
 import pinocchio as pin
 
 from wbc_kick.arrays import FloatArray
+from wbc_kick.control.compiled_build import tick_qp_function
 from wbc_kick.control.config import KINEMATICS_BACKENDS
+from wbc_kick.control.stabilizer import measured_com
 from wbc_kick.control.tick import TickKinematics, tick_kinematics
 from wbc_kick.errors import CompileError, ConfigError
 from wbc_kick.model.casadi_kinematics import CasadiKinematics
-from wbc_kick.model.compiled import compile_library, load_function
+from wbc_kick.model.compiled import CompiledFunction, compile_library, load_function
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.stance import FEET, SOLE_FRAME, check_foot, other_foot
 
 #: Version of the generated tick functions: raise it whenever their outputs change.
-TICK_FUNCTIONS_VERSION = 2
+TICK_FUNCTIONS_VERSION = 4
 #: The compiled function's output vector, in order: (name, shape); matrices row by row.
 OUTPUT_LAYOUT = (("toe", (3,)), ("kick_sole", (3,)), ("kick_rotation", (3, 3)), ("torso_rotation", (3, 3)),
                  ("com", (3,)), ("support_rotation", (3, 3)), ("support_translation", (3,)), ("rows", (13, 25)))
@@ -49,12 +53,17 @@ _SLICES = _output_slices()
 _TOE, _KICK_SOLE, _KICK_ROTATION, _TORSO_ROTATION, _COM, _SUPPORT_ROTATION, _SUPPORT_TRANSLATION, _ROWS = (
     _SLICES[name] for name, _ in OUTPUT_LAYOUT)
 OUTPUT_SIZE = _ROWS.stop
+#: The tick QP's functions in the same library, one per support (:mod:`~wbc_kick.control.compiled_build`).
+QP_FUNCTION = "nao_tick_qp"
 
 
 def tick_functions(kin: NaoKinematics) -> list[ca.Function]:
     """``nao_tick_<support>(θ) -> output`` for both supports, θ the 26 joint angles (Pinocchio's
-    q[7:]) and the output laid out as :data:`OUTPUT_LAYOUT`, and ``nao_com_<support>(θ) -> (c, R_t)``
-    (the rooted CoM [m], then the torso's rotation row by row)."""
+    q[7:]) and the output laid out as :data:`OUTPUT_LAYOUT`, ``nao_measured_com_<support>((θ, q_imu)) -> c``
+    (:func:`~wbc_kick.control.stabilizer.measured_com` of the rooted CoM and torso, q_imu the IMU's
+    (w, x, y, z)), and ``nao_tick_qp_<support>(x) -> y``
+    (:func:`~wbc_kick.control.compiled_build.tick_qp_function`, with the task rows' structural zeros
+    of that support's expressions)."""
     tree = CasadiKinematics(kin)
     functions = []
     for support in FEET:
@@ -64,11 +73,32 @@ def tick_functions(kin: NaoKinematics) -> list[ca.Function]:
         out = ca.vertcat(r.toe, r.kick_sole, ca.vec(r.kick_rotation.T), ca.vec(r.torso_rotation.T), r.com,
                          ca.vec(r.support_rotation.T), r.support_translation, ca.vec(r.rows.T))
         functions.append(ca.Function(f"nao_tick_{support}", [theta], [ca.densify(out)]))
-        # The encoders' CoM alone: a function ~40 times smaller than the tick's, so it runs in
-        # its own few microseconds instead of evicting the tick's code from the CPU's cache.
-        functions.append(ca.Function(f"nao_com_{support}", [theta],
-                                     [ca.densify(ca.vertcat(r.com, ca.vec(r.torso_rotation.T)))]))
+        # The measured CoM alone: a function ~40 times smaller than the tick's, so it runs in its
+        # own few microseconds instead of evicting the tick's code from the CPU's cache.
+        imu = ca.SX.sym("imu", 4)
+        functions.append(ca.Function(f"nao_measured_com_{support}", [ca.vertcat(theta, imu)],
+                                     [ca.densify(_measured_com(r.com, r.torso_rotation, imu))]))
+        rows = np.array([[not r.rows[i, j].is_zero() for j in range(r.rows.shape[1])] for i in range(r.rows.shape[0])])
+        functions.append(tick_qp_function(f"{QP_FUNCTION}_{support}", rows))
     return functions
+
+
+def _measured_com(com: ca.SX, torso_rotation: ca.SX, quaternion: ca.SX) -> ca.SX:
+    """:func:`~wbc_kick.control.stabilizer.measured_com` in CasADi, in its order of operations: the
+    IMU's rotation (Eigen's ``toRotationMatrix``), the tilt R_imu R_tᵀ with its yaw taken out, times
+    the encoders' CoM."""
+    w, x, y, z = quaternion[0], quaternion[1], quaternion[2], quaternion[3]
+    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+    twx, twy, twz, txx, txy, txz = tx * w, ty * w, tz * w, tx * x, ty * x, tz * x
+    tyy, tyz, tzz = ty * y, tz * y, tz * z
+    imu = ca.vertcat(ca.horzcat(1.0 - (tyy + tzz), txy - twz, txz + twy),
+                     ca.horzcat(txy + twz, 1.0 - (txx + tzz), tyz - twx),
+                     ca.horzcat(txz - twy, tyz + twx, 1.0 - (txx + tyy)))
+    tilt = imu @ torso_rotation.T
+    yaw = ca.atan2(tilt[1, 0], tilt[0, 0])
+    c, s = ca.cos(-yaw), ca.sin(-yaw)
+    unyaw = ca.vertcat(ca.horzcat(c, -s, 0.0), ca.horzcat(s, c, 0.0), ca.horzcat(0.0, 0.0, 1.0))
+    return (unyaw @ tilt) @ com
 
 
 def library_key(kin: NaoKinematics) -> str:
@@ -87,6 +117,8 @@ class PinocchioTickKinematics:
     """
 
     backend = "pinocchio"
+    #: No compiled QP build comes with it.
+    qp_function: CompiledFunction | None = None
 
     def __init__(self, kin: NaoKinematics, support: str, note: str | None = None) -> None:
         check_foot(support)
@@ -106,6 +138,11 @@ class PinocchioTickKinematics:
         sole = pin.updateFramePlacement(model, self._data, self._sole)
         torso = sole.rotation.T
         return torso @ (com - sole.translation), torso
+
+    def measured_com(self, joint_positions: FloatArray, imu_quaternion: FloatArray) -> FloatArray:
+        """The measured CoM in the gravity-aligned Σ_sup [m] (:func:`~wbc_kick.control.stabilizer.measured_com`)
+        from the 26 joint angles in NAOqi order and the IMU's (w, x, y, z)."""
+        return measured_com(*self.com_and_torso(joint_positions), imu_quaternion)
 
 
 class CompiledTickKinematics:
@@ -127,10 +164,12 @@ class CompiledTickKinematics:
         self.kin, self.support, self.kick = kin, support, other_foot(support)
         library = compile_library("nao_tick", library_key(kin), lambda: tick_functions(kin), folder)
         self._function = load_function(library, f"nao_tick_{support}")
-        self._com = load_function(library, f"nao_com_{support}")
+        self._com = load_function(library, f"nao_measured_com_{support}")
+        #: The tick QP's build, compiled with the kinematics (:class:`~wbc_kick.control.problem.TickQP`).
+        self.qp_function: CompiledFunction | None = load_function(library, f"{QP_FUNCTION}_{support}")
         joints = kin.model.nq - 7
         if ((self._function.input_size, self._function.output_size, self._com.input_size, self._com.output_size)
-                != (joints, OUTPUT_SIZE, joints, 12)):
+                != (joints, OUTPUT_SIZE, joints + 4, 3)):
             raise CompileError(f"{library} does not hold this version's tick functions")
         #: θ = Pinocchio's q[7:] from u (the revolute joints' q and v indices differ by one).
         self._theta_from_u = np.ascontiguousarray(kin.selection[6:])
@@ -148,10 +187,12 @@ class CompiledTickKinematics:
             J_kick_angular=rows[3:6], torso_rotation=out[_TORSO_ROTATION].reshape(3, 3), J_torso_angular=rows[6:9],
             com=out[_COM], J_com=rows[9:12], J_yaw_momentum=rows[12:13], task_rows=rows)
 
-    def com_and_torso(self, joint_positions: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """As :meth:`PinocchioTickKinematics.com_and_torso`."""
-        out = self._com(np.asarray(joint_positions, dtype=float)[self._theta_from_naoqi])
-        return out[:3], out[3:].reshape(3, 3)
+    def measured_com(self, joint_positions: FloatArray, imu_quaternion: FloatArray) -> FloatArray:
+        """As :meth:`PinocchioTickKinematics.measured_com`, in one compiled call."""
+        buffer = self._com.input
+        buffer[:-4] = np.asarray(joint_positions, dtype=float)[self._theta_from_naoqi]
+        buffer[-4:] = imu_quaternion
+        return self._com.evaluate()
 
 
 TickKinematicsBackend = PinocchioTickKinematics | CompiledTickKinematics

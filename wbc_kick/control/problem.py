@@ -21,6 +21,7 @@ from dataclasses import replace
 import numpy as np
 
 from wbc_kick.arrays import FloatArray
+from wbc_kick.control.compiled_build import CompiledQPBuild
 from wbc_kick.control.config import KickConfig, TaskWeights
 from wbc_kick.control.limits import (
     INF,
@@ -43,6 +44,7 @@ from wbc_kick.control.tasks import (
 )
 from wbc_kick.control.tick import TickContext, TickKinematics, tick_kinematics
 from wbc_kick.model import nao_data as nd
+from wbc_kick.model.compiled import CompiledFunction
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.reach.planner import KickPlan
 
@@ -61,7 +63,8 @@ ROW_BLOCKS = (("joint_limits", 25), ("com_polygon", POLYGON_ROWS), ("capture_poi
 _NAN3 = np.full(3, np.nan)  # "no plan yet" (read-only: the context only reads it)
 _NAN3.flags.writeable = False
 _ZERO = np.zeros(1)  # the yaw momentum's residual (its target is no momentum)
-_ZERO.flags.writeable = False
+_ZERO2 = np.zeros(2)  # no ascent step
+_ZERO.flags.writeable = _ZERO2.flags.writeable = False
 #: A joint offset [rad] that breaks the stance's left-right symmetry (for the rows' structure).
 _OFF_SYMMETRY = 0.05 * np.sin(np.arange(1.0, 26.0))
 
@@ -76,10 +79,12 @@ class TickQP:
         support: the support foot (the QP is rooted at its sole).
         dt: control period [s].
         head_source: where the head should look, asked every tick, or None.
+        qp_function: the compiled :func:`~wbc_kick.control.compiled_build.tick_qp_function`, which then
+            computes the matrices (numpy where it is None, and on a tick it hands back).
     """
 
     def __init__(self, kin: NaoKinematics, config: KickConfig, u_stance: FloatArray, support: str, dt: float,
-                 head_source: HeadTargetSource | None = None) -> None:
+                 head_source: HeadTargetSource | None = None, qp_function: CompiledFunction | None = None) -> None:
         self.config = config
         self.u_stance = u_stance
         self.dt = dt
@@ -117,14 +122,20 @@ class TickQP:
         # weight: they change only with the cell posture's leg weight, not every tick.
         self._diagonal: dict[float, tuple[FloatArray, FloatArray]] = {}
         self._tilted: dict[float, TaskWeights] = {}
+        self._compiled = None if qp_function is None else CompiledQPBuild(
+            qp_function, self.lower, self.upper, self.max_step, dt, config.com_margin, config.capture_point_margin)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the matrices are computed by the compiled build (else by numpy)."""
+        return self._compiled is not None
 
     def _posture_weights(self, legs: float) -> tuple[FloatArray, FloatArray]:
-        """(weights, Hessian of the diagonal terms) with leg weight ``legs`` (0: the configured)."""
+        """(weights, the diagonal of the diagonal terms' Hessian) with leg weight ``legs`` (0: the configured)."""
         if legs not in self._diagonal:
             weights = self.posture_weights if legs == 0.0 else np.where(
                 self.upper_body, self.config.weights.posture_upper, legs)
-            hessian = 2.0 * np.diag(weights + self.config.weights.regularisation)
-            self._diagonal[legs] = (weights, hessian)
+            self._diagonal[legs] = (weights, 2.0 * (weights + self.config.weights.regularisation))
         return self._diagonal[legs]
 
     def _weights(self, foot_tilt: float) -> TaskWeights:
@@ -159,15 +170,52 @@ class TickQP:
         ascent = targets.ascent_gradient is not None
         if ascent:
             # The toe's height is tracked; its horizontal motion follows the f_δ ascent.
-            toe_error = foot_position_error(tk, np.array([tk.toe[0], tk.toe[1], targets.toe[2]]), targets.toe_step)
-            toe_weight = w.foot
+            assert targets.ascent_gradient is not None
+            error_target = np.array([tk.toe[0], tk.toe[1], targets.toe[2]])
+            toe_weight, retraction_weight = w.foot, w.retraction
+            step_xy = targets.ascent_step * ascent_direction(targets.ascent_gradient)
+            toe_target = np.array([tk.toe[0] + step_xy[0], tk.toe[1] + step_xy[1], targets.toe[2]])
         else:
-            toe_error = foot_position_error(tk, targets.toe, targets.toe_step)
-            toe_weight = foot_weight
-        r = np.concatenate([toe_error, foot_orientation_error(tk, targets.foot_yaw), torso_error(tk, torso_target),
+            error_target, toe_weight, retraction_weight, step_xy = targets.toe, foot_weight, 0.0, _ZERO2
+            toe_target = targets.toe
+        weights = (toe_weight, toe_weight, toe_weight, w.foot_tilt, w.foot_tilt, w.foot_yaw, w.torso, w.torso,
+                   w.torso, w.com, w.com, w.com_height, w.yaw_momentum / self.dt**2)
+        com_target = (float(targets.com_xy[0]), float(targets.com_xy[1]), com_height)
+        polygon = targets.polygon
+        built = None if self._compiled is None else self._compiled(
+            tk.toe, tk.kick_rotation, tk.torso_rotation, tk.com, tk.task_rows, tk.u, error_target, targets.toe_step,
+            targets.foot_yaw, torso_target, com_target, weights, retraction_weight, step_xy, posture_reference,
+            posture_weights, diagonal, polygon, targets.toe_height_min)
+        if built is None:
+            built = self._numpy_matrices(tk, targets, error_target, torso_target, com_height, np.array(weights),
+                                         retraction_weight, step_xy, posture_reference, posture_weights, diagonal)
+        H, c, A, lower, upper = built
+        box = self.row_blocks["reachable_space"]
+        lower[box], upper[box] = reachable_box_bounds(tk, targets.grid)
+        objectives = (*RESIDUAL_TASKS, "retraction") if ascent else RESIDUAL_TASKS
+        context = TickContext(
+            kinematics=tk, toe_target=toe_target, foot_yaw=targets.foot_yaw, torso_target=torso_target,
+            com_target=np.array([targets.com_xy[0], targets.com_xy[1], com_height]), polygon=polygon,
+            com_margin=self.config.com_margin, toe_height_min=targets.toe_height_min, joint_lower=self.lower,
+            joint_upper=self.upper, max_step=self.max_step, posture_reference=posture_reference,
+            posture_weights=posture_weights, weights=w, foot_weight=foot_weight,
+            retraction_point=plan.retraction.point if plan is not None and retracting else _NAN3,
+            foot_target=plan.geometry.foot_target if plan is not None else _NAN3,
+            hit_direction=plan.geometry.hit_direction if plan is not None else _NAN3,
+            delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
+            ascent=ascent, capture_point_margin=self.config.capture_point_margin, dt=self.dt)
+        return TickProblem(H, c, A, lower, upper, dict(self.row_blocks), (*objectives, *DIAGONAL_TASKS),
+                           self.max_step, context, self.structure)
+
+    def _numpy_matrices(self, tk: TickKinematics, targets: Targets, error_target: FloatArray,
+                        torso_target: FloatArray, com_height: float, weights: FloatArray, retraction_weight: float,
+                        step_xy: FloatArray, posture_reference: FloatArray, posture_weights: FloatArray,
+                        diagonal: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(H, c, A, lower, upper) of :meth:`build` by numpy (the reachable box's rows open): the
+        reference of the compiled :func:`~wbc_kick.control.compiled_build.tick_qp_function`."""
+        r = np.concatenate([foot_position_error(tk, error_target, targets.toe_step),
+                            foot_orientation_error(tk, targets.foot_yaw), torso_error(tk, torso_target),
                             com_error(tk, targets.com_xy, com_height), _ZERO])
-        weights = np.array([toe_weight, toe_weight, toe_weight, w.foot_tilt, w.foot_tilt, w.foot_yaw, w.torso,
-                            w.torso, w.torso, w.com, w.com, w.com_height, w.yaw_momentum / self.dt**2])
         J = tk.task_rows
         # H = Jᵀ W J as M Mᵀ with M = Jᵀ √W: numpy computes a product with its own transpose as one
         # symmetric rank-k update (BLAS syrk), so H comes out exactly symmetric and needs no averaging.
@@ -175,21 +223,14 @@ class TickQP:
         M = J.T * root
         H = M @ M.T
         c = M @ (root * r)
-        objectives: tuple[str, ...] = RESIDUAL_TASKS
-        if ascent:
-            assert targets.ascent_gradient is not None
-            step_xy = targets.ascent_step * ascent_direction(targets.ascent_gradient)
+        if retraction_weight:
             J_xy = J[:2]
-            H += w.retraction * (J_xy.T @ J_xy)
-            c += w.retraction * (J_xy.T @ step_xy)
-            toe_target = np.array([tk.toe[0] + step_xy[0], tk.toe[1] + step_xy[1], targets.toe[2]])
-            objectives = (*objectives, "retraction")
-        else:
-            toe_target = targets.toe
+            H += retraction_weight * (J_xy.T @ J_xy)
+            c += retraction_weight * (J_xy.T @ step_xy)
         c += posture_weights * (posture_reference - tk.u)
         c *= -2.0
         H *= 2.0
-        H += diagonal
+        H.flat[:: len(diagonal) + 1] += diagonal
         A, lower, upper = self._A.copy(), self._lower.copy(), self._upper.copy()
         blocks = self.row_blocks
         joints = blocks["joint_limits"]
@@ -206,19 +247,5 @@ class TickQP:
         clearance = blocks["clearance"].start
         A[clearance] = tk.J_toe[2]
         lower[clearance] = targets.toe_height_min - tk.toe[2]
-        box = blocks["reachable_space"]
-        A[box] = tk.J_toe
-        lower[box], upper[box] = reachable_box_bounds(tk, targets.grid)
-        context = TickContext(
-            kinematics=tk, toe_target=toe_target, foot_yaw=targets.foot_yaw, torso_target=torso_target,
-            com_target=np.array([targets.com_xy[0], targets.com_xy[1], com_height]), polygon=polygon,
-            com_margin=self.config.com_margin, toe_height_min=targets.toe_height_min, joint_lower=self.lower,
-            joint_upper=self.upper, max_step=self.max_step, posture_reference=posture_reference,
-            posture_weights=posture_weights, weights=w, foot_weight=foot_weight,
-            retraction_point=plan.retraction.point if plan is not None and retracting else _NAN3,
-            foot_target=plan.geometry.foot_target if plan is not None else _NAN3,
-            hit_direction=plan.geometry.hit_direction if plan is not None else _NAN3,
-            delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
-            ascent=ascent, capture_point_margin=self.config.capture_point_margin, dt=self.dt)
-        return TickProblem(H, c, A, lower, upper, dict(blocks), (*objectives, *DIAGONAL_TASKS), self.max_step,
-                           context, self.structure)
+        A[blocks["reachable_space"]] = tk.J_toe
+        return H, c, A, lower, upper

@@ -11,7 +11,6 @@ import numpy as np
 from wbc_kick.arrays import FloatArray
 from wbc_kick.control.kinematics_backend import PinocchioTickKinematics, TickKinematicsBackend
 from wbc_kick.control.limits import GRAVITY
-from wbc_kick.control.stabilizer import measured_com
 from wbc_kick.model import nao_data as nd
 from wbc_kick.model.kinematics import NaoKinematics
 from wbc_kick.model.sensors import FSR_NAMES, SensorReading
@@ -22,7 +21,7 @@ TIPPING_MARGIN = 0.004
 
 class Proprioception:
     """Estimates from one :class:`~wbc_kick.model.sensors.SensorReading` for the support foot ``support``;
-    ``kinematics`` computes the encoders' CoM (default: Pinocchio)."""
+    ``kinematics`` computes the measured CoM (default: Pinocchio)."""
 
     def __init__(self, kin: NaoKinematics, support: str, kinematics: TickKinematicsBackend | None = None) -> None:
         self.kin = kin
@@ -43,8 +42,7 @@ class Proprioception:
 
     def com(self, reading: SensorReading) -> FloatArray:
         """CoM from encoders + IMU in the gravity-aligned Σ_sup [m]."""
-        com, torso = self.kinematics.com_and_torso(reading.joint_positions)
-        return measured_com(com, torso, reading.imu_orientation)
+        return self.kinematics.measured_com(reading.joint_positions, reading.imu_orientation)
 
     def support_cop(self, reading: SensorReading, flat_only: bool = False) -> FloatArray | None:
         """Centre of pressure of the support sole's FSRs in Σ_sup [m]; None unless it carries at

@@ -64,11 +64,20 @@ class CompiledFunction:
     def output_size(self) -> int:
         return len(self._output)
 
-    def __call__(self, x: FloatArray) -> FloatArray:
-        """The function at ``x`` (a new array: the next call does not change it)."""
-        self._input[:] = x
+    @property
+    def input(self) -> FloatArray:
+        """The input buffer: write it in place, then :meth:`evaluate`."""
+        return self._input
+
+    def evaluate(self) -> FloatArray:
+        """The function at the input buffer (a new array: the next call does not change it)."""
         self._evaluate()
         return self._output.copy()
+
+    def __call__(self, x: FloatArray) -> FloatArray:
+        """The function at ``x`` (a new array)."""
+        self._input[:] = x
+        return self.evaluate()
 
 
 def compile_library(name: str, key: str, generate: Callable[[], Sequence[ca.Function]],

@@ -316,26 +316,51 @@ def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLi
     comparison of cells (a gradient that small is not, see the module doc).
     Returns the target cell centre (3,) [m], or None when the layer has no reachable cell.
     """
-    weight = _check_delta(delta)
-    point = np.array(as_vector3(toe, "toe"), dtype=float)
-    z = float(point[2] if height is None else height)
-    layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
-    features = grid.z_slices[layer].features  # rows x, y, z, … of the layer's reachable cells, in C order
-    if features.shape[1] == 0:
-        return None
-    near, start = _climb_window(grid, layer, float(point[0]), float(point[1]), radius_cells)
-    centres = features[:3].T
-    candidates, target = np.ascontiguousarray(centres[near]), np.array(as_vector3(p_h, "p_h"))
-    distance = _distance(candidates, target)
-    scores = _f_delta(candidates, target, np.array(_unit3(v_h)), weight, distance)
-    if max_distance is not None:  # the same candidates as the argmax (the start cell stays a fallback)
-        far = distance > max_distance
-        scores = np.where(far & (near != start), -np.inf, scores)
-    best = int(np.argmax(scores))
-    # Stay on the start cell unless a neighbour is strictly better (no drift between equal cells).
-    own = int(np.flatnonzero(near == start)[0])
-    chosen = near[best] if float(scores[best]) > float(scores[own]) + 1e-12 else start
-    return np.asarray(centres[chosen], dtype=float)
+    return HillClimb().step(grid, toe, p_h, v_h, delta, height, radius_cells, max_distance)
+
+
+class HillClimb:
+    """:func:`climb_step` with a memory: f_δ of every reachable cell of the z-layer is computed once
+    for one grid, p_h, v_h (the same objects: one plan), δ, height and ``max_distance``, so each
+    cycle of the hill-climb only reads the scores of its window (the toe moves from cycle to cycle,
+    the plan stays)."""
+
+    def __init__(self) -> None:
+        self._made_for: tuple[object, ...] = ()
+
+    def _prepare(self, grid: ReachableGrid, p_h: ArrayLike, v_h: ArrayLike, delta: float, z: float,
+                 max_distance: float | None) -> None:
+        made_for = (grid, p_h, v_h, delta, z, max_distance)
+        if self._made_for and all(a is b for a, b in zip(self._made_for[:3], made_for[:3], strict=True)) \
+                and self._made_for[3:] == made_for[3:]:
+            return
+        weight = _check_delta(delta)
+        self.layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
+        self.centres = np.ascontiguousarray(grid.z_slices[self.layer].features[:3].T)  # the layer's cells, C order
+        target = np.array(as_vector3(p_h, "p_h"))
+        distance = _distance(self.centres, target)
+        self.scores = _f_delta(self.centres, target, np.array(_unit3(v_h)), weight, distance)
+        # A cell farther than max_distance is no candidate (the start cell stays a fallback).
+        self.far = None if max_distance is None else distance > max_distance
+        self._made_for = made_for
+
+    def step(self, grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA,
+             height: float | None = None, radius_cells: int = CLIMB_RADIUS_CELLS,
+             max_distance: float | None = None) -> NDArray[np.float64] | None:
+        """:func:`climb_step`."""
+        point = as_vector3(toe, "toe")
+        self._prepare(grid, p_h, v_h, delta, float(point[2] if height is None else height), max_distance)
+        if len(self.centres) == 0:
+            return None
+        near, start = _climb_window(grid, self.layer, float(point[0]), float(point[1]), radius_cells)
+        scores = self.scores[near]
+        if self.far is not None:
+            scores = np.where(self.far[near] & (near != start), -np.inf, scores)
+        best = int(np.argmax(scores))
+        # Stay on the start cell unless a neighbour is strictly better (no drift between equal cells).
+        own = int(np.flatnonzero(near == start)[0])
+        chosen = near[best] if float(scores[best]) > float(scores[own]) + 1e-12 else start
+        return np.asarray(self.centres[chosen], dtype=float)
 
 
 def _climb_window(grid: ReachableGrid, layer: int, x: float, y: float,
