@@ -224,7 +224,7 @@ def table() -> str:
                                                    None)
         cells = [f"{name} p50 {w['tick_us_p50']:.0f} µs = {w['ratio_to_placo_native']:.1f}× placo-native, "
                  f"p99 / p50 {w['p99_over_p50']:.2f}"
-                 for name in ("osqp", "osqp · pinocchio kinematics", "osqp-admm", "daqp") if (w := whole.get(name))]
+                 for name in ("osqp", "osqp · uncompiled", "osqp-admm", "daqp") if (w := whole.get(name))]
         if native is not None:
             cells.append(f"placo-native {native['tick_us_p50']:.0f} µs")
         machine = bench["machine"]

@@ -19,7 +19,7 @@ def test_benchmark_rows_for_both_formulations():
     assert native is not None and native["available"] and math.isfinite(native["tick_us_p50"]), native
     # placo-native is timed in each formulation's whole-tick pass, once per tick that controller built
     # (and the default formulation's tick again with Pinocchio's kinematics instead of the compiled)
-    pinocchio = "osqp · pinocchio kinematics"
+    pinocchio = "osqp · uncompiled"
     assert [r["formulation"] for r in report.whole_tick] == ["osqp", "daqp", pinocchio, "placo-native"]
     assert all(r["ticks"] > 0 and r["ratio_to_placo_native"] > 0 for r in report.whole_tick), report.whole_tick
     whole = {r["formulation"]: r for r in report.whole_tick}

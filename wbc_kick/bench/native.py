@@ -14,8 +14,9 @@
   formulation's controller runs in a pass of its own, and placo-native runs in that pass, on the
   tick the controller has just built, so that each ratio compares times taken at the same moments
   under the same cache load (:func:`whole_tick`). The default formulation's tick also runs with
-  Pinocchio's kinematics instead of the compiled ones (row ``osqp · pinocchio kinematics``,
-  :func:`whole_tick_variant`), so the compiled kinematics' share is measured in the same run.
+  Pinocchio's kinematics and the numpy build of its QP instead of the compiled ones (row
+  ``osqp · uncompiled``, :func:`whole_tick_variant`), so the compiled code's share is measured in
+  the same run.
 """
 
 from __future__ import annotations
@@ -41,12 +42,13 @@ from wbc_kick.stats import percentiles_us
 
 #: Name of the native placo row.
 PLACO_NATIVE = "placo-native"
-#: What a whole-tick row name adds after the formulation to run the tick with other kinematics.
-KINEMATICS_VARIANT = " · pinocchio kinematics"
+#: What a whole-tick row name adds after the formulation to run the tick with Pinocchio's kinematics and the numpy build.
+KINEMATICS_VARIANT = " · uncompiled"
 
 
 def whole_tick_variant(formulation: str) -> str:
-    """The whole-tick row of ``formulation`` with Pinocchio's kinematics (``KickConfig.kinematics``)."""
+    """The whole-tick row of ``formulation`` with Pinocchio's kinematics and the numpy QP build
+    (``KickConfig.kinematics="pinocchio"``)."""
     return formulation + KINEMATICS_VARIANT
 
 

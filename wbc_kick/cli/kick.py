@@ -82,8 +82,8 @@ def register(sub: Any) -> None:
                       help="hill-climb of f_δ over the grid cells (default), f_δ gradient ascent inside the QP, "
                            "or tracking of the grid argmax")
     kick.add_argument("--kinematics", choices=KINEMATICS_BACKENDS, default="compiled",
-                      help="the tick's kinematics: the model's tree compiled to C (default; Pinocchio where no C "
-                           "compiler runs) or Pinocchio")
+                      help="the tick's kinematics and QP build: the model's tree compiled to C (default; "
+                           "Pinocchio and numpy where no C compiler runs) or Pinocchio and numpy")
     kick.add_argument("--vision", choices=("camera", "truth"), default="camera",
                       help="where the ball estimate comes from: the robot's camera (default) or ground truth")
     kick.add_argument("--camera-video", type=output_file(*VIDEO_SUFFIXES),

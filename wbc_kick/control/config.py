@@ -239,8 +239,9 @@ class KickConfig:
             within 7; ``wbc-kick experiment map``, session 4).
         planar: the paper's 2-D case (foot height = ball radius).
         kinematics: where the tick's kinematics come from (:mod:`~wbc_kick.control.kinematics_backend`):
-            "compiled" (the Pinocchio model's tree compiled to C, the same numbers; Pinocchio where
-            no C compiler runs) or "pinocchio".
+            "compiled" (the Pinocchio model's tree compiled to C, and with it the tick QP's build,
+            :mod:`~wbc_kick.control.compiled_build`: the same numbers; Pinocchio and numpy where no C
+            compiler runs) or "pinocchio" (Pinocchio and numpy).
     """
 
     delta: float = DEFAULT_DELTA
