@@ -42,7 +42,7 @@ from wbc_kick.stats import percentiles_us
 
 #: Name of the native placo row.
 PLACO_NATIVE = "placo-native"
-#: What a whole-tick row name adds after the formulation to run the tick with Pinocchio's kinematics and the numpy build.
+#: What a whole-tick row name adds to run the tick with Pinocchio's kinematics and the numpy build.
 KINEMATICS_VARIANT = " · uncompiled"
 
 
