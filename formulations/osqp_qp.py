@@ -28,12 +28,14 @@ alone was 6 % off at the p90 and up to 42 % off.
 tick first solves the KKT system on the last tick's optimal set (corrected up to
 :data:`ACTIVE_SET_CHANGES` times, one row at a time, :func:`optimum_on`) and takes it where it is this
 tick's exact optimum, checked as the polish's is; only where it is not does ADMM run (warm-started from
-the last optimum) and polish. The answer is the same optimum either way (H ≻ 0: there is one), so the
-kick is the same to rounding. On the benchmark's four kicks (2,154 ticks) ADMM then runs on 7 of them,
-four of them the kicks' first, and the whole tick's solve stage takes 28 µs at the median against
-92 µs with ADMM and its polish every tick (``python benchmarks/bench_formulations.py``, rows ``osqp``
-and ``osqp-admm``, session 21's table run). A tick that does run ADMM costs ~0.6–1.5 ms, so the
-fewer, the lower the p99. ``reuse_active_set=False`` turns it off.
+the last optimum) and polish. A kick's first tick, with no last set, grows one from no active row the
+same way before it sets ADMM up. The answer is the same optimum either way (H ≻ 0: there is one), so the
+kick is the same to rounding. On the benchmark's four kicks (2,154 ticks) ADMM then runs on 3 of them
+(7 while the first tick went to ADMM, four of them the kicks' first), and the whole tick's solve stage
+takes 31 µs at the median against 103 µs with ADMM and its polish every tick (``python
+benchmarks/bench_formulations.py``, rows ``osqp`` and ``osqp-admm``, session 23's table run). A tick
+that does run ADMM costs ~0.6–1.5 ms, so the fewer, the lower the p99. ``reuse_active_set=False``
+turns it off.
 """
 
 from __future__ import annotations

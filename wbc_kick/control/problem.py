@@ -11,7 +11,8 @@ typed limits of :mod:`~wbc_kick.control.limits` (a test checks it against
 least-squares tasks share one stacked residual (the tick's ``task_rows``), so their Hessian is one
 product 2 Jᵀ W J, and the limits are written into a copy of a fixed-shape template (the joint
 limits' identity rows never change). Their errors and bounds come from the same functions the
-typed pieces use.
+typed pieces use. With the compiled library (:mod:`~wbc_kick.control.compiled_build`) the same
+numbers come from one C call instead; this numpy build stays its tested reference and its fallback.
 """
 
 from __future__ import annotations
