@@ -94,6 +94,7 @@ COMMANDS: tuple[str, ...] = (
     f"python benchmarks/osqp_settings.py --kicks 8 --json {R}/osqp_settings.json --no-progress",
     f"python benchmarks/bench_formulations.py --kicks 4 --ticks 150 --json {R}/results.json "
     f"--markdown {R}/RESULTS.md --plot {R}/latency.png --no-progress",
+    f"python benchmarks/tick_spikes.py --json {R}/tick_spikes.json --no-progress",  # the slow ticks, by cause
     "python benchmarks/regenerate.py",  # the default kicks, the power sweep, then both tables
 )
 
