@@ -7,8 +7,8 @@
 (:mod:`~wbc_kick.model.compiled`): the same numbers to rounding (a test compares them to 1e-12)
 in ~2.4 µs of C, ~11 µs with the Python that packs them into a
 :class:`~wbc_kick.control.tick.TickKinematics`. Both backends also give the measured CoM (encoders
-and IMU) that :class:`~wbc_kick.control.proprioception.Proprioception` reads, and the compiled one
-the tick QP's build of the same library (:mod:`~wbc_kick.control.compiled_build`). Where no C
+and IMU) that :class:`~wbc_kick.control.proprioception.Proprioception` reads. The compiled one's
+library also holds the tick QP's build (:mod:`~wbc_kick.control.compiled_build`). Where no C
 compiler is available the controller falls back to Pinocchio and numpy, and says why
 (``kinematics_note`` in the result).
 """
