@@ -3,7 +3,6 @@ and benchmarks/precision_breakoff.py, which feeds one of its rows."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 from pathlib import Path
@@ -11,20 +10,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _script(name: str):  # the benchmark scripts are not part of the package
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def _regenerate():
-    return _script("regenerate")
-
-
-def test_the_readme_table_is_the_one_the_result_files_give():
-    regenerate = _regenerate()
+def test_the_readme_table_is_the_one_the_result_files_give(benchmark_script):
+    regenerate = benchmark_script("regenerate")
     table = regenerate.table()
     readme = (ROOT / "README.md").read_text()
     assert f"{regenerate.BEGIN}\n{table}\n{regenerate.END}" in readme, "README's table is stale: run regenerate.py"
@@ -32,10 +19,10 @@ def test_the_readme_table_is_the_one_the_result_files_give():
     assert f"{amap['kicked']}/{amap['requests']} kicked, {amap['fell']} fell" in table
 
 
-def test_quick_regeneration_simulates_and_rewrites_the_quick_rows(tmp_path, monkeypatch):
+def test_quick_regeneration_simulates_and_rewrites_the_quick_rows(tmp_path, monkeypatch, benchmark_script):
     """``regenerate.py --quick`` in a scratch folder: it kicks again (true-ball default kick and a
     two-point power sweep), writes the result files and the table from them."""
-    regenerate = _regenerate()
+    regenerate = benchmark_script("regenerate")
     monkeypatch.setattr(regenerate, "RESULTS", tmp_path)
     readme = tmp_path / "README.md"
     readme.write_text(f"intro\n{regenerate.BEGIN}\nold\n{regenerate.END}\nrest\n")
@@ -50,9 +37,9 @@ def test_quick_regeneration_simulates_and_rewrites_the_quick_rows(tmp_path, monk
     assert [r["power"] for r in sweep] == [0.5, 1.0] and sweep[0]["ball_speed_mps"] < sweep[1]["ball_speed_mps"]
 
 
-def test_the_experiments_table_is_the_one_the_result_files_give():
+def test_the_experiments_table_is_the_one_the_result_files_give(benchmark_script):
     """benchmarks/results/README.md's figures are generated too (#17.9): no hand-typed table."""
-    regenerate = _regenerate()
+    regenerate = benchmark_script("regenerate")
     import sys
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -75,10 +62,10 @@ def _row(outcome: str, error: float | None, predicted: float | None, fell: bool 
     return {"outcome": outcome, "direction_error_deg": error, "error_predicted_deg": predicted, "fell": fell}
 
 
-def test_kicks_predicted_above_the_threshold_are_counted_as_broken_off():
+def test_kicks_predicted_above_the_threshold_are_counted_as_broken_off(benchmark_script):
     rows = [_row("kicked", 1.0, 0.5), _row("kicked", -2.0, 2.5), _row("kicked", 12.0, 9.0),
             _row("aborted", None, None), _row("fell", None, 6.0, fell=True)]
-    as_run, three, eight = _script("precision_breakoff").breakoff_table(rows, [3.0, 8.0])
+    as_run, three, eight = benchmark_script("precision_breakoff").breakoff_table(rows, [3.0, 8.0])
     assert as_run["threshold_deg"] is None and as_run["kicked"] == 3 and as_run["fell"] == 1
     assert as_run["direction_error_deg_median"] == 2.0
     assert three["kicked"] == 2 and three["broken_off"] == 2 and three["fell"] == 0
@@ -86,10 +73,10 @@ def test_kicks_predicted_above_the_threshold_are_counted_as_broken_off():
     assert eight["kicked"] == 2 and eight["broken_off"] == 1 and eight["fell"] == 1  # 6° < 8°: still fell
 
 
-def test_rerun_all_runs_every_command_the_tables_name():
+def test_rerun_all_runs_every_command_the_tables_name(benchmark_script):
     """``rerun_all.py`` holds every command of the README's and the experiments table's rows (so a
     full rerun leaves no row stale), each one a benchmark script that exists or a wbc-kick command."""
-    rerun = _script("rerun_all")
+    rerun = benchmark_script("rerun_all")
     listed = set(rerun.COMMANDS) | set(rerun.REGENERATED)
     named: set[str] = set()
     for path in (ROOT / "README.md", ROOT / "benchmarks" / "results" / "README.md"):

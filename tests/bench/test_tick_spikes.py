@@ -3,24 +3,11 @@ to the time outside the stages; bad settings are refused before any kick runs.""
 
 from __future__ import annotations
 
-import importlib.util
 import sys
-from pathlib import Path
-from types import ModuleType
 
 import pytest
 
 from wbc_kick.control.phase import TICK_STAGES
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _script() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("tick_spikes", ROOT / "benchmarks" / "tick_spikes.py")
-    assert spec is not None and spec.loader is not None
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
-    return script
 
 
 def _tick(phase: str, extra_stage: int | None = None, extra_outside: float = 0.0) -> tuple[str, float, list[float]]:
@@ -30,12 +17,12 @@ def _tick(phase: str, extra_stage: int | None = None, extra_outside: float = 0.0
     return phase, sum(stages) + extra_outside, stages
 
 
-def test_slow_ticks_are_put_down_to_their_cause() -> None:
+def test_slow_ticks_are_put_down_to_their_cause(benchmark_script) -> None:
     solve, targets = TICK_STAGES.index("solve"), TICK_STAGES.index("targets")
     ticks = [_tick("wrap-up") for _ in range(300)]
     ticks += [_tick("execution", solve), _tick("execution", solve), _tick("retraction", targets),
               _tick("wrap-up", None, 900e-6), _tick("wrap-up", solve, 100e-6)]
-    summary = _script().classify(ticks, 3.0)
+    summary = benchmark_script("tick_spikes").classify(ticks, 3.0)
     assert summary["tick_us_p50"] == pytest.approx(70.0)
     assert summary["over_factor"] == 5 and summary["allowed_by_p99"] == 3
     assert summary["by_cause"] == {"execution / solve": 2, "retraction / targets": 1, "wrap-up / outside": 1,
@@ -44,10 +31,10 @@ def test_slow_ticks_are_put_down_to_their_cause() -> None:
 
 
 @pytest.mark.parametrize("argv", [["--factor", "1"], ["--json", "out.txt"], ["--kicks", "0"]])
-def test_bad_settings_exit_2_before_any_kick(argv, tmp_path, capsys, monkeypatch) -> None:
+def test_bad_settings_exit_2_before_any_kick(argv, tmp_path, capsys, monkeypatch, benchmark_script) -> None:
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(sys, "argv", ["tick_spikes.py", *argv])
     with pytest.raises(SystemExit) as exit_info:
-        _script().main()
+        benchmark_script("tick_spikes").main()
     assert exit_info.value.code == 2 and "tick_spikes.py: error:" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
