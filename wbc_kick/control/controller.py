@@ -115,7 +115,7 @@ class KickController:
                                       c.far_reach_yaw, c.far_reach_lateral)
         self.swing_grid = SwingGridChoice(self.cells, self.foot_yaw, self.foot)
         self.cell_postures = CellPostures(self.kin, (self.posture_grid or self.cells.free).prepare(), self.foot)
-        # done: the stance with the arms as they stand
+        # The one-leg stance with the arms as they stand (the posture once the kick is done):
         self._u_arms_in = self.kin.actuated_from_q(single_support_stance(self.kin, self.support, c.lift_height))
         self.u_stance = arms_out(self._u_arms_in, c.arm_abduction)
         tk = self.kinematics(self.u_stance)

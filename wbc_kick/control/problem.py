@@ -196,7 +196,7 @@ class TickQP:
         objectives = (*RESIDUAL_TASKS, "retraction") if ascent else RESIDUAL_TASKS
         context = TickContext(
             kinematics=tk, toe_target=toe_target, foot_yaw=targets.foot_yaw, torso_target=torso_target,
-            com_target=np.array([targets.com_xy[0], targets.com_xy[1], com_height]), polygon=polygon,
+            com_target=np.array(com_target), polygon=polygon,
             com_margin=self.config.com_margin, toe_height_min=targets.toe_height_min, joint_lower=self.lower,
             joint_upper=self.upper, max_step=self.max_step, posture_reference=posture_reference,
             posture_weights=posture_weights, weights=w, foot_weight=foot_weight,

@@ -23,7 +23,7 @@ import numpy as np
 from wbc_kick.arrays import FloatArray
 from wbc_kick.errors import CompileError
 
-#: Longest a compilation may take [s] (the tick's kinematics take ~4 s).
+#: Longest a compilation may take [s] (the tick's library, kinematics and QP build, takes ~10 s).
 COMPILE_TIMEOUT_S = 300.0
 
 

@@ -326,13 +326,15 @@ class HillClimb:
     the plan stays)."""
 
     def __init__(self) -> None:
-        self._made_for: tuple[object, ...] = ()
+        #: What the scores were made for: the objects (grid, p_h, v_h), compared by identity, and
+        #: the numbers (δ, height, max_distance), by value.
+        self._objects: tuple[object, ...] = ()
+        self._numbers: tuple[float | None, ...] = ()
 
     def _prepare(self, grid: ReachableGrid, p_h: ArrayLike, v_h: ArrayLike, delta: float, z: float,
                  max_distance: float | None) -> None:
-        made_for = (grid, p_h, v_h, delta, z, max_distance)
-        if self._made_for and all(a is b for a, b in zip(self._made_for[:3], made_for[:3], strict=True)) \
-                and self._made_for[3:] == made_for[3:]:
+        objects, numbers = (grid, p_h, v_h), (delta, z, max_distance)
+        if self._numbers == numbers and all(a is b for a, b in zip(self._objects, objects, strict=True)):
             return
         weight = _check_delta(delta)
         self.layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
@@ -342,7 +344,7 @@ class HillClimb:
         self.scores = _f_delta(self.centres, target, np.array(_unit3(v_h)), weight, distance)
         # A cell farther than max_distance is no candidate (the start cell stays a fallback).
         self.far = None if max_distance is None else distance > max_distance
-        self._made_for = made_for
+        self._objects, self._numbers = objects, numbers
 
     def step(self, grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLike, delta: float = DEFAULT_DELTA,
              height: float | None = None, radius_cells: int = CLIMB_RADIUS_CELLS,
