@@ -216,6 +216,9 @@ class OsqpFormulation:
         #: ticks solved on the last tick's active set without ADMM.
         self.polished, self.refined, self.reused = 0, 0, 0
         self._infinity = 1e30
+        # OSQP() without an algebra looks for its CUDA and MKL modules by importing them, every time:
+        # ~0.1–0.9 ms on each tick that sets a workspace up. The machine's default is found once here.
+        self._algebra = osqp.default_algebra()
 
     def reset(self) -> None:
         self._solver = None
@@ -226,7 +229,7 @@ class OsqpFormulation:
         """A new workspace over the patterns, warm-started from ``warm`` (the last tick's optimum) or
         else the last workspace's solution, if there is one."""
         last = warm if warm is not None else (self._solver._solver.solution.x if self._solver is not None else None)
-        solver = self._solver = osqp.OSQP()
+        solver = self._solver = osqp.OSQP(algebra=self._algebra)
         solver.setup(P=P.csc(problem.H), q=problem.c, A=A.csc(problem.A), l=problem.lower, u=problem.upper,
                      **self.settings)
         if last is not None and len(last) == problem.n:

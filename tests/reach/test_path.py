@@ -183,3 +183,56 @@ def test_the_route_is_pulled_straight_through_unverified_cells_not_through_holes
         route = pull_string(grid, np.array([start, *path.waypoints[1:-1], goal]))
         off_line = np.abs(route[:, 1] - 0.02).max() + np.abs(route[:, 2] - 0.01).max()
         assert (len(route) == 2 and off_line == 0.0) if straight else off_line >= RES - 1e-12
+
+
+def _line_by_cells(grid: ReachableGrid, a: np.ndarray, b: np.ndarray, passable: bool) -> bool:
+    """``line_in_grid`` by its definition: each sample's cell by ``ReachableGrid.index_of``."""
+    samples = max(2, math.ceil(4 * float(np.linalg.norm(b - a)) / grid.resolution) + 1)
+    cells = grid.passable if passable else grid.occupancy
+    return all(index is not None and bool(cells[index])
+               for index in map(grid.index_of, a + np.linspace(0.0, 1.0, samples)[:, None] * (b - a)))
+
+
+def test_the_vectorised_line_test_finds_each_samples_cell_as_index_of_does() -> None:
+    """Segments inside, across and out of a grid with holes and unverified cells, ends on cell faces
+    included (where rounding decides the cell): the vectorised test agrees with the definition."""
+    rng = np.random.default_rng(11)
+    occupancy = rng.random((9, 8, 4)) > 0.15
+    grid = ReachableGrid(occupancy=occupancy, origin=np.array([-0.02, -0.03, 0.0]), resolution=RES, stage="physical",
+                         foot="left", model_hash="test", generator_version="test",
+                         postures=np.where(rng.random((9, 8, 4, 1)) > 0.5, 0.0, np.nan) * np.ones(25, np.float32))
+    low, high = grid.bounds[:, 0] - 0.015, grid.bounds[:, 1] + 0.015
+    outcomes = set()
+    for trial in range(600):
+        a, b = rng.uniform(low, high), rng.uniform(low, high)
+        if trial % 3 == 0:  # short segments from cell faces
+            a = grid.origin + RES * (rng.integers(0, 8, 3) + 0.5)
+            b = a + rng.normal(scale=0.01, size=3)
+        for passable in (False, True):
+            expected = _line_by_cells(grid, a, b, passable)
+            assert line_in_grid(grid, a, b, passable) is expected
+            outcomes.add(expected)
+    assert outcomes == {False, True}
+
+
+def test_a_straight_route_skips_the_search_and_equals_the_pulled_grid_path() -> None:
+    """``grid_route`` takes the straight line without Dijkstra where the line is passable: the
+    route equals the pulled shortest path's; round the wall it still searches and bends."""
+    from unittest import mock
+
+    from wbc_kick.control import execution
+
+    grid = wall_grid()
+    tail = np.array([[0.06, 0.0, 0.01]])
+    for start, goal, straight in (((-0.04, -0.04, 0.01), (0.0, 0.03, 0.01), True),
+                                  ((-0.04, -0.04, 0.01), (0.05, -0.04, 0.01), False)):
+        start, goal = np.array(start), np.array(goal)
+        path = shortest_path(grid, start, goal)
+        pulled = pull_string(grid, np.array([start, *path.waypoints[1:-1], goal]))
+        with mock.patch.object(execution, "shortest_path", wraps=shortest_path) as search:
+            route = execution.grid_route(grid, start, goal, tail, clearance=-1.0)
+        assert search.called is not straight
+        assert (len(pulled) == 2) is straight
+        expected = np.vstack([pulled, tail])
+        expected[:, 2] = np.maximum(expected[:, 2], execution.TOE_ABOVE_SOLE - 1.0)
+        np.testing.assert_array_equal(route, expected)

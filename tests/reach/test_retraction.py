@@ -406,7 +406,8 @@ def test_climb_step_is_its_definition_over_cell_indices() -> None:
 
 def test_one_hill_climb_serves_every_cycle_of_its_plan() -> None:
     """The controller's HillClimb steps each toe as the definition does, keeping the layer's scores
-    while the plan's objects stay, and computing them anew for another p_h (even an equal copy) or height."""
+    while the plan's objects and the layer stay (also when made ahead by ``prepare``), and computing them
+    anew for another p_h (even an equal copy) or layer."""
     from wbc_kick.reach.planner import load_grids
     from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, HillClimb
 
@@ -421,6 +422,13 @@ def test_one_hill_climb_serves_every_cycle_of_its_plan() -> None:
         np.testing.assert_array_equal(cell, _climb_by_definition(grid, toe, p_f, v_h, 0.03, 4, MAX_RETRACTION_DISTANCE))
         assert scores is None or climb.scores is scores  # kept
         scores = climb.scores
+    climb.prepare(grid, p_f, v_h, DEFAULT_DELTA, 0.03 + 0.3 * grid.resolution, MAX_RETRACTION_DISTANCE)
+    assert climb.scores is scores  # a height in the same layer: kept
+    primed = HillClimb()
+    primed.prepare(grid, p_f, v_h, DEFAULT_DELTA, 0.03, MAX_RETRACTION_DISTANCE)  # as the controller, on a plan
+    made = primed.scores
+    primed.step(grid, toe, p_f, v_h, DEFAULT_DELTA, 0.03, max_distance=MAX_RETRACTION_DISTANCE)
+    assert primed.scores is made
     other = p_f + np.array([0.02, 0.0, 0.0])
     toe = np.array([0.05, 0.08, 0.03])
     for p_h, height in ((p_f.copy(), 0.03), (other, 0.03), (p_f, 0.045)):

@@ -50,7 +50,7 @@ from wbc_kick.reach.kick_model import KickModel
 from wbc_kick.reach.obstacle import Obstacle
 from wbc_kick.reach.planner import KickPlan
 from wbc_kick.reach.request import KickGeometry
-from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, HillClimb, f_delta_gradient, g_hat
+from wbc_kick.reach.retraction import MAX_RETRACTION_DISTANCE, HillClimb, f_delta_gradient, g_hat, layer_height
 
 #: The ball counts as lying still below this speed [m/s] (the execution starts only then).
 BALL_AT_REST = 0.05
@@ -291,7 +291,7 @@ class KickController:
         plan = self.plan
         assert plan is not None  # _check_request set it or broke off
         p_f, v_h = plan.geometry.foot_target, plan.geometry.hit_direction
-        height = min(max(float(p_f[2]), float(self.grid.bounds[2, 0])), float(self.grid.bounds[2, 1]))
+        height = layer_height(self.grid, p_f)
         step = c.retraction_speed * self.dt
         targets = Targets(toe=np.array([*plan.retraction.point[:2], height]), com_xy=self.com_support,
                           polygon=self.support_polygon, foot_yaw=self.foot_yaw(self.grid, plan.geometry),
@@ -393,6 +393,9 @@ class KickController:
                 return self._break_off("obstacle" if free is not None and free.reachable else "unreachable")
             blocked = free is not None and free.retraction.g_hat >= self.config.g_hat_min
             return self._break_off("obstacle" if blocked else "low_precision")
+        if plan is not self.plan and self.config.retraction_mode == "climb":  # on this tick, slow anyway
+            p_f, v_h = plan.geometry.foot_target, plan.geometry.hit_direction
+            self.climb.prepare(self.grid, p_f, v_h, self.config.delta, float(p_f[2]), MAX_RETRACTION_DISTANCE)
         self.plan = plan
         return None
 
@@ -411,16 +414,13 @@ class KickController:
             self.abort_reason = reason
             self._enter(Phase.WRAP_UP, self._now)
             if reason == "com_margin" and self.wrapup.stage == 0 and self._tk is not None:
-                # Balance is being lost: put the foot down right below it to widen the support
-                # polygon, instead of first carrying it back to its stand place.
+                # Balance is being lost: the foot down right below it widens the support polygon at once.
                 self.wrapup.land_here(self._now, self._tk.toe, self.toe0)
 
     def _enter(self, phase: Phase, t: float) -> None:
         if self.phases:
             self.phases[-1]["end_s"] = round(t, 4)
-        self.phase = phase
-        self.phase_start = t
-        self._now = t
+        self.phase, self.phase_start, self._now = phase, t, t
         if phase is Phase.WRAP_UP:
             self.wrapup.begin(t, self._tk, self.toe0)
         self.phases.append({"name": phase.value, "start_s": round(t, 4), "end_s": None})

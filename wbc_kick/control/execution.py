@@ -14,17 +14,26 @@ from wbc_kick.control.foot_yaw import required_yaw
 from wbc_kick.control.toe_route import ToeRoute
 from wbc_kick.control.wrapup import TOE_ABOVE_SOLE
 from wbc_kick.reach.grid import ReachableGrid
-from wbc_kick.reach.grid_path import pull_string, shortest_path
+from wbc_kick.reach.grid_path import line_in_grid, pull_string, shortest_path
 from wbc_kick.reach.request import KickGeometry
 
 
 def grid_route(grid: ReachableGrid, start: FloatArray, goal: FloatArray, tail: FloatArray,
                clearance: float) -> FloatArray:
     """Toe route points [m] from ``start`` to ``goal`` through the reachable grid, pulled taut,
-    on through the points ``tail``, kept ``clearance`` [m] (sole over the floor) above the floor."""
-    path = shortest_path(grid, start, goal)
-    middle = [*path.waypoints[1:-1]] if path.reachable else []
-    pts = np.vstack([pull_string(grid, np.array([start, *middle, goal])), np.atleast_2d(tail)])
+    on through the points ``tail``, kept ``clearance`` [m] (sole over the floor) above the floor.
+
+    Where the straight line from ``start`` to ``goal`` stays in passable cells, the pulled path is
+    that line whatever the grid path was (pull_string tries the farthest point first), so the
+    shortest path is not searched: Dijkstra over the ~10k cells took 1–2 ms, on the tick the swing
+    starts."""
+    if line_in_grid(grid, start, goal, passable=True):
+        taut = np.array([start, goal])
+    else:
+        path = shortest_path(grid, start, goal)
+        middle = [*path.waypoints[1:-1]] if path.reachable else []
+        taut = pull_string(grid, np.array([start, *middle, goal]))
+    pts = np.vstack([taut, np.atleast_2d(tail)])
     pts[:, 2] = np.maximum(pts[:, 2], TOE_ABOVE_SOLE + clearance)
     return pts
 

@@ -9,26 +9,56 @@ of the footprints of the soles on the ground. Half-planes are ``A p ≤ b`` with
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from wbc_kick.arrays import FloatArray
+from wbc_kick.errors import InvalidRequestError
 from wbc_kick.model import nao_data as nd
 
 _ARC_POINTS = 9
 
 
+@cache
 def sole_footprint(side: str) -> FloatArray:
-    """Footprint of the ``"left"`` or ``"right"`` sole in its sole frame, (K, 2) [m], CCW."""
+    """Footprint of the ``"left"`` or ``"right"`` sole in its sole frame, (K, 2) [m], CCW (read-only,
+    made once per side: the wrap-up asks for it on the tick the foot lands)."""
     sign = 1.0 if side == "left" else -1.0
     y_c = sign * nd.TOE_CENTER_Y_LEFT
     r = nd.FOOT_FRONT_RADIUS
     angles = np.linspace(-np.pi / 2, np.pi / 2, _ARC_POINTS)
     arc = np.column_stack([nd.TOE_CENTER_X + r * np.cos(angles), y_c + r * np.sin(angles)])
     heel = np.array([[nd.SOLE_BACK_X, y_c + r], [nd.SOLE_BACK_X, y_c - r]])
-    return np.vstack([arc, heel])
+    footprint = np.vstack([arc, heel])
+    footprint.flags.writeable = False
+    return footprint
+
+
+def convex_hull_ccw(points: FloatArray) -> FloatArray:
+    """The convex hull's vertices of 2-D ``points`` (N, 2) [m], counter-clockwise from the lowest-x
+    (then lowest-y) point, without collinear points (Andrew's monotone chain).
+
+    In plain Python because the hulls here have ~22 points: scipy's Qhull took ~400 µs a call on
+    the tick the kicking foot lands, this ~40 µs. InvalidRequestError when the points span no area.
+    """
+    pts = sorted(set(map(tuple, np.asarray(points, dtype=float)[:, :2].tolist())))
+
+    def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        chain: list[tuple[float, float]] = []
+        for x, y in sequence:
+            while len(chain) >= 2:
+                (ax, ay), (bx, by) = chain[-2], chain[-1]
+                if (bx - ax) * (y - ay) - (by - ay) * (x - ax) > 0.0:  # a left turn: b stays
+                    break
+                chain.pop()
+            chain.append((x, y))
+        return chain
+
+    hull = half(pts)[:-1] + half(pts[::-1])[:-1]
+    if len(hull) < 3:
+        raise InvalidRequestError(f"a convex polygon needs 3 points not on one line, got {len(pts)} distinct points")
+    return np.array(hull)
 
 
 @dataclass(frozen=True)
@@ -41,11 +71,8 @@ class SupportPolygon:
 
     @classmethod
     def from_points(cls, points: FloatArray) -> SupportPolygon:
-        """Convex hull of 2-D points [m]."""
-        hull = ConvexHull(np.asarray(points, dtype=float))
-        vertices = hull.points[hull.vertices]  # CCW for 2-D hulls
-        # hull.equations rows are [n, c] with n·p + c ≤ 0 inside, ‖n‖ = 1.
-        return cls(vertices=vertices, A=hull.equations[:, :2].copy(), b=-hull.equations[:, 2].copy())
+        """Convex hull of 2-D points [m] (:func:`convex_hull_ccw`)."""
+        return cls.from_convex_ccw(convex_hull_ccw(points))
 
     @classmethod
     def from_convex_ccw(cls, vertices: FloatArray) -> SupportPolygon:
@@ -53,7 +80,7 @@ class SupportPolygon:
         sole footprint mapped by a pose whose sole is not upside down); edge i runs from vertex i
         to vertex i + 1, its unit outward normal is the edge direction turned clockwise."""
         vertices = np.asarray(vertices, dtype=float)
-        edges = np.roll(vertices, -1, axis=0) - vertices
+        edges = np.concatenate([vertices[1:], vertices[:1]]) - vertices
         normals = np.column_stack([edges[:, 1], -edges[:, 0]])
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         return cls(vertices=vertices, A=normals, b=np.einsum("ij,ij->i", normals, vertices))
@@ -72,13 +99,13 @@ class SupportPolygon:
 
     @cached_property
     def centroid(self) -> FloatArray:
-        """Area centroid [m] (computed once per polygon: the wrap-up asks for it every tick, and
-        the four ``np.roll`` cost ~70 µs)."""
+        """Area centroid [m] (computed once per polygon: the wrap-up asks for it every tick)."""
         x, y = self.vertices[:, 0], self.vertices[:, 1]
-        cross = x * np.roll(y, -1) - np.roll(x, -1) * y
+        x_next, y_next = np.append(x[1:], x[0]), np.append(y[1:], y[0])
+        cross = x * y_next - x_next * y
         area = 0.5 * cross.sum()
-        cx = ((x + np.roll(x, -1)) * cross).sum() / (6 * area)
-        cy = ((y + np.roll(y, -1)) * cross).sum() / (6 * area)
+        cx = ((x + x_next) * cross).sum() / (6 * area)
+        cy = ((y + y_next) * cross).sum() / (6 * area)
         return np.array([cx, cy])
 
 

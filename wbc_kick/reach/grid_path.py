@@ -114,8 +114,14 @@ def line_in_grid(grid: ReachableGrid, a: NDArray[np.float64], b: NDArray[np.floa
     length = float(np.linalg.norm(b - a))
     samples = max(2, math.ceil(4 * length / grid.resolution) + 1)
     points = a + np.linspace(0.0, 1.0, samples)[:, None] * (b - a)
+    # Every sample's cell as ReachableGrid.index_of finds it (the same IEEE operations, vectorised:
+    # point by point this took ~5 µs a sample, and pull_string tests dozens of segments).
+    index = np.floor((points - grid.origin) / grid.resolution + 0.5)
+    if not (np.all(index >= 0.0) and np.all(index < np.array(grid.shape, dtype=float))):
+        return False
     cells = grid.passable if passable else grid.occupancy
-    return all(index is not None and bool(cells[index]) for index in map(grid.index_of, points))
+    i, j, k = index.astype(np.intp).T
+    return bool(cells[i, j, k].all())
 
 
 def pull_string(grid: ReachableGrid, points: NDArray[np.float64]) -> NDArray[np.float64]:

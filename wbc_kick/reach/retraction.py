@@ -319,25 +319,33 @@ def climb_step(grid: ReachableGrid, toe: ArrayLike, p_h: ArrayLike, v_h: ArrayLi
     return HillClimb().step(grid, toe, p_h, v_h, delta, height, radius_cells, max_distance)
 
 
+def layer_height(grid: ReachableGrid, p_f: ArrayLike) -> float:
+    """The retraction's toe height [m]: p_f's z within the heights of the grid's cell centres."""
+    return min(max(float(np.asarray(p_f)[2]), float(grid.bounds[2, 0])), float(grid.bounds[2, 1]))
+
+
 class HillClimb:
     """:func:`climb_step` with a memory: f_δ of every reachable cell of the z-layer is computed once
-    for one grid, p_h, v_h (the same objects: one plan), δ, height and ``max_distance``, so each
+    for one grid, p_h, v_h (the same objects: one plan), δ, layer and ``max_distance``, so each
     cycle of the hill-climb only reads the scores of its window (the toe moves from cycle to cycle,
     the plan stays)."""
 
     def __init__(self) -> None:
         #: What the scores were made for: the objects (grid, p_h, v_h), compared by identity, and
-        #: the numbers (δ, height, max_distance), by value.
+        #: the numbers (δ, layer, max_distance), by value.
         self._objects: tuple[object, ...] = ()
         self._numbers: tuple[float | None, ...] = ()
 
-    def _prepare(self, grid: ReachableGrid, p_h: ArrayLike, v_h: ArrayLike, delta: float, z: float,
-                 max_distance: float | None) -> None:
-        objects, numbers = (grid, p_h, v_h), (delta, z, max_distance)
+    def prepare(self, grid: ReachableGrid, p_h: ArrayLike, v_h: ArrayLike, delta: float, z: float,
+                max_distance: float | None) -> None:
+        """Make the scores for the layer nearest height ``z`` [m] now, unless they are made already
+        (the controller calls it on the tick that makes a plan: the layer's f_δ costs ~150 µs)."""
+        layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
+        objects, numbers = (grid, p_h, v_h), (delta, layer, max_distance)
         if self._numbers == numbers and all(a is b for a, b in zip(self._objects, objects, strict=True)):
             return
         weight = _check_delta(delta)
-        self.layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
+        self.layer = layer
         self.centres = np.ascontiguousarray(grid.z_slices[self.layer].features[:3].T)  # the layer's cells, C order
         target = np.array(as_vector3(p_h, "p_h"))
         distance = _distance(self.centres, target)
@@ -351,7 +359,7 @@ class HillClimb:
              max_distance: float | None = None) -> NDArray[np.float64] | None:
         """:func:`climb_step`."""
         point = as_vector3(toe, "toe")
-        self._prepare(grid, p_h, v_h, delta, float(point[2] if height is None else height), max_distance)
+        self.prepare(grid, p_h, v_h, delta, float(point[2] if height is None else height), max_distance)
         if len(self.centres) == 0:
             return None
         near, start = _climb_window(grid, self.layer, float(point[0]), float(point[1]), radius_cells)
