@@ -217,7 +217,7 @@ class OsqpFormulation:
         self.polished, self.refined, self.reused = 0, 0, 0
         self._infinity = 1e30
         # OSQP() without an algebra looks for its CUDA and MKL modules by importing them, every time:
-        # ~0.1–0.9 ms on each tick that sets a workspace up. The machine's default is found once here.
+        # ~0.1 ms (timeit), ~0.9 ms in a tick that sets a workspace up (cProfile). Found once here.
         self._algebra = osqp.default_algebra()
 
     def reset(self) -> None:

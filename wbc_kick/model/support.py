@@ -39,8 +39,9 @@ def convex_hull_ccw(points: FloatArray) -> FloatArray:
     """The convex hull's vertices of 2-D ``points`` (N, 2) [m], counter-clockwise from the lowest-x
     (then lowest-y) point, without collinear points (Andrew's monotone chain).
 
-    In plain Python because the hulls here have ~22 points: scipy's Qhull took ~400 µs a call on
-    the tick the kicking foot lands, this ~40 µs. InvalidRequestError when the points span no area.
+    In plain Python because the hulls here have ~22 points (both soles, on the tick the kicking foot
+    lands): scipy's ConvexHull costs ~35–55 µs a call with its set-up, this ~17 µs (timeit).
+    InvalidRequestError when the points span no area.
     """
     pts = sorted(set(map(tuple, np.asarray(points, dtype=float)[:, :2].tolist())))
 

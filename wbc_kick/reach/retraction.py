@@ -339,7 +339,8 @@ class HillClimb:
     def prepare(self, grid: ReachableGrid, p_h: ArrayLike, v_h: ArrayLike, delta: float, z: float,
                 max_distance: float | None) -> None:
         """Make the scores for the layer nearest height ``z`` [m] now, unless they are made already
-        (the controller calls it on the tick that makes a plan: the layer's f_δ costs ~150 µs)."""
+        (the controller calls it on the tick that makes a plan, a slow one anyway: the layer's f_δ
+        costs ~40 µs, which landed on the retraction's first tick)."""
         layer = min(grid.shape[2] - 1, max(0, grid.rounded_index(0.0, 0.0, z)[2]))
         objects, numbers = (grid, p_h, v_h), (delta, layer, max_distance)
         if self._numbers == numbers and all(a is b for a, b in zip(self._objects, objects, strict=True)):
