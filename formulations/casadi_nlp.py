@@ -6,6 +6,7 @@ Instead of the assembled QP it solves, from the tick's :class:`~wbc_kick.control
           + Σ_k w_o,k e_k(R* R_kick(u')ᵀ)²  + w_t ‖e(R*_t R_torso(u')ᵀ)‖²   foot, torso attitude
           + Σ_k w_c,k (c(u')_k − c*_k)²                                CoM (x, y, height)
           + Σ_i w_p,i (u'_i − ref_i)² + w_r ‖Δu‖²                       posture, regularisation
+          + w_s ‖Δu − Δu_last‖²                                         step change (last tick's Δu)
           + w_L (J_L Δu / dt)²                                          yaw momentum (J_L at u)
           − w_f f_δ(p_toe(u'))                                          retraction only
     s.t.    max(l − u, −v dt) ≤ Δu ≤ min(h − u, v dt)                   joint and velocity limits
@@ -65,7 +66,7 @@ PARAMETERS: tuple[tuple[str, int], ...] = (
     ("u", 25), ("toe_target", 3), ("toe_weight", 3), ("foot_rotation", 9), ("foot_weight", 3),
     ("torso_rotation", 9), ("torso_weight", 1), ("com_target", 3), ("com_weight", 3),
     ("posture_reference", 25), ("posture_weight", 25), ("regularisation", 1), ("yaw_momentum_row", 25),
-    ("yaw_momentum_weight", 1),
+    ("yaw_momentum_weight", 1), ("last_step", 25), ("step_change", 1),
     ("polygon_A", 2 * POLYGON_ROWS), ("com_now", 2), ("capture_gain", 1), ("foot_target", 3), ("hit_direction", 3),
     ("delta", 1), ("fdelta_weight", 1),
 )
@@ -140,6 +141,7 @@ class _Solver:
             + ca.dot(par["com_weight"], (r.com - par["com_target"]) ** 2)
             + ca.dot(par["posture_weight"], (u_new - par["posture_reference"]) ** 2)
             + par["regularisation"] * ca.sumsqr(x)
+            + par["step_change"] * ca.sumsqr(x - par["last_step"])
             + par["yaw_momentum_weight"] * ca.dot(par["yaw_momentum_row"], x) ** 2
             - par["fdelta_weight"] * f_delta_expression(r.toe, par["foot_target"], par["hit_direction"],
                                                         par["delta"]))
@@ -248,6 +250,7 @@ class CasadiNlpFormulation:
             "regularisation": np.array([context.weights.regularisation]),
             "yaw_momentum_row": tk.J_yaw_momentum[0] / context.dt,
             "yaw_momentum_weight": np.array([context.weights.yaw_momentum]),
+            "last_step": context.last_step, "step_change": np.array([context.step_change]),
             "polygon_A": polygon_A.ravel(order="F"), "com_now": tk.com[:2],
             "capture_gain": np.array([1.0 / (omega * context.dt)]), **self._fdelta(context),
         }

@@ -36,6 +36,7 @@ from wbc_kick.control.tasks import (
     foot_position_objective,
     posture_objective,
     regularisation,
+    step_change_objective,
     torso_objective,
 )
 from wbc_kick.control.tick import TickContext
@@ -78,6 +79,7 @@ def retraction_objective_sum(context: TickContext, step: float) -> tuple[FloatAr
         com_objective(tk, context.com_target[:2], float(context.com_target[2]), w.com, w.com_height),
         posture_objective(tk.u, context.posture_reference, context.posture_weights),
         regularisation(len(tk.u), w.regularisation),
+        step_change_objective(context.last_step, context.step_change),
     )
     H = sum((o.H for o in objectives), start=np.zeros((len(tk.u), len(tk.u))))
     c = sum((o.c for o in objectives), start=np.zeros(len(tk.u)))

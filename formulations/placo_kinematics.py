@@ -10,7 +10,8 @@ the world origin, i.e. Σ_sup) and the persistent tasks get the tick's targets:
 * kicking toe: soft position tasks (xy and z masks, the target clipped to the tick's toe step);
 * kicking sole: soft orientation tasks, tilt (xy mask) and yaw (z mask); torso: soft orientation;
 * CoM: soft xy and height tasks; posture: a joints task for the legs and one for the rest; L2
-  regularisation of the joints (the coupled RHipYawPitch is not counted twice);
+  regularisation of the joints (the coupled RHipYawPitch is not counted twice); the step change:
+  a joints task towards u + Δu_last (the last tick's step);
 * HipYawPitch: the URDF's ``mimic`` tag is not used by PlaCo (it loads RHipYawPitch as a free
   joint), so a hard gear task keeps ΔRHipYawPitch = ΔLHipYawPitch;
 * constraints: PlaCo's CoM polygon constraint (hard, same polygon and margin), the same
@@ -123,6 +124,9 @@ class _PlacoTasks:
             self.posture.append((task, np.flatnonzero(group)))
         regularisation = solver.add_regularization_task(float(context.weights.regularisation))
         regularisation.set_joint_weight(nd.COUPLED_JOINT, 0.0)  # the pair is one coordinate of u
+        # w_s ‖Δq − Δu_last‖²: a joints task whose target is where the last tick's step would go on to.
+        self.step_change = solver.add_joints_task()
+        self.step_change.configure("step_change", "soft", float(context.step_change))
         self.polygon = solver.add_com_polygon_constraint(self._clockwise(context), context.com_margin)
         self.polygon.configure("com_polygon", "hard", 1.0)
         # The QP's capture-point rows: PlaCo's DCM variant of the same polygon constraint,
@@ -176,6 +180,9 @@ class _PlacoTasks:
             task.configure(name, "soft", float(weights[indices].mean()))
             for k in indices:
                 task.set_joint(nd.ACTUATED_JOINT_NAMES[k], float(context.posture_reference[k]))
+        self.step_change.configure("step_change", "soft", float(context.step_change))
+        for k, name in enumerate(nd.ACTUATED_JOINT_NAMES):
+            self.step_change.set_joint(name, float(tk.u[k] + context.last_step[k]))
         self.polygon.polygon = self._clockwise(context)
         self.polygon.margin = float(context.com_margin)
         self.capture_point.polygon = self._clockwise(context)

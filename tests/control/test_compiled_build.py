@@ -71,8 +71,9 @@ def test_the_compiled_build_equals_the_numpy_build(pair) -> None:
         polygon = SupportPolygon.from_points(points)
         targets = _targets(rng, tk, polygon, ascent=trial % 2 == 1)
         torso = pin.rpy.rpyToMatrix(*rng.normal(0.0, 0.05, 3))
-        got = compiled.build(tk, targets, torso, 0.25, None, False)
-        expected = reference.build(tk, targets, torso, 0.25, None, False)
+        last_step = rng.normal(0.0, 0.02, 25)
+        got = compiled.build(tk, targets, torso, 0.25, None, False, last_step)
+        expected = reference.build(tk, targets, torso, 0.25, None, False, last_step)
         _assert_same(got, expected, exact=False)
         assert got.objectives == expected.objectives
     assert 4 <= len(polygon.b) <= 16
@@ -87,5 +88,5 @@ def test_a_rotation_error_near_pi_is_built_by_numpy(pair) -> None:
         sole_footprint(kinematics.support)))
     flipped = tk.torso_rotation @ pin.exp3(np.array([0.0, 0.0, math.pi - 1e-3]))  # the torso error ≈ π − 10⁻³
     assert math.pi - np.linalg.norm(pin.log3(flipped @ tk.torso_rotation.T)) < 1e-2
-    _assert_same(compiled.build(tk, targets, flipped, 0.25, None, False),
-                 reference.build(tk, targets, flipped, 0.25, None, False), exact=True)
+    _assert_same(compiled.build(tk, targets, flipped, 0.25, None, False, np.zeros(25)),
+                 reference.build(tk, targets, flipped, 0.25, None, False, np.zeros(25)), exact=True)

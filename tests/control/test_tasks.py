@@ -30,6 +30,7 @@ from wbc_kick.control.tasks import (
     posture_objective,
     regularisation,
     retraction_objective,
+    step_change_objective,
     torso_objective,
     yaw_momentum_objective,
 )
@@ -106,9 +107,9 @@ def recorded():
     return session, problems
 
 
-def _typed_problem(qp: TickQP, tk, targets, torso_target) -> TickProblem:
+def _typed_problem(qp: TickQP, tk, targets, torso_target, last_step) -> TickProblem:
     """The tick's QP written as the sum of its typed tasks and the stack of its typed limits: what
-    TickQP.build must equal."""
+    TickQP.build must equal (``last_step``: the last tick's Δu)."""
     w = qp.config.weights
     com_height = targets.com_height
     if targets.torso_attitude is not None:
@@ -122,6 +123,7 @@ def _typed_problem(qp: TickQP, tk, targets, torso_target) -> TickProblem:
         yaw_momentum_objective(tk, w.yaw_momentum, qp.dt),
         posture_objective(tk.u, reference, posture_weights),
         regularisation(25, w.regularisation),
+        step_change_objective(last_step, targets.step_change),
     ]
     if targets.ascent_gradient is not None:
         height_target = np.array([tk.toe[0], tk.toe[1], targets.toe[2]])
@@ -161,10 +163,15 @@ def test_the_built_problem_is_its_typed_tasks_and_limits(retraction_mode, kinema
     # The retraction lets the sole tilt (TaskWeights.foot_tilt_retraction), the preparation does not.
     tilts = {args[1].foot_tilt for args in calls}
     assert tilts == {0.0, qp.config.weights.foot_tilt_retraction}
+    last_u = None
     for problem, (tk, targets, torso_target) in zip(problems, calls, strict=True):
         if targets.com_height is None:
             targets = dataclasses.replace(targets, com_height=session.controller.com_height)
-        typed = _typed_problem(qp, tk, targets, torso_target)
+        # The step the controller took last (u is the commanded posture, u ← u + Δu), none at first.
+        last_step = np.zeros(25) if last_u is None else tk.u - last_u
+        last_u = tk.u
+        np.testing.assert_allclose(problem.context.last_step, last_step, rtol=0, atol=1e-15)
+        typed = _typed_problem(qp, tk, targets, torso_target, last_step)
         # Formulations that build their own tasks read the tick's weights from its context.
         assert problem.context.weights.foot_tilt == (targets.foot_tilt or qp.config.weights.foot_tilt)
         assert problem.row_blocks == typed.row_blocks

@@ -53,6 +53,15 @@ class TaskWeights:
     posture_upper: float = 0.5  # arms and head towards the stance posture, per rad²
     posture_cell: float = 0.02  # legs towards the target cell's stage-1 joint solution, per rad²
     regularisation: float = 1e-4  # ‖Δu‖², per rad²
+    # ‖Δu − Δu_last‖² while retracting, per rad² (Δu_last: the last tick's step): damps the QP's
+    # two-tick zig-zag. Where the toe's clipped error points where the legs' free joints barely move
+    # it (an ankle roll at its limit), the best step was one of up to max_step and the next tick's
+    # its reverse: in 3 of the benchmark's 4 kicks the kicking leg's hip pitch, knee and ankle pitch
+    # swung ±0.05–0.066 rad (±3.8°) every tick through the end of the retraction (up to 161
+    # reversals a kick). At 0.03 none is left (tests/control/test_step_change.py). Not in the
+    # execution: there it resisted the swing's acceleration, and 20 VI.C kicks rolled 2.14 m
+    # (median) instead of 2.46 m (session 24).
+    step_change: float = 0.03
 
     def __post_init__(self) -> None:
         _check_positive(self, tuple(f.name for f in fields(self)))

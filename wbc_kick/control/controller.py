@@ -125,6 +125,7 @@ class KickController:
                          self.kinematics.qp_function)
         self.lower, self.upper, self.max_step = self.qp.lower, self.qp.upper, self.qp.max_step
         self.u: FloatArray | None = None
+        self.last_step = np.zeros(len(self.u_stance))  # the last tick's Δu [rad] (the step_change term)
         self.plan: KickPlan | None = None
         self.plans = PlanMemo(self.config.replan_distance)
         self.planner = AimedPlanner(self.config, self.foot, self.ball_radius, self.kick_model)
@@ -182,16 +183,14 @@ class KickController:
     def _tick(self, reading: SensorReading, ball: BallEstimate) -> FloatArray:
         t_start = time.perf_counter()
         if self.u is None:
-            self.u = self.sensing.actuated(reading)
+            self.u, self.t0 = self.sensing.actuated(reading), reading.time
             self.wrapup.stand_posture = self.u.copy()
-            self.t0 = reading.time
             tk0 = self.kinematics(self.u)
             self.toe0 = tk0.toe.copy()
             self.com0 = self.both_feet.at(tk0).centroid
             self.com_height = float(tk0.com[2])
             self._enter(Phase.PREPARATION, 0.0)
-        t = reading.time - self.t0
-        self._now = t
+        t = self._now = reading.time - self.t0
         self.last_ball = ball
         clock = time.perf_counter
         marks = [t_start]  # the start of each stage (TICK_STAGES); the first includes the first tick's set-up
@@ -218,7 +217,7 @@ class KickController:
         marks.append(clock())
         solution = self._solve(problem)
         marks.append(clock())
-        self.u = self.u + solution.x
+        self.u, self.last_step = self.u + solution.x, solution.x
         command = self._servo_command(tk, reading)
         self.records.append(tick_record(t, self.phase, tk, targets, com_meas, solution, self.plan,
                                         self.config.delta, marks))
@@ -228,7 +227,8 @@ class KickController:
 
     def build_problem(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray) -> TickProblem:
         """Assemble this tick's QP from the phase's targets (:class:`~wbc_kick.control.problem.TickQP`)."""
-        return self.qp.build(tk, targets, torso_target, self.com_height, self.plan, self.phase is Phase.RETRACTION)
+        return self.qp.build(tk, targets, torso_target, self.com_height, self.plan, self.phase is Phase.RETRACTION,
+                             self.last_step)
 
     def _solve(self, problem: TickProblem) -> TickSolution:
         try:
@@ -297,7 +297,7 @@ class KickController:
                           polygon=self.support_polygon, foot_yaw=self.foot_yaw(self.grid, plan.geometry),
                           toe_step=step, grid=self.grid, toe_height_min=TOE_ABOVE_SOLE + c.clearance,
                           foot_tilt=c.weights.foot_tilt if self.turned_in_needed else c.weights.foot_tilt_retraction,
-                          foot_weight=c.weights.foot_retraction)
+                          foot_weight=c.weights.foot_retraction, step_change=c.weights.step_change)
         if c.retraction_mode == "ascent" and not self._tracking_argmax:
             targets.ascent_gradient = f_delta_gradient(tk.toe, p_f, v_h, c.delta)
             targets.ascent_step = step

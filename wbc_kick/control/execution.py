@@ -45,7 +45,10 @@ def approach_point(grid: ReachableGrid, toe: FloatArray, p_f: FloatArray, v_h: F
     near = grid.resolution * math.sqrt(3.0)
     for d in np.linspace(approach_distance, 0.0, 6)[:-1]:
         point = p_f - d * v_h
-        if float((point - toe) @ v_h) >= 0.0 and grid.nearest_reachable(point, near) is not None:
+        if float((point - toe) @ v_h) < 0.0:
+            continue
+        # A point in a reachable cell is within half a diagonal of its centre: no search needed.
+        if grid.contains(point) or grid.nearest_reachable(point, near) is not None:
             return point
     return p_f
 

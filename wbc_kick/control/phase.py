@@ -56,6 +56,8 @@ class Targets:
         posture_reference: the posture [rad] (25) this tick pulls towards (None: the one-leg stance).
         com_height: the CoM height to keep [m] (None: the stand's).
         torso_attitude: the torso attitude (3×3) the stabiliser's inclination applies on (None: upright).
+        step_change: the weight of ‖Δu − Δu_last‖² this tick [1/rad²] (0: none; the retraction's is
+            ``TaskWeights.step_change``).
     """
 
     toe: FloatArray
@@ -73,6 +75,7 @@ class Targets:
     posture_reference: FloatArray | None = None
     com_height: float | None = None
     torso_attitude: FloatArray | None = None
+    step_change: float = 0.0
 
 
 #: The stages of a controller tick, in order, timed in every :class:`TickRecord` (``stage_times_s``):

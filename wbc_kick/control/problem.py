@@ -54,9 +54,9 @@ UPPER_BODY_PREFIXES = ("Head", "LShoulder", "RShoulder", "LElbow", "RElbow", "LW
 
 
 #: The least-squares tasks in the order of their rows in ``TickKinematics.task_rows``, then the
-#: ascent term (retraction_mode "ascent" only) and the two diagonal terms.
+#: ascent term (retraction_mode "ascent" only) and the three diagonal terms.
 RESIDUAL_TASKS = ("foot_position", "foot_orientation", "torso_orientation", "com", "yaw_momentum")
-DIAGONAL_TASKS = ("posture", "regularisation")
+DIAGONAL_TASKS = ("posture", "regularisation", "step_change")
 #: The constraint blocks, in row order, and their sizes (fixed over a kick: one solver workspace).
 ROW_BLOCKS = (("joint_limits", 25), ("com_polygon", POLYGON_ROWS), ("capture_point", POLYGON_ROWS),
               ("clearance", 1), ("reachable_space", 3))
@@ -119,9 +119,9 @@ class TickQP:
                               ("reachable_space", toe_columns)):
             self.structure[self.row_blocks[name]] = columns
         self.structure.flags.writeable = False
-        # (weights, 2 diag(weights) + 2 w_reg I) of the posture and regularisation terms per leg
-        # weight: they change only with the cell posture's leg weight, not every tick.
-        self._diagonal: dict[float, tuple[FloatArray, FloatArray]] = {}
+        # (weights, 2 diag(weights) + 2 (w_reg + w_step) I) of the diagonal terms per leg and step-change
+        # weight: they change only with the phase and the cell posture's leg weight, not every tick.
+        self._diagonal: dict[tuple[float, float], tuple[FloatArray, FloatArray]] = {}
         self._tilted: dict[float, TaskWeights] = {}
         self._compiled = None if qp_function is None else CompiledQPBuild(
             qp_function, self.lower, self.upper, self.max_step, dt, config.com_margin, config.capture_point_margin)
@@ -131,13 +131,15 @@ class TickQP:
         """Whether the matrices are computed by the compiled build (else by numpy)."""
         return self._compiled is not None
 
-    def _posture_weights(self, legs: float) -> tuple[FloatArray, FloatArray]:
-        """(weights, the diagonal of the diagonal terms' Hessian) with leg weight ``legs`` (0: the configured)."""
-        if legs not in self._diagonal:
+    def _posture_weights(self, legs: float, step_change: float) -> tuple[FloatArray, FloatArray]:
+        """(weights, the diagonal of the diagonal terms' Hessian) with leg weight ``legs`` (0: the
+        configured) and step-change weight ``step_change``."""
+        if (legs, step_change) not in self._diagonal:
             weights = self.posture_weights if legs == 0.0 else np.where(
                 self.upper_body, self.config.weights.posture_upper, legs)
-            self._diagonal[legs] = (weights, 2.0 * (weights + self.config.weights.regularisation))
-        return self._diagonal[legs]
+            self._diagonal[legs, step_change] = (
+                weights, 2.0 * (weights + (self.config.weights.regularisation + step_change)))
+        return self._diagonal[legs, step_change]
 
     def _weights(self, foot_tilt: float) -> TaskWeights:
         """The configured weights, with the sole-tilt weight ``foot_tilt`` where it is not 0 (one
@@ -149,21 +151,23 @@ class TickQP:
         return self._tilted[foot_tilt]
 
     def build(self, tk: TickKinematics, targets: Targets, torso_target: FloatArray, com_height: float,
-              plan: KickPlan | None, retracting: bool) -> TickProblem:
+              plan: KickPlan | None, retracting: bool, last_step: FloatArray) -> TickProblem:
         """This tick's QP: the tasks and limits of the phase's ``targets``, ``com_height`` [m] the CoM
         height to keep, ``plan`` the current kick plan (for the context), ``retracting`` whether p_r
-        is the context's retraction point.
+        is the context's retraction point, ``last_step`` the last tick's Δu [rad] (25).
 
         Cost: Σ w ‖J Δu − r‖² over the :data:`RESIDUAL_TASKS` (weights [1/m², 1/rad², and for the
         yaw momentum w/dt² on J_L Δu in kg·m²]), the ascent term in "ascent" retraction, the
-        posture Σ w_i (u_i + Δu_i − ref_i)² and w_reg ‖Δu‖². Rows: :data:`ROW_BLOCKS`."""
+        posture Σ w_i (u_i + Δu_i − ref_i)², w_reg ‖Δu‖² and ``targets.step_change`` ‖Δu − Δu_last‖²
+        (its Hessian is in the diagonal, its linear term added here). Rows: :data:`ROW_BLOCKS`."""
         w = self._weights(targets.foot_tilt)
         if targets.torso_attitude is not None:  # the stabiliser's inclination on top of the cell's torso
             torso_target = torso_target @ targets.torso_attitude
         if targets.com_height is not None:
             com_height = targets.com_height
         posture_reference = self.u_stance if targets.posture_reference is None else targets.posture_reference
-        posture_weights, diagonal = self._posture_weights(targets.posture_legs if targets.posture_legs > 0.0 else 0.0)
+        posture_weights, diagonal = self._posture_weights(targets.posture_legs if targets.posture_legs > 0.0 else 0.0,
+                                                          targets.step_change)
         if self.head_source is not None:
             posture_reference = posture_reference.copy()
             posture_reference[self.head] = self.head_source()
@@ -191,6 +195,8 @@ class TickQP:
             built = self._numpy_matrices(tk, targets, error_target, torso_target, com_height, np.array(weights),
                                          retraction_weight, step_xy, posture_reference, posture_weights, diagonal)
         H, c, A, lower, upper = built
+        if targets.step_change:
+            c -= (2.0 * targets.step_change) * last_step
         box = self.row_blocks["reachable_space"]
         lower[box], upper[box] = reachable_box_bounds(tk, targets.grid)
         objectives = (*RESIDUAL_TASKS, "retraction") if ascent else RESIDUAL_TASKS
@@ -203,7 +209,8 @@ class TickQP:
             retraction_point=plan.retraction.point if plan is not None and retracting else _NAN3,
             foot_target=plan.geometry.foot_target if plan is not None else _NAN3,
             hit_direction=plan.geometry.hit_direction if plan is not None else _NAN3,
-            delta=self.config.delta, grid=targets.grid, toe_step=targets.toe_step,
+            delta=self.config.delta, grid=targets.grid, last_step=last_step,
+            step_change=targets.step_change, toe_step=targets.toe_step,
             ascent=ascent, capture_point_margin=self.config.capture_point_margin, dt=self.dt)
         return TickProblem(H, c, A, lower, upper, dict(self.row_blocks), (*objectives, *DIAGONAL_TASKS),
                            self.max_step, context, self.structure)

@@ -104,3 +104,10 @@ def posture_objective(u: FloatArray, reference: FloatArray, weights: FloatArray)
 def regularisation(n: int, weight: float) -> Objective:
     """w ‖Δu‖²."""
     return Objective("regularisation", 2.0 * weight * np.eye(n), np.zeros(n))
+
+
+def step_change_objective(last_step: FloatArray, weight: float) -> Objective:
+    """w ‖Δu − Δu_last‖² [1/rad²], Δu_last the last tick's step: w Δuᵀ Δu − 2w Δu_lastᵀ Δu + const
+    (see :attr:`~wbc_kick.control.config.TaskWeights.step_change`)."""
+    n = len(last_step)
+    return Objective("step_change", 2.0 * weight * np.eye(n), -2.0 * weight * np.asarray(last_step, dtype=float))

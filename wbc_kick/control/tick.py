@@ -68,6 +68,8 @@ class TickContext:
         foot_target, hit_direction: p_f and v_h [m] (NaN before a plan exists).
         delta: δ of f_δ.
         grid: the kicking foot's reachable grid when the toe must stay inside it, else None.
+        last_step, step_change: the last tick's Δu [rad] (25,) and the weight of ‖Δu − Δu_last‖² this
+            tick [1/rad²] (0 outside the retraction).
         toe_step: the per-tick clip of the toe move [m].
         ascent: whether the toe's horizontal motion is the f_δ ascent (retraction, "ascent" mode).
         capture_point_margin: the capture-point rows keep ξ this far inside ``polygon`` [m].
@@ -94,6 +96,8 @@ class TickContext:
     hit_direction: FloatArray
     delta: float
     grid: ReachableGrid | None
+    last_step: FloatArray
+    step_change: float
     toe_step: float = 0.01
     ascent: bool = False
     capture_point_margin: float = 0.0
