@@ -217,7 +217,7 @@ class KickController:
         marks.append(clock())
         solution = self._solve(problem)
         marks.append(clock())
-        self.u, self.last_step = self.u + solution.x, solution.x
+        self.u, self.last_step = self.u + solution.x, solution.x.copy()  # x may be a solver's buffer
         command = self._servo_command(tk, reading)
         self.records.append(tick_record(t, self.phase, tk, targets, com_meas, solution, self.plan,
                                         self.config.delta, marks))
