@@ -241,7 +241,7 @@ class OsqpFormulation:
     def solve(self, problem: TickProblem) -> TickSolution:
         t0 = time.perf_counter()
         last = self._last
-        if last is not None and (len(last.x), len(last.active)) != problem.H.shape[0:1] + problem.lower.shape:
+        if last is not None and (len(last.x), len(last.active)) != (problem.n, problem.m):
             last = None  # another problem's shape: neither its set nor its warm start fits
         if self.reuse_active_set and (last is not None or self._solver is None):
             # From tick to tick the active set rarely changes: where the last one is still optimal

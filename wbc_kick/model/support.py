@@ -101,8 +101,8 @@ class SupportPolygon:
     @cached_property
     def centroid(self) -> FloatArray:
         """Area centroid [m] (computed once per polygon: the wrap-up asks for it every tick)."""
-        x, y = self.vertices[:, 0], self.vertices[:, 1]
-        x_next, y_next = np.append(x[1:], x[0]), np.append(y[1:], y[0])
+        x, y = self.vertices.T
+        x_next, y_next = np.concatenate([self.vertices[1:], self.vertices[:1]]).T  # vertex i + 1, as the edges
         cross = x * y_next - x_next * y
         area = 0.5 * cross.sum()
         cx = ((x + x_next) * cross).sum() / (6 * area)
